@@ -1,0 +1,27 @@
+//! The Ossos engine: hierarchical skeletal animation after Camilo, Hodge,
+//! Martins and Sztajnberg, *Considerações sobre técnicas para a
+//! implementação de skeletal animation em Jogos 3D* (UERJ), with the
+//! decisions of `shared/design/technique.md` (D1-D8).
+//!
+//! - [`skeleton`]: point files (D2) and the joint arena (the paper's *junta*).
+//! - [`rotation`]: swings between bones and axis-angle pairs (D4's degenerate
+//!   cases included).
+//! - [`pose`]: canonical pose rotations against the reference pose (D3) and
+//!   quaternion forward kinematics of the joints.
+//! - [`transition`]: key frames (the paper's *quadro_chave*), in-betweens and
+//!   composition (D4, D7).
+//! - [`reference`]: the paper's recursive algorithm followed literally
+//!   (*RenderizaModelo*, *PropagaRotação*), the oracle of every fast path (D8).
+//!
+//! Coordinates (D1): right-handed, Y up, metres; a character in its
+//! reference pose faces +Z. The data path is f64.
+
+pub mod pose;
+pub mod reference;
+pub mod rotation;
+pub mod skeleton;
+pub mod transition;
+
+pub use pose::Pose;
+pub use skeleton::{Joint, JointId, PointErrorKind, PointFileError, Skeleton};
+pub use transition::{KeyFrame, Transition};

@@ -1,0 +1,97 @@
+//! `ossos check`: validates every file it is pointed at, and every file it
+//! knows inside the folders it is pointed at.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use engine::Skeleton;
+
+use crate::cli::Messages;
+
+/// The name of a folder's reference pose: every other point file of the
+/// folder must be a pose of it.
+pub const REST_FILE: &str = "rest.pts";
+
+/// Checks `paths` (files or folders, folders recursively; links to folders
+/// are not followed). On success prints `ok: N files checked` to `out`; on
+/// failure returns one `PATH:LINE: message` per bad file.
+///
+/// Files named explicitly must be of a known kind; unknown kinds inside
+/// folders (pictures, notes) are skipped.
+pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
+    let mut files = Vec::new();
+    let mut errors = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            collect(path, &mut files, &mut errors);
+        } else if !path.exists() {
+            errors.push(format!(
+                "{}:0: cannot read: no such file or folder",
+                path.display()
+            ));
+        } else if is_point_file(path) {
+            files.push(path.clone());
+        } else {
+            errors.push(format!(
+                "{}:0: not a file ossos checks: expected a .pts point file or a folder",
+                path.display()
+            ));
+        }
+    }
+    let mut rests: BTreeMap<PathBuf, Option<Skeleton>> = BTreeMap::new();
+    for file in &files {
+        let skeleton = match Skeleton::load(file) {
+            Ok(s) => s,
+            Err(e) => {
+                errors.push(e.to_string());
+                continue;
+            }
+        };
+        if file.file_name().is_some_and(|n| n == REST_FILE) {
+            continue;
+        }
+        let rest_path = file.with_file_name(REST_FILE);
+        let rest = rests.entry(rest_path.clone()).or_insert_with(|| {
+            rest_path
+                .is_file()
+                .then(|| Skeleton::load(&rest_path).ok())
+                .flatten()
+        });
+        if let Some(rest) = rest
+            && let Err(e) = rest.positions_of(&skeleton)
+        {
+            errors.push(e.to_string());
+        }
+    }
+    if errors.is_empty() {
+        writeln!(out, "ok: {} files checked", files.len()).map_err(|e| vec![e.to_string()])
+    } else {
+        Err(errors)
+    }
+}
+
+fn is_point_file(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "pts")
+}
+
+/// Gathers the known files under `dir`, sorted, so output is deterministic.
+fn collect(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Messages) {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) => {
+            errors.push(format!("{}:0: cannot read folder: {e}", dir.display()));
+            return;
+        }
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for path in paths {
+        let is_real_dir = std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir());
+        if is_real_dir {
+            collect(&path, files, errors);
+        } else if is_point_file(&path) {
+            files.push(path);
+        }
+    }
+}

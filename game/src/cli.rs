@@ -1,0 +1,185 @@
+//! The `ossos` command line (technique.md part 3). Its output format is a
+//! contract: numbers with 6 decimals, joints in the reference file's order,
+//! errors on stderr as `PATH:LINE: message` with exit status 1.
+
+use std::io::Write;
+use std::num::NonZeroU32;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+use engine::pose::joint_positions;
+use engine::{Pose, Skeleton, Transition};
+use glam::{DQuat, DVec3};
+
+use crate::check;
+
+/// Ossos: hierarchical skeletal animation, after Camilo, Hodge, Martins and
+/// Sztajnberg (UERJ).
+#[derive(Debug, Parser)]
+#[command(name = "ossos", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate point files (files or folders, recursively). Every `.pts` in
+    /// a folder holding a `rest.pts` must be a pose of it: the same joints
+    /// with the same parents.
+    Check {
+        /// Files or folders.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+    },
+    /// Print the key frame of every joint for the transition A -> B, one
+    /// line per joint in the reference file's order: `NAME ANGLE AX AY AZ`
+    /// (radians, the axis in the joint's frame at A).
+    Transition {
+        /// The reference (rest) pose.
+        #[arg(long)]
+        rest: PathBuf,
+        /// The start pose A.
+        #[arg(long)]
+        from: PathBuf,
+        /// The end pose B.
+        #[arg(long)]
+        to: PathBuf,
+    },
+    /// Print the skeleton at fraction T of A -> B, one line per joint in the
+    /// reference file's order: `NAME X Y Z` (metres, the reference's bone
+    /// lengths).
+    Pose {
+        /// The reference (rest) pose.
+        #[arg(long)]
+        rest: PathBuf,
+        /// The start pose A [default: the reference pose].
+        #[arg(long)]
+        from: Option<PathBuf>,
+        /// The end pose B.
+        #[arg(long)]
+        to: PathBuf,
+        /// The fraction of the transition, from 0 (A) to 1 (B).
+        #[arg(long, default_value_t = 1.0, value_parser = parse_fraction)]
+        t: f64,
+    },
+}
+
+fn parse_fraction(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(t) if (0.0..=1.0).contains(&t) => Ok(t),
+        _ => Err(format!("'{text}' is not a number from 0 to 1")),
+    }
+}
+
+/// Runs a parsed command line, writing results to `out` and errors to
+/// `err`. Returns the process exit status.
+pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
+    let result = match cli.command {
+        None => {
+            let help = <Cli as clap::CommandFactory>::command().render_help();
+            write!(out, "{help}").map(|_| 0).map_err(|e| vec![e.to_string()])
+        }
+        Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
+        Some(Command::Transition { rest, from, to }) => transition(&rest, &from, &to, out).map(|()| 0),
+        Some(Command::Pose { rest, from, to, t }) => pose(&rest, from.as_deref(), &to, t, out).map(|()| 0),
+    };
+    match result {
+        Ok(code) => code,
+        Err(messages) => {
+            for m in messages {
+                // Nothing better to do if stderr itself is gone.
+                let _ = writeln!(err, "{m}");
+            }
+            1
+        }
+    }
+}
+
+/// Errors as printed lines, each `PATH:LINE: message`.
+pub type Messages = Vec<String>;
+
+fn load_pose(rest: &Skeleton, path: &Path) -> Result<Pose, Messages> {
+    let pose = Skeleton::load(path).map_err(|e| vec![e.to_string()])?;
+    Pose::from_skeleton(rest, &pose).map_err(|e| vec![e.to_string()])
+}
+
+fn transition(rest: &Path, from: &Path, to: &Path, out: &mut dyn Write) -> Result<(), Messages> {
+    let rest = Skeleton::load(rest).map_err(|e| vec![e.to_string()])?;
+    let (a, b) = (load_pose(&rest, from)?, load_pose(&rest, to)?);
+    let tr = Transition::between(&a, &b, NonZeroU32::MIN);
+    let mut text = String::new();
+    for (joint, kf) in rest.joints().iter().zip(tr.keyframes()) {
+        text.push_str(&format!(
+            "{} {} {} {} {}\n",
+            joint.name,
+            fixed(kf.angle),
+            fixed(kf.axis.x),
+            fixed(kf.axis.y),
+            fixed(kf.axis.z)
+        ));
+    }
+    out.write_all(text.as_bytes()).map_err(|e| vec![e.to_string()])
+}
+
+fn pose(rest: &Path, from: Option<&Path>, to: &Path, t: f64, out: &mut dyn Write) -> Result<(), Messages> {
+    let rest = Skeleton::load(rest).map_err(|e| vec![e.to_string()])?;
+    let a = match from {
+        Some(path) => load_pose(&rest, path)?,
+        None => Pose::rest(&rest),
+    };
+    let b = load_pose(&rest, to)?;
+    let tr = Transition::between(&a, &b, NonZeroU32::MIN);
+    let mut locals = vec![DQuat::IDENTITY; rest.len()];
+    let mut worlds = locals.clone();
+    let mut positions = vec![DVec3::ZERO; rest.len()];
+    let root = tr.sample(t, &mut locals);
+    joint_positions(&rest, &locals, root, &mut worlds, &mut positions);
+    let mut text = String::new();
+    for (joint, p) in rest.joints().iter().zip(&positions) {
+        text.push_str(&format!(
+            "{} {} {} {}\n",
+            joint.name,
+            fixed(p.x),
+            fixed(p.y),
+            fixed(p.z)
+        ));
+    }
+    out.write_all(text.as_bytes()).map_err(|e| vec![e.to_string()])
+}
+
+/// A number with 6 decimals; a value that rounds to zero prints as
+/// `0.000000`, never `-0.000000`.
+#[must_use]
+pub fn fixed(v: f64) -> String {
+    let s = format!("{v:.6}");
+    if s == "-0.000000" {
+        "0.000000".to_owned()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_has_six_decimals_and_no_negative_zero() {
+        assert_eq!(fixed(1.0), "1.000000");
+        assert_eq!(fixed(-1e-9), "0.000000");
+        assert_eq!(fixed(-0.0), "0.000000");
+        assert_eq!(fixed(-0.5), "-0.500000");
+        assert_eq!(fixed(std::f64::consts::FRAC_1_SQRT_2), "0.707107");
+    }
+
+    #[test]
+    fn fraction_must_lie_in_zero_to_one() {
+        assert_eq!(parse_fraction("0.25"), Ok(0.25));
+        assert_eq!(parse_fraction("1"), Ok(1.0));
+        for bad in ["-0.1", "1.5", "nan", "x", "inf"] {
+            assert!(parse_fraction(bad).is_err(), "{bad}");
+        }
+    }
+}

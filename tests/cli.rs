@@ -1,0 +1,203 @@
+//! The `ossos` command line as outside tools see it (technique.md part 3):
+//! exact output, `PATH:LINE: message` errors, exit status 1, no panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn data(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/points")
+        .join(rel)
+}
+
+fn ossos(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ossos"))
+        .args(args)
+        .output()
+        .expect("the ossos binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// Runs `ossos check FILE` on a malformed file and checks the contract:
+/// status 1, a first stderr line `FILE:LINE: ...` containing `needle`, no
+/// panic, nothing on stdout.
+fn rejects(rel: &str, line: usize, needle: &str) {
+    let path = data(rel);
+    let shown = path.display().to_string();
+    let out = ossos(&["check", &shown]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{rel}: {err}");
+    assert!(!err.contains("panicked"), "{rel}: {err}");
+    assert!(out.stdout.is_empty(), "{rel}: {}", text(&out.stdout));
+    let first = err.lines().next().unwrap_or_default();
+    let prefix = format!("{shown}:{line}: ");
+    assert!(
+        first.starts_with(&prefix),
+        "{rel}: expected `{prefix}...`, got `{first}`"
+    );
+    assert!(first.contains(needle), "{rel}: `{first}` lacks `{needle}`");
+}
+
+macro_rules! malformed {
+    ($($test:ident: $file:literal at $line:literal says $needle:literal;)*) => {$(
+        #[test]
+        fn $test() {
+            rejects($file, $line, $needle);
+        }
+    )*};
+}
+
+malformed! {
+    nan_is_a_bad_number: "bad/nan.pts" at 3 says "bad number 'nan' for Y";
+    infinity_is_a_bad_number: "bad/infinity.pts" at 2 says "bad number '-inf' for Z";
+    words_are_bad_numbers: "bad/not_a_number.pts" at 2 says "bad number 'half' for Y";
+    four_fields_are_too_few: "bad/field_count.pts" at 2 says "expected 5 fields";
+    dots_make_a_bad_name: "bad/bad_name.pts" at 2 says "bad joint name 'left.knee'";
+    bad_parent_names_are_named: "bad/bad_parent_name.pts" at 2 says "bad parent name 'hip!'";
+    duplicates_point_at_the_second: "bad/duplicate_name.pts" at 4 says "duplicate joint name 'knee' (first defined at line 2)";
+    unknown_parents_are_named: "bad/unknown_parent.pts" at 2 says "unknown parent 'thigh' of joint 'knee'";
+    cycles_are_listed: "bad/cycle.pts" at 2 says "cycle in the hierarchy: thigh -> knee -> shin -> thigh";
+    no_root_is_an_error: "bad/no_root.pts" at 1 says "no root joint";
+    two_roots_are_an_error: "bad/two_roots.pts" at 3 says "two roots: 'hip' (line 1) and 'head'";
+    zero_length_bones_are_refused: "bad/zero_length_bone.pts" at 3 says "zero-length bone from 'knee' to 'shin'";
+    a_file_without_joints_is_refused: "bad/no_joints.pts" at 0 says "no joints";
+    bytes_that_are_not_utf8_are_refused: "bad/not_utf8.pts" at 2 says "not valid UTF-8";
+    a_pose_with_another_parent_names_the_joint: "pose_mismatch/parent_differs.pts" at 3 says "joint 'foot' has parent 'hip' here but 'knee'";
+    a_pose_missing_a_joint_names_it: "pose_mismatch/missing_joint.pts" at 2 says "joint 'foot' of the reference skeleton";
+    a_pose_with_an_extra_joint_names_it: "pose_mismatch/extra_joint.pts" at 4 says "joint 'toe' is not in the reference skeleton";
+}
+
+#[test]
+fn check_reports_every_bad_file_of_a_folder() {
+    let dir = data("bad");
+    let out = ossos(&["check", &dir.display().to_string()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    let files = std::fs::read_dir(&dir).unwrap().count();
+    assert_eq!(err.lines().count(), files, "{err}");
+}
+
+#[test]
+fn check_accepts_a_good_folder() {
+    let out = ossos(&["check", &data("paper").display().to_string()]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout), "ok: 2 files checked\n");
+}
+
+#[test]
+fn check_refuses_missing_and_unknown_files() {
+    let out = ossos(&["check", "no/such/file.pts"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).starts_with("no/such/file.pts:0: cannot read"));
+    let readme = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    let out = ossos(&["check", &readme.display().to_string()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains(":0: not a file ossos checks"));
+}
+
+/// technique.md part 4: the key frames of the paper's example.
+#[test]
+fn transition_prints_the_worked_example() {
+    let (rest, b) = (data("paper/rest.pts"), data("paper/b.pts"));
+    let out = ossos(&[
+        "transition",
+        "--rest",
+        &rest.display().to_string(),
+        "--from",
+        &rest.display().to_string(),
+        "--to",
+        &b.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert_eq!(
+        text(&out.stdout),
+        "j1 0.000000 1.000000 0.000000 0.000000\n\
+         j2 1.570796 0.000000 0.000000 -1.000000\n\
+         j3 1.570796 1.000000 0.000000 0.000000\n"
+    );
+}
+
+/// technique.md part 4: the paper's example half-way, by D4.
+#[test]
+fn pose_prints_the_worked_example_half_way() {
+    let (rest, b) = (data("paper/rest.pts"), data("paper/b.pts"));
+    let out = ossos(&[
+        "pose",
+        "--rest",
+        &rest.display().to_string(),
+        "--to",
+        &b.display().to_string(),
+        "--t",
+        "0.5",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert_eq!(
+        text(&out.stdout),
+        "j1 0.000000 0.000000 0.000000\n\
+         j2 0.707107 0.707107 0.000000\n\
+         j3 1.207107 1.207107 0.707107\n"
+    );
+}
+
+#[test]
+fn pose_defaults_to_the_end_and_from_the_rest() {
+    let (rest, b) = (data("paper/rest.pts"), data("paper/b.pts"));
+    let (rest, b) = (rest.display().to_string(), b.display().to_string());
+    let end = ossos(&["pose", "--rest", &rest, "--to", &b]);
+    assert_eq!(
+        text(&end.stdout),
+        "j1 0.000000 0.000000 0.000000\nj2 1.000000 0.000000 0.000000\nj3 1.000000 0.000000 1.000000\n"
+    );
+    let back = ossos(&["pose", "--rest", &rest, "--from", &b, "--to", &rest, "--t", "0"]);
+    assert_eq!(text(&back.stdout), text(&end.stdout));
+}
+
+#[test]
+fn pose_and_transition_report_bad_files_with_path_and_line() {
+    let rest = data("paper/rest.pts").display().to_string();
+    let bad = data("bad/nan.pts").display().to_string();
+    let mismatch = data("pose_mismatch/rest.pts").display().to_string();
+    for args in [
+        vec!["pose", "--rest", &bad, "--to", &rest],
+        vec!["pose", "--rest", &rest, "--to", &mismatch],
+        vec!["transition", "--rest", &rest, "--from", &rest, "--to", &bad],
+    ] {
+        let out = ossos(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
+        let (path, rest_of_line) = err.split_once(':').unwrap();
+        assert!(path.ends_with(".pts"), "{err}");
+        let line = rest_of_line.split(':').next().unwrap();
+        assert!(line.parse::<usize>().is_ok(), "{err}");
+    }
+}
+
+#[test]
+fn bad_arguments_exit_with_status_1() {
+    let rest = data("paper/rest.pts").display().to_string();
+    for args in [
+        vec!["pose", "--rest", &rest, "--to", &rest, "--t", "1.5"],
+        vec!["pose", "--rest", &rest],
+        vec!["transition", "--rest", &rest, "--to", &rest],
+        vec!["check"],
+        vec!["frobnicate"],
+    ] {
+        let out = ossos(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(!text(&out.stderr).is_empty());
+    }
+}
+
+#[test]
+fn help_lists_the_commands() {
+    let out = ossos(&["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = text(&out.stdout);
+    for cmd in ["check", "transition", "pose"] {
+        assert!(help.contains(cmd), "{help}");
+    }
+}
