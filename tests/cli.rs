@@ -10,6 +10,12 @@ fn data(rel: &str) -> PathBuf {
         .join(rel)
 }
 
+fn table(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/tables")
+        .join(rel)
+}
+
 fn ossos(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ossos"))
         .args(args)
@@ -25,7 +31,12 @@ fn text(bytes: &[u8]) -> String {
 /// status 1, a first stderr line `FILE:LINE: ...` containing `needle`, no
 /// panic, nothing on stdout.
 fn rejects(rel: &str, line: usize, needle: &str) {
-    let path = data(rel);
+    rejects_path(data(rel), line, needle);
+}
+
+fn rejects_path(path: PathBuf, line: usize, needle: &str) {
+    let rel = path.display().to_string();
+    let rel = rel.as_str();
     let shown = path.display().to_string();
     let out = ossos(&["check", &shown]);
     let err = text(&out.stderr);
@@ -68,6 +79,16 @@ malformed! {
     a_pose_with_another_parent_names_the_joint: "pose_mismatch/parent_differs.pts" at 3 says "joint 'foot' has parent 'hip' here but 'knee'";
     a_pose_missing_a_joint_names_it: "pose_mismatch/missing_joint.pts" at 2 says "joint 'foot' of the reference skeleton";
     a_pose_with_an_extra_joint_names_it: "pose_mismatch/extra_joint.pts" at 4 says "joint 'toe' is not in the reference skeleton";
+}
+
+#[test]
+fn a_table_row_naming_a_missing_pose_is_refused() {
+    rejects_path(table("missing_pose/table.toml"), 10, "pose 'down' has no file");
+}
+
+#[test]
+fn a_table_with_a_bad_value_is_refused() {
+    rejects_path(table("bad_toml/table.toml"), 5, "invalid type");
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! `ossos check`: validates every file it is pointed at, and every file it
-//! knows inside the folders it is pointed at.
+//! knows inside the folders it is pointed at: point files (`.pts`) and
+//! transition tables (`table.toml`).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -8,6 +9,15 @@ use std::path::{Path, PathBuf};
 use engine::Skeleton;
 
 use crate::cli::Messages;
+use crate::error::read_text;
+use crate::table::IndexTable;
+
+/// The name of a transition index table: its poses are the point files of
+/// its folder.
+pub const TABLE_FILE: &str = "table.toml";
+
+/// Largest text file `check` reads (and the game loads).
+pub const MAX_TEXT_BYTES: u64 = 16 << 20;
 
 /// The name of a folder's reference pose: every other point file of the
 /// folder must be a pose of it.
@@ -30,17 +40,23 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
                 "{}:0: cannot read: no such file or folder",
                 path.display()
             ));
-        } else if is_point_file(path) {
+        } else if is_known(path) {
             files.push(path.clone());
         } else {
             errors.push(format!(
-                "{}:0: not a file ossos checks: expected a .pts point file or a folder",
+                "{}:0: not a file ossos checks: expected a .pts point file, a {TABLE_FILE} or a folder",
                 path.display()
             ));
         }
     }
     let mut rests: BTreeMap<PathBuf, Option<Skeleton>> = BTreeMap::new();
     for file in &files {
+        if file.file_name().is_some_and(|n| n == TABLE_FILE) {
+            if let Err(e) = check_table(file) {
+                errors.push(e);
+            }
+            continue;
+        }
         let skeleton = match Skeleton::load(file) {
             Ok(s) => s,
             Err(e) => {
@@ -71,8 +87,19 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
     }
 }
 
-fn is_point_file(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e == "pts")
+fn is_known(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "pts") || path.file_name().is_some_and(|n| n == TABLE_FILE)
+}
+
+/// A table's rows must name pose files of its folder.
+fn check_table(path: &Path) -> Result<(), String> {
+    let text = read_text(path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let exists =
+        |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
+    IndexTable::parse(&path.display().to_string(), &text, &exists)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// Gathers the known files under `dir`, sorted, so output is deterministic.
@@ -90,7 +117,7 @@ fn collect(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Messages) {
         let is_real_dir = std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir());
         if is_real_dir {
             collect(&path, files, errors);
-        } else if is_point_file(&path) {
+        } else if is_known(&path) {
             files.push(path);
         }
     }

@@ -64,6 +64,12 @@ pub enum Command {
         #[arg(long, default_value_t = 1.0, value_parser = parse_fraction)]
         t: f64,
     },
+    /// Regenerate the demo's content (point files, table, bodies, contact
+    /// sheet) into a folder, deterministically: `ossos author assets`.
+    Author {
+        /// The folder to write (created if missing).
+        out: PathBuf,
+    },
 }
 
 fn parse_fraction(text: &str) -> Result<f64, String> {
@@ -84,6 +90,7 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => transition(&rest, &from, &to, out).map(|()| 0),
         Some(Command::Pose { rest, from, to, t }) => pose(&rest, from.as_deref(), &to, t, out).map(|()| 0),
+        Some(Command::Author { out: dir }) => author(&dir, out).map(|()| 0),
     };
     match result {
         Ok(code) => code,
@@ -147,6 +154,23 @@ fn pose(rest: &Path, from: Option<&Path>, to: &Path, t: f64, out: &mut dyn Write
         ));
     }
     out.write_all(text.as_bytes()).map_err(|e| vec![e.to_string()])
+}
+
+fn author(dir: &Path, out: &mut dyn Write) -> Result<(), Messages> {
+    let written = crate::author::write_assets(dir).map_err(|e| vec![e])?;
+    let triangles: Vec<String> = written
+        .triangles
+        .iter()
+        .map(|(b, t)| format!("{b} {t}"))
+        .collect();
+    writeln!(
+        out,
+        "wrote {} files to {} (triangles: {})",
+        written.files,
+        dir.display(),
+        triangles.join(", ")
+    )
+    .map_err(|e| vec![e.to_string()])
 }
 
 /// A number with 6 decimals; a value that rounds to zero prints as

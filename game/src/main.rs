@@ -1,9 +1,7 @@
 //! `ossos`: the demo and its command line.
 
-mod check;
-mod cli;
-
 use clap::Parser;
+use game::cli;
 
 fn main() {
     let cli = match cli::Cli::try_parse() {

@@ -1,0 +1,8 @@
+//! Ossos, the game: its content loading (point files, transition tables),
+//! the authoring of its assets, and the `ossos` command line.
+
+pub mod author;
+pub mod check;
+pub mod cli;
+pub mod error;
+pub mod table;

@@ -1,0 +1,196 @@
+//! The transition index table (the paper's figure 9(b)): which (from pose,
+//! to pose) pairs a character may ask for, each with its divisor in ticks.
+//! A TOML file, documented in `assets/README.md`:
+//!
+//! ```toml
+//! rest = "rest"          # the reference pose's file stem
+//! [[transition]]         # row 0
+//! from = "idle_a"        # pose file stems, in the table's folder
+//! to = "idle_b"
+//! ticks = 60             # the divisor: steps at the simulation tick
+//! ```
+
+use std::collections::BTreeMap;
+use std::num::NonZeroU32;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{FileError, line_of};
+
+/// The most ticks one transition may take (10 minutes at 60 Hz).
+pub const MAX_TICKS: i64 = 36_000;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableFile {
+    rest: Spanned<String>,
+    #[serde(default)]
+    transition: Vec<RowFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RowFile {
+    from: Spanned<String>,
+    to: Spanned<String>,
+    ticks: Spanned<i64>,
+}
+
+/// One row: a transition a character may ask for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Row {
+    /// Start pose (file stem).
+    pub from: String,
+    /// End pose (file stem).
+    pub to: String,
+    /// Steps at the simulation tick: the paper's divisor.
+    pub ticks: NonZeroU32,
+    /// The line of the row's `from`.
+    pub line: usize,
+}
+
+/// A parsed, checked index table.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IndexTable {
+    /// The reference pose's stem.
+    pub rest: String,
+    /// Rows in file order; a row's index is its position.
+    pub rows: Vec<Row>,
+    by_pair: BTreeMap<(String, String), usize>,
+}
+
+impl IndexTable {
+    /// Parses a table; `pose_exists` says whether a pose stem names a file.
+    ///
+    /// Errors (file and line): TOML syntax, unknown or missing keys, a pose
+    /// that does not exist, ticks outside 1..=[`MAX_TICKS`], a row that
+    /// repeats an earlier (from, to) pair.
+    pub fn parse(
+        path: &str,
+        text: &str,
+        pose_exists: &dyn Fn(&str) -> bool,
+    ) -> Result<IndexTable, FileError> {
+        let at = |offset: usize, message: String| FileError::new(path, line_of(text, offset), message);
+        let file: TableFile = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            at(offset, e.message().trim().to_owned())
+        })?;
+        if !pose_exists(file.rest.get_ref()) {
+            return Err(at(
+                file.rest.span().start,
+                format!("rest pose '{}' has no file", file.rest.get_ref()),
+            ));
+        }
+        let mut rows = Vec::with_capacity(file.transition.len());
+        let mut by_pair = BTreeMap::new();
+        for r in file.transition {
+            for pose in [&r.from, &r.to] {
+                if !pose_exists(pose.get_ref()) {
+                    return Err(at(
+                        pose.span().start,
+                        format!("pose '{}' has no file", pose.get_ref()),
+                    ));
+                }
+            }
+            let ticks = *r.ticks.get_ref();
+            let ticks = u32::try_from(ticks)
+                .ok()
+                .and_then(NonZeroU32::new)
+                .filter(|_| ticks <= MAX_TICKS)
+                .ok_or_else(|| {
+                    at(
+                        r.ticks.span().start,
+                        format!("ticks must be 1 to {MAX_TICKS}, not {ticks}"),
+                    )
+                })?;
+            let line = line_of(text, r.from.span().start);
+            let pair = (r.from.into_inner(), r.to.into_inner());
+            if let Some(&first) = by_pair.get(&pair) {
+                let first: &Row = &rows[first];
+                return Err(FileError::new(
+                    path,
+                    line,
+                    format!(
+                        "transition {} -> {} repeats the row at line {}",
+                        pair.0, pair.1, first.line
+                    ),
+                ));
+            }
+            by_pair.insert(pair.clone(), rows.len());
+            rows.push(Row {
+                from: pair.0,
+                to: pair.1,
+                ticks,
+                line,
+            });
+        }
+        Ok(IndexTable {
+            rest: file.rest.into_inner(),
+            rows,
+            by_pair,
+        })
+    }
+
+    /// The row index of (from, to): the paper's table lookup.
+    #[must_use]
+    pub fn index(&self, from: &str, to: &str) -> Option<usize> {
+        self.by_pair.get(&(from.to_owned(), to.to_owned())).copied()
+    }
+
+    /// Every pose stem the table names, the rest pose included, sorted.
+    #[must_use]
+    pub fn poses(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = std::iter::once(self.rest.as_str())
+            .chain(self.rows.iter().flat_map(|r| [r.from.as_str(), r.to.as_str()]))
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<IndexTable, FileError> {
+        IndexTable::parse("t.toml", text, &|p| ["rest", "a", "b"].contains(&p))
+    }
+
+    const GOOD: &str = "rest = \"rest\"\n\n[[transition]]\nfrom = \"a\"\nto = \"b\"\nticks = 10\n\n[[transition]]\nfrom = \"b\"\nto = \"a\"\nticks = 12\n";
+
+    #[test]
+    fn rows_are_indexed_in_file_order() {
+        let t = parse(GOOD).unwrap();
+        assert_eq!(t.index("a", "b"), Some(0));
+        assert_eq!(t.index("b", "a"), Some(1));
+        assert_eq!(t.index("a", "a"), None);
+        assert_eq!(t.rows[1].ticks.get(), 12);
+        assert_eq!(t.rows[1].line, 9);
+        assert_eq!(t.poses(), vec!["a", "b", "rest"]);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = parse(&GOOD.replace("to = \"b\"", "to = \"c\"")).unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (5, "pose 'c' has no file"));
+        let e = parse(&GOOD.replace("ticks = 12", "ticks = 0")).unwrap_err();
+        assert_eq!(e.line, 11);
+        let e = parse(&GOOD.replace("ticks = 12", "ticks = 99999999999")).unwrap_err();
+        assert_eq!(e.line, 11);
+        let e = parse(&GOOD.replace("from = \"b\"\nto = \"a\"", "from = \"a\"\nto = \"b\"")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.toml:9: transition a -> b repeats the row at line 4"
+        );
+        let e = parse(&GOOD.replace("ticks = 10", "ticks = 10\nspeed = 2")).unwrap_err();
+        assert_eq!(e.line, 7, "{e}");
+        let e = parse("rest = \"rest\"\n[[transition]]\nfrom = \"a\"\n").unwrap_err();
+        assert!(e.message.contains("missing field"), "{e}");
+        let e = parse("rest = \n").unwrap_err();
+        assert_eq!(e.line, 1);
+        let e = parse("rest = \"nope\"\n").unwrap_err();
+        assert_eq!(e.line, 1);
+    }
+}
