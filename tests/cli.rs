@@ -10,6 +10,12 @@ fn data(rel: &str) -> PathBuf {
         .join(rel)
 }
 
+fn model(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/models")
+        .join(rel)
+}
+
 fn table(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../tests/data/tables")
@@ -79,6 +85,37 @@ malformed! {
     a_pose_with_another_parent_names_the_joint: "pose_mismatch/parent_differs.pts" at 3 says "joint 'foot' has parent 'hip' here but 'knee'";
     a_pose_missing_a_joint_names_it: "pose_mismatch/missing_joint.pts" at 2 says "joint 'foot' of the reference skeleton";
     a_pose_with_an_extra_joint_names_it: "pose_mismatch/extra_joint.pts" at 4 says "joint 'toe' is not in the reference skeleton";
+}
+
+macro_rules! malformed_model {
+    ($($test:ident: $file:literal reports $shown:literal at $line:literal says $needle:literal;)*) => {$(
+        #[test]
+        fn $test() {
+            let out = ossos(&["check", &model($file).display().to_string()]);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{err}");
+            assert!(!err.contains("panicked"), "{err}");
+            let prefix = format!("{}:{}: ", model($shown).display(), $line);
+            assert!(err.starts_with(&prefix), "expected `{prefix}...`, got `{err}`");
+            assert!(err.contains($needle), "`{err}` lacks `{}`", $needle);
+        }
+    )*};
+}
+
+malformed_model! {
+    a_part_for_an_unknown_joint_is_named: "unknown_joint.obj" reports "unknown_joint.obj" at 8 says "part 'elbow' names no joint";
+    a_missing_material_library_is_named: "missing_mtl.obj" reports "missing_mtl.obj" at 1 says "cannot read material library 'nothere.mtl'";
+    a_two_number_colour_is_refused_not_panicked_on: "bad_kd.obj" reports "bad_kd.mtl" at 2 says "bad 'Kd': expected 3 numbers, found 2";
+    a_negative_index_out_of_range_is_refused: "negative_index.obj" reports "negative_index.obj" at 8 says "index -9 is out of range";
+    a_face_index_out_of_range_is_refused: "index_out_of_range.obj" reports "index_out_of_range.obj" at 8 says "index 4 is out of range";
+    an_object_without_faces_is_refused: "no_faces.obj" reports "no_faces.obj" at 5 says "object 'knee' has no faces";
+    attribute_arrays_of_the_wrong_length_are_refused: "mixed_normals.obj" reports "mixed_normals.obj" at 6 says "6 normal numbers for 3 vertices";
+}
+
+#[test]
+fn a_model_without_normals_loads_with_computed_ones() {
+    let out = ossos(&["check", &model("no_normals.obj").display().to_string()]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
 }
 
 #[test]

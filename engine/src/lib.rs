@@ -12,16 +12,25 @@
 //!   composition (D4, D7).
 //! - [`reference`]: the paper's recursive algorithm followed literally
 //!   (*RenderizaModelo*, *PropagaRotação*), the oracle of every fast path (D8).
+//! - [`model`]: models of rigid parts on joints (D5), their own proportions
+//!   (D6) and optional soft skins, read from OBJ + MTL + point files.
+//! - [`animate`]: the fast path (D8): f32 key frames, local-to-model, the
+//!   matrix palette, rigid, linear-blend and dual-quaternion skinning.
 //!
 //! Coordinates (D1): right-handed, Y up, metres; a character in its
-//! reference pose faces +Z. The data path is f64.
+//! reference pose faces +Z. The data path is f64; the per-frame fast path
+//! is f32.
 
+pub mod animate;
+pub mod error;
+pub mod model;
 pub mod pose;
 pub mod reference;
 pub mod rotation;
 pub mod skeleton;
 pub mod transition;
 
+pub use error::FileError;
 pub use pose::Pose;
 pub use skeleton::{Joint, JointId, PointErrorKind, PointFileError, Skeleton};
 pub use transition::{KeyFrame, Transition};

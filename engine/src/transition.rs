@@ -85,6 +85,23 @@ impl Transition {
         }
     }
 
+    /// The same transition for a model of other proportions (D6): joint `j`
+    /// of the model takes the rotations of joint `map[j]` of this
+    /// transition's skeleton, and the root offsets scale by `root_scale`.
+    ///
+    /// # Panics
+    /// If `map` names a joint this transition lacks.
+    #[must_use]
+    pub fn retarget(&self, map: &[crate::JointId], root_scale: f64) -> Transition {
+        let from: Vec<DQuat> = map.iter().map(|&s| self.from[s]).collect();
+        let to = Pose {
+            name: String::new(),
+            locals: map.iter().map(|&s| self.to[s]).collect(),
+            root_offset: self.root_to * root_scale,
+        };
+        Transition::from_current(&from, self.root_from * root_scale, &to, self.divisor)
+    }
+
     /// One key frame per joint, indexed by [`JointId`](crate::JointId).
     #[must_use]
     pub fn keyframes(&self) -> &[KeyFrame] {

@@ -1,6 +1,7 @@
 //! `ossos check`: validates every file it is pointed at, and every file it
-//! knows inside the folders it is pointed at: point files (`.pts`) and
-//! transition tables (`table.toml`).
+//! knows inside the folders it is pointed at: point files (`.pts`),
+//! transition tables (`table.toml`), models (`.obj` with the `.pts` of the
+//! same stem) and body definitions (`body.toml`).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -8,13 +9,19 @@ use std::path::{Path, PathBuf};
 
 use engine::Skeleton;
 
+use engine::model::Model;
+
 use crate::cli::Messages;
+use crate::content::load_body;
 use crate::error::read_text;
 use crate::table::IndexTable;
 
 /// The name of a transition index table: its poses are the point files of
 /// its folder.
 pub const TABLE_FILE: &str = "table.toml";
+
+/// The name of a body definition: a model bound to a skeleton.
+pub const BODY_FILE: &str = "body.toml";
 
 /// Largest text file `check` reads (and the game loads).
 pub const MAX_TEXT_BYTES: u64 = 16 << 20;
@@ -44,15 +51,28 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             files.push(path.clone());
         } else {
             errors.push(format!(
-                "{}:0: not a file ossos checks: expected a .pts point file, a {TABLE_FILE} or a folder",
+                "{}:0: not a file ossos checks: expected a .pts point file, a .obj model, a {TABLE_FILE}, a {BODY_FILE} or a folder",
                 path.display()
             ));
         }
     }
     let mut rests: BTreeMap<PathBuf, Option<Skeleton>> = BTreeMap::new();
     for file in &files {
-        if file.file_name().is_some_and(|n| n == TABLE_FILE) {
-            if let Err(e) = check_table(file) {
+        let other = if file.file_name().is_some_and(|n| n == TABLE_FILE) {
+            Some(check_table(file))
+        } else if file.file_name().is_some_and(|n| n == BODY_FILE) {
+            Some(load_body(file).map(|_| ()).map_err(|e| e.to_string()))
+        } else if file.extension().is_some_and(|e| e == "obj") {
+            Some(
+                Model::load(file, &file.with_extension("pts"))
+                    .map(|_| ())
+                    .map_err(|e| e.to_string()),
+            )
+        } else {
+            None
+        };
+        if let Some(result) = other {
+            if let Err(e) = result {
                 errors.push(e);
             }
             continue;
@@ -88,7 +108,10 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
 }
 
 fn is_known(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e == "pts") || path.file_name().is_some_and(|n| n == TABLE_FILE)
+    path.extension().is_some_and(|e| e == "pts" || e == "obj")
+        || path
+            .file_name()
+            .is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)
 }
 
 /// A table's rows must name pose files of its folder.

@@ -4,5 +4,6 @@
 pub mod author;
 pub mod check;
 pub mod cli;
+pub mod content;
 pub mod error;
 pub mod table;

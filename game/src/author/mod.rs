@@ -132,6 +132,28 @@ fn table_text(rows: &[(&str, &str, u32)]) -> String {
     s
 }
 
+fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
+    let mut labels: Vec<&str> = parts
+        .iter()
+        .filter_map(|p| p.name.split_once('.').map(|(_, l)| l))
+        .collect();
+    labels.sort_unstable();
+    labels.dedup();
+    let wears: Vec<String> = labels
+        .iter()
+        .filter(|l| shows_by_default(spec, &format!("x.{l}")))
+        .map(|l| format!("\"{l}\""))
+        .collect();
+    format!(
+        "# {HEADER}\n# {about}\nskeleton = \"../../skeleton/rest.pts\"\nmodel = \"{name}.obj\"\npoints = \"{name}.pts\"\n\
+         # Swappable parts (JOINT.LABEL objects) worn by default; the model also has: {all}.\nwears = [{wears}]\n",
+        about = spec.about,
+        name = spec.name,
+        all = labels.join(", "),
+        wears = wears.join(", "),
+    )
+}
+
 /// What [`write_assets`] wrote, for its summary line.
 #[derive(Debug, Default)]
 pub struct Written {
@@ -195,6 +217,10 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
         put(
             format!("bodies/{name}/{name}.mtl"),
             mtl_text(&header, &bodies::materials(spec)).as_bytes(),
+        )?;
+        put(
+            format!("bodies/{name}/body.toml"),
+            body_text(spec, &parts).as_bytes(),
         )?;
         written
             .triangles

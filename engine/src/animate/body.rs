@@ -1,0 +1,170 @@
+//! A body (a model bound to a skeleton, D6) and one character's animation
+//! state on it: its rotations, palette, worn parts and skinned vertices.
+
+use glam::{Affine3A, Quat, Vec3};
+
+use super::skin::{RigidVertices, SkinVertices, Skinned, skin_dual_quat, skin_linear, skin_rigid};
+use super::{JobError, Keys, LocalToModel, Rig, joint_map};
+use crate::Transition;
+use crate::error::FileError;
+use crate::model::Model;
+use crate::skeleton::{JointId, Skeleton};
+
+/// A model bound to the skeleton whose poses drive it: what every
+/// character of this body shares. Built once; never changes.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The model.
+    pub model: Model,
+    /// Its compiled skeleton (its own proportions).
+    pub rig: Rig,
+    /// Its rigid vertices in the fast path's layout.
+    pub rigid: RigidVertices,
+    /// Its soft skin, if any.
+    pub skin: Option<SkinVertices>,
+    /// Model joint → skeleton joint.
+    pub map: Vec<JointId>,
+    /// The model's hip height over the skeleton's (D6's root-offset scale).
+    pub root_scale: f64,
+}
+
+impl Body {
+    /// Binds `model` to `skeleton`. Fails, naming the model's point file,
+    /// unless it has the skeleton's joints with the same parents.
+    pub fn new(model: Model, skeleton: &Skeleton) -> Result<Body, FileError> {
+        let map = joint_map(&model.skeleton, skeleton)?;
+        let hip = |s: &Skeleton| s.joints()[s.root()].rest.y;
+        let root_scale = if hip(skeleton).abs() > 1e-9 {
+            hip(&model.skeleton) / hip(skeleton)
+        } else {
+            1.0
+        };
+        Ok(Body {
+            rig: Rig::new(&model.skeleton),
+            rigid: RigidVertices::from_model(&model),
+            skin: model.skin.as_ref().map(SkinVertices::from_skin),
+            map,
+            root_scale,
+            model,
+        })
+    }
+
+    /// The key frames of a skeleton transition handed to this body's joints.
+    #[must_use]
+    pub fn keys(&self, transition: &Transition) -> Keys {
+        Keys::new(transition, &self.map, self.root_scale)
+    }
+}
+
+/// How a soft skin is blended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SkinMode {
+    /// Linear blend skinning.
+    #[default]
+    Linear,
+    /// Dual-quaternion skinning (keeps volume under twists).
+    DualQuaternion,
+}
+
+/// One character's animation state on a body. Every buffer is sized at
+/// creation; posing, skinning and swapping parts allocate nothing.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Local rotations by model joint.
+    pub locals: Vec<Quat>,
+    /// World rotations.
+    pub worlds: Vec<Quat>,
+    /// Joint positions.
+    pub positions: Vec<Vec3>,
+    /// The matrix palette.
+    pub matrices: Vec<Affine3A>,
+    /// Which parts show (base parts always; labelled parts while worn).
+    pub visible: Vec<bool>,
+    /// Skinned rigid vertices (those of hidden parts are stale).
+    pub skinned: Skinned,
+    /// Skinned soft skin.
+    pub skinned_skin: Skinned,
+    /// How the soft skin blends.
+    pub skin_mode: SkinMode,
+}
+
+impl Figure {
+    /// A figure in the body's reference pose, wearing only base parts.
+    #[must_use]
+    pub fn new(body: &Body) -> Figure {
+        let n = body.rig.len();
+        let mut f = Figure {
+            locals: vec![Quat::IDENTITY; n],
+            worlds: vec![Quat::IDENTITY; n],
+            positions: vec![Vec3::ZERO; n],
+            matrices: vec![Affine3A::IDENTITY; n],
+            visible: body.model.parts.iter().map(|p| p.label.is_none()).collect(),
+            skinned: Skinned::with_len(body.rigid.len()),
+            skinned_skin: Skinned::with_len(body.skin.as_ref().map_or(0, SkinVertices::len)),
+            skin_mode: SkinMode::Linear,
+        };
+        // The reference pose: identities, no offset; cannot fail (sizes
+        // come from the body).
+        let _ = f.update_palette(body, Vec3::ZERO);
+        f
+    }
+
+    /// Puts on (`on`) or takes off every part labelled `label`: a part
+    /// swap (the paper's attaching and detaching of *partes do corpo*).
+    /// Takes effect at the next [`skin`](Self::skin); allocates nothing.
+    /// Returns how many parts changed.
+    pub fn wear(&mut self, body: &Body, label: &str, on: bool) -> usize {
+        let mut changed = 0;
+        for (v, part) in self.visible.iter_mut().zip(&body.model.parts) {
+            if part.label.as_deref() == Some(label) && *v != on {
+                *v = on;
+                changed += 1;
+            }
+        }
+        changed
+    }
+
+    /// Whether `label` is worn.
+    #[must_use]
+    pub fn wears(&self, body: &Body, label: &str) -> bool {
+        self.visible
+            .iter()
+            .zip(&body.model.parts)
+            .any(|(v, p)| *v && p.label.as_deref() == Some(label))
+    }
+
+    /// Poses the figure at fraction `t` of `keys` (from [`Body::keys`]):
+    /// local rotations, then world rotations, joint positions and palette.
+    pub fn pose(&mut self, body: &Body, keys: &Keys, t: f32) -> Result<(), JobError> {
+        let root = keys.sample(t, &mut self.locals)?;
+        self.update_palette(body, root)
+    }
+
+    /// Recomputes worlds, positions and palette from the current locals.
+    pub fn update_palette(&mut self, body: &Body, root_offset: Vec3) -> Result<(), JobError> {
+        LocalToModel {
+            rig: &body.rig,
+            locals: &self.locals,
+            root_offset,
+            worlds: &mut self.worlds,
+            positions: &mut self.positions,
+            matrices: &mut self.matrices,
+        }
+        .run()
+    }
+
+    /// Skins the visible rigid parts and the soft skin with the current
+    /// palette.
+    pub fn skin(&mut self, body: &Body) -> Result<(), JobError> {
+        skin_rigid(&body.rigid, &self.matrices, &self.visible, &mut self.skinned)?;
+        if let Some(skin) = &body.skin {
+            match self.skin_mode {
+                SkinMode::Linear => skin_linear(skin, &self.matrices, &mut self.skinned_skin)?,
+                SkinMode::DualQuaternion => {
+                    skin_dual_quat(skin, &self.worlds, &self.matrices, &mut self.skinned_skin)?
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,206 @@
+//! The fast path (D8): quaternions, one model matrix per joint, batched
+//! skinning over contiguous arrays. Every job takes explicit inputs and
+//! writes caller-owned outputs; none allocates.
+//!
+//! Per frame, per character: [`Keys::sample`] (local rotations at a step of
+//! a transition), [`LocalToModel::run`] (world rotations, joint positions
+//! and the matrix palette), then [`skin::skin_rigid`] for rigid parts and
+//! [`skin::skin_linear`] / [`skin::skin_dual_quat`] for soft skins, on the
+//! CPU; or the palette goes to the GPU.
+
+mod body;
+mod rig;
+pub mod skin;
+
+use glam::{Affine3A, Mat3A, Quat, Vec3, Vec3A};
+
+pub use body::{Body, Figure, SkinMode};
+pub use rig::{Keys, NO_PARENT, Rig, joint_map, sin_cos_quarter_turn};
+
+/// A job refused its inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum JobError {
+    /// A slice has the wrong length.
+    #[error("{what}: expected {expected} elements, got {got}")]
+    Length {
+        /// Which input or output.
+        what: &'static str,
+        /// The length it needs.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
+}
+
+impl JobError {
+    /// `Ok` when `got == expected`.
+    pub fn check(what: &'static str, expected: usize, got: usize) -> Result<(), JobError> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(JobError::Length { what, expected, got })
+        }
+    }
+}
+
+/// Local rotations to model space (ozz's `LocalToModelJob`): one pass over
+/// the rig's parents-first order.
+///
+/// For each joint: `W(j) = W(parent) · L(j)`; `pos(j) = pos(parent) +
+/// W(j) · bone(j)`, the root at `rest(root) + root_offset`; and the matrix
+/// that moves the bone's parts (D5), `M(j) v = pos(parent) + W(j) · (v −
+/// rest(parent))` (for the root, its own position and rest).
+#[derive(Debug)]
+pub struct LocalToModel<'a> {
+    /// The model's compiled skeleton.
+    pub rig: &'a Rig,
+    /// Local rotations by joint (unit quaternions).
+    pub locals: &'a [Quat],
+    /// The root's offset from its reference position.
+    pub root_offset: Vec3,
+    /// Out: world rotations by joint.
+    pub worlds: &'a mut [Quat],
+    /// Out: joint positions by joint.
+    pub positions: &'a mut [Vec3],
+    /// Out: the matrix palette by joint.
+    pub matrices: &'a mut [Affine3A],
+}
+
+impl LocalToModel<'_> {
+    /// Runs the job. Fails, writing nothing, if a slice's length is not
+    /// the rig's joint count.
+    pub fn run(self) -> Result<(), JobError> {
+        let n = self.rig.len();
+        JobError::check("locals", n, self.locals.len())?;
+        JobError::check("worlds", n, self.worlds.len())?;
+        JobError::check("positions", n, self.positions.len())?;
+        JobError::check("matrices", n, self.matrices.len())?;
+        let (parents, rest, bones) = (self.rig.parents(), self.rig.rest(), self.rig.bones());
+        let palette = |world: Quat, pivot_now: Vec3, pivot_rest: Vec3| {
+            let rotation = Mat3A::from_quat(world);
+            Affine3A {
+                matrix3: rotation,
+                translation: Vec3A::from(pivot_now) - rotation * Vec3A::from(pivot_rest),
+            }
+        };
+        // The order starts at the root (a preorder), so the loop over the
+        // rest has no branch.
+        let root = self.rig.root();
+        self.worlds[root] = self.locals[root];
+        self.positions[root] = rest[root] + self.root_offset;
+        self.matrices[root] = palette(self.worlds[root], self.positions[root], rest[root]);
+        for &j in &self.rig.order()[1..] {
+            let j = usize::from(j);
+            let p = usize::from(parents[j]);
+            let world = self.worlds[p] * self.locals[j];
+            self.worlds[j] = world;
+            self.positions[j] = self.positions[p] + world * bones[j];
+            self.matrices[j] = palette(world, self.positions[p], rest[p]);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::joint_positions;
+    use crate::skeleton::Skeleton;
+    use crate::{Pose, Transition};
+    use glam::{DQuat, DVec3};
+    use std::num::NonZeroU32;
+
+    #[test]
+    fn refuses_wrong_lengths() {
+        let s = Skeleton::parse("r.pts", b"a - 0 1 0\nb a 0 2 0\n").unwrap();
+        let rig = Rig::new(&s);
+        let locals = [Quat::IDENTITY; 2];
+        let (mut w, mut p, mut m) = ([Quat::IDENTITY; 2], [Vec3::ZERO; 1], [Affine3A::IDENTITY; 2]);
+        let e = LocalToModel {
+            rig: &rig,
+            locals: &locals,
+            root_offset: Vec3::ZERO,
+            worlds: &mut w,
+            positions: &mut p,
+            matrices: &mut m,
+        }
+        .run();
+        assert_eq!(
+            e,
+            Err(JobError::Length {
+                what: "positions",
+                expected: 2,
+                got: 1
+            })
+        );
+    }
+
+    /// The paper's example at half way, on the fast path.
+    #[test]
+    fn worked_example_on_the_fast_path() {
+        let rest = Skeleton::parse("rest.pts", b"j1 - 0 0 0\nj2 j1 0 1 0\nj3 j2 0 2 0\n").unwrap();
+        let b = Skeleton::parse("b.pts", b"j1 - 0 0 0\nj2 j1 1 0 0\nj3 j2 1 0 1\n").unwrap();
+        let b = Pose::from_skeleton(&rest, &b).unwrap();
+        let tr = Transition::between(&Pose::rest(&rest), &b, NonZeroU32::new(2).unwrap());
+        let keys = Keys::new(&tr, &[0, 1, 2], 1.0);
+        let rig = Rig::new(&rest);
+        let mut locals = [Quat::IDENTITY; 3];
+        let root = keys.step(1, &mut locals).unwrap();
+        let (mut w, mut p, mut m) = ([Quat::IDENTITY; 3], [Vec3::ZERO; 3], [Affine3A::IDENTITY; 3]);
+        LocalToModel {
+            rig: &rig,
+            locals: &locals,
+            root_offset: root,
+            worlds: &mut w,
+            positions: &mut p,
+            matrices: &mut m,
+        }
+        .run()
+        .unwrap();
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        assert!((p[1] - Vec3::new(h, h, 0.0)).length() < 1e-6);
+        assert!((p[2] - Vec3::new(0.5 + h, 0.5 + h, h)).length() < 1e-6);
+        // The matrix of j3 moves its rest point onto its position.
+        assert!((m[2].transform_point3(Vec3::new(0.0, 2.0, 0.0)) - p[2]).length() < 1e-6);
+    }
+
+    #[test]
+    fn agrees_with_the_f64_kinematics() {
+        let rest = Skeleton::parse(
+            "r.pts",
+            b"h - 0 1 0\ns h 0 1.5 0.1\na s 0.4 1.4 0\nb a 0.6 1.0 0.2\n",
+        )
+        .unwrap();
+        let pose = Skeleton::parse(
+            "p.pts",
+            b"h - 0.3 0.9 0\ns h 0.5 1.3 0.3\na s 0.7 1.0 0.1\nb a 0.2 1.2 0.3\n",
+        )
+        .unwrap();
+        let pose = Pose::from_skeleton(&rest, &pose).unwrap();
+        let tr = Transition::between(&Pose::rest(&rest), &pose, NonZeroU32::new(7).unwrap());
+        let keys = Keys::new(&tr, &[0, 1, 2, 3], 1.0);
+        let rig = Rig::new(&rest);
+        for k in 0..=7 {
+            let mut locals = [Quat::IDENTITY; 4];
+            let root = keys.step(k, &mut locals).unwrap();
+            let (mut w, mut p, mut m) = ([Quat::IDENTITY; 4], [Vec3::ZERO; 4], [Affine3A::IDENTITY; 4]);
+            LocalToModel {
+                rig: &rig,
+                locals: &locals,
+                root_offset: root,
+                worlds: &mut w,
+                positions: &mut p,
+                matrices: &mut m,
+            }
+            .run()
+            .unwrap();
+            let mut l64 = [DQuat::IDENTITY; 4];
+            let r64 = tr.step(k, &mut l64);
+            let (mut w64, mut p64) = ([DQuat::IDENTITY; 4], [DVec3::ZERO; 4]);
+            joint_positions(&rest, &l64, r64, &mut w64, &mut p64);
+            for (a, b) in p.iter().zip(&p64) {
+                assert!((a.as_dvec3() - *b).length() < 2e-6, "step {k}: {a} vs {b}");
+            }
+        }
+    }
+}

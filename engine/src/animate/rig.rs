@@ -1,0 +1,255 @@
+//! The fast path's view of a skeleton (f32, flat arrays) and the key frames
+//! of one transition handed to a model's joints.
+
+use std::num::NonZeroU32;
+
+use glam::{Quat, Vec3};
+
+use super::JobError;
+use crate::Transition;
+use crate::error::FileError;
+use crate::skeleton::{JointId, Skeleton};
+
+/// Parent of the root in [`Rig::parents`].
+pub const NO_PARENT: u16 = u16::MAX;
+
+/// A skeleton compiled for per-frame work: parents-first order, parents,
+/// rest positions and rest bones, as flat f32 arrays indexed by
+/// [`JointId`]. Built once per model; never changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rig {
+    order: Vec<u16>,
+    parents: Vec<u16>,
+    rest: Vec<Vec3>,
+    bones: Vec<Vec3>,
+    root: u16,
+}
+
+impl Rig {
+    /// Compiles `skeleton` (at most [`MAX_JOINTS`](crate::skeleton::MAX_JOINTS)
+    /// joints, so indices fit `u16`).
+    #[must_use]
+    pub fn new(skeleton: &Skeleton) -> Rig {
+        let joints = skeleton.joints();
+        Rig {
+            order: skeleton.order().iter().map(|&j| j as u16).collect(),
+            parents: joints
+                .iter()
+                .map(|j| j.parent.map_or(NO_PARENT, |p| p as u16))
+                .collect(),
+            rest: joints.iter().map(|j| j.rest.as_vec3()).collect(),
+            bones: (0..joints.len()).map(|j| skeleton.bone(j).as_vec3()).collect(),
+            root: skeleton.root() as u16,
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.parents.len()
+    }
+
+    /// Always false: a rig has its root. Present for clippy.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.parents.is_empty()
+    }
+
+    /// Joints, parents first.
+    #[must_use]
+    pub fn order(&self) -> &[u16] {
+        &self.order
+    }
+
+    /// Parent of each joint; [`NO_PARENT`] for the root.
+    #[must_use]
+    pub fn parents(&self) -> &[u16] {
+        &self.parents
+    }
+
+    /// Reference positions.
+    #[must_use]
+    pub fn rest(&self) -> &[Vec3] {
+        &self.rest
+    }
+
+    /// Reference bones `rest(j) − rest(parent)` (zero for the root).
+    #[must_use]
+    pub fn bones(&self) -> &[Vec3] {
+        &self.bones
+    }
+
+    /// The root joint.
+    #[must_use]
+    pub fn root(&self) -> usize {
+        usize::from(self.root)
+    }
+
+    /// The root's reference height, the measure of D6's root-offset scale.
+    #[must_use]
+    pub fn hip_height(&self) -> f32 {
+        self.rest[usize::from(self.root)].y
+    }
+}
+
+/// For each joint of `model`, the joint of `skeleton` with its name: how
+/// rotations pass from a skeleton to a model of other proportions (D6).
+///
+/// Fails, naming the model's point file and line, unless the model has the
+/// skeleton's joints with the same parents.
+pub fn joint_map(model: &Skeleton, skeleton: &Skeleton) -> Result<Vec<JointId>, FileError> {
+    skeleton.positions_of(model)?;
+    Ok(model
+        .joints()
+        .iter()
+        .map(|j| skeleton.find(&j.name).unwrap_or(skeleton.root()))
+        .collect())
+}
+
+/// The key frames of one transition handed to a model's joints (the
+/// paper's structure creation), as flat f32 arrays indexed by the model's
+/// [`JointId`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Keys {
+    from: Vec<Quat>,
+    to: Vec<Quat>,
+    axes: Vec<Vec3>,
+    half_angles: Vec<f32>,
+    root_from: Vec3,
+    root_to: Vec3,
+    divisor: NonZeroU32,
+}
+
+impl Keys {
+    /// The key frames of `transition` (over the skeleton's joints) for a
+    /// model whose joint `j` is the skeleton's `map[j]` ([`joint_map`]), its
+    /// root offsets scaled by `root_scale` (the model's hip height over the
+    /// skeleton's, D6).
+    ///
+    /// # Panics
+    /// If `map` names a joint the transition lacks.
+    #[must_use]
+    pub fn new(transition: &Transition, map: &[JointId], root_scale: f64) -> Keys {
+        let kf = transition.keyframes();
+        Keys {
+            from: map
+                .iter()
+                .map(|&s| transition.from_locals()[s].as_quat())
+                .collect(),
+            to: map.iter().map(|&s| transition.to_locals()[s].as_quat()).collect(),
+            axes: map.iter().map(|&s| kf[s].axis.as_vec3()).collect(),
+            half_angles: map.iter().map(|&s| (kf[s].angle * 0.5) as f32).collect(),
+            root_from: (transition.root_offset_at(0.0) * root_scale).as_vec3(),
+            root_to: (transition.root_offset_at(1.0) * root_scale).as_vec3(),
+            divisor: transition.divisor(),
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.from.len()
+    }
+
+    /// Always false for keys of a real skeleton. Present for clippy.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.from.is_empty()
+    }
+
+    /// The paper's divisor.
+    #[must_use]
+    pub fn divisor(&self) -> NonZeroU32 {
+        self.divisor
+    }
+
+    /// The local rotations at fraction `t` (clamped to `[0, 1]`; NaN gives
+    /// 0) into `out`; returns the root offset. `L(j) = L_A(j) · rot(axis,
+    /// t·angle)`, with `t = 1` exactly B's rotations (D4, D7). Allocates
+    /// nothing.
+    pub fn sample(&self, t: f32, out: &mut [Quat]) -> Result<Vec3, JobError> {
+        JobError::check("locals", self.from.len(), out.len())?;
+        if t >= 1.0 {
+            out.copy_from_slice(&self.to);
+            return Ok(self.root_to);
+        }
+        let t = if t > 0.0 { t } else { 0.0 };
+        for (((o, a), axis), &h) in out
+            .iter_mut()
+            .zip(&self.from)
+            .zip(&self.axes)
+            .zip(&self.half_angles)
+        {
+            let (s, c) = sin_cos_quarter_turn(t * h);
+            *o = *a * Quat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c);
+        }
+        Ok(self.root_from.lerp(self.root_to, t))
+    }
+
+    /// [`sample`](Self::sample) at step `k` of the divisor (the paper's
+    /// `contador`).
+    pub fn step(&self, k: u32, out: &mut [Quat]) -> Result<Vec3, JobError> {
+        let n = self.divisor.get();
+        self.sample(k.min(n) as f32 / n as f32, out)
+    }
+}
+
+/// `(sin x, cos x)` for `x` in `[0, π/2]` (half of an angle in `[0, π]`),
+/// by Taylor polynomials to x¹³ and x¹⁴: within 6e-8 of the true values
+/// there, and without a libm call.
+#[must_use]
+#[inline]
+pub fn sin_cos_quarter_turn(x: f32) -> (f32, f32) {
+    let x2 = x * x;
+    let s = x
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0
+                    + x2 * (-1.0 / 5040.0
+                        + x2 * (1.0 / 362_880.0 + x2 * (-1.0 / 39_916_800.0 + x2 / 6_227_020_800.0))))));
+    let c = 1.0
+        + x2 * (-0.5
+            + x2 * (1.0 / 24.0
+                + x2 * (-1.0 / 720.0
+                    + x2 * (1.0 / 40_320.0
+                        + x2 * (-1.0 / 3_628_800.0 + x2 * (1.0 / 479_001_600.0 - x2 / 87_178_291_200.0))))));
+    (s, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polynomial_sin_cos_is_accurate_over_a_quarter_turn() {
+        let mut worst = 0.0f64;
+        for i in 0..=10_000 {
+            let x = std::f64::consts::FRAC_PI_2 * f64::from(i) / 10_000.0;
+            let (s, c) = sin_cos_quarter_turn(x as f32);
+            worst = worst
+                .max((f64::from(s) - x.sin()).abs())
+                .max((f64::from(c) - x.cos()).abs());
+        }
+        assert!(worst < 2e-7, "{worst}");
+    }
+
+    #[test]
+    fn rig_mirrors_the_skeleton() {
+        let s = Skeleton::parse("r.pts", b"b a 0 2 0\na - 0 1 0\n").unwrap();
+        let rig = Rig::new(&s);
+        assert_eq!(rig.root(), 1);
+        assert_eq!(rig.parents(), &[1, NO_PARENT]);
+        assert_eq!(rig.order(), &[1, 0]);
+        assert_eq!(rig.bones()[0], Vec3::Y);
+        assert_eq!(rig.hip_height(), 1.0);
+    }
+
+    #[test]
+    fn maps_joints_by_name_and_refuses_other_skeletons() {
+        let skel = Skeleton::parse("s.pts", b"a - 0 1 0\nb a 0 2 0\nc b 0 3 0\n").unwrap();
+        let model = Skeleton::parse("m.pts", b"c b 0 5 0\na - 0 1 0\nb a 0 3 0\n").unwrap();
+        assert_eq!(joint_map(&model, &skel).unwrap(), vec![2, 0, 1]);
+        let other = Skeleton::parse("o.pts", b"a - 0 1 0\nb a 0 2 0\n").unwrap();
+        assert!(joint_map(&other, &skel).is_err());
+    }
+}
