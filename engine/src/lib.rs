@@ -16,6 +16,8 @@
 //!   (D6) and optional soft skins, read from OBJ + MTL + point files.
 //! - [`animate`]: the fast path (D8): f32 key frames, local-to-model, the
 //!   matrix palette, rigid, linear-blend and dual-quaternion skinning.
+//! - [`render`] (feature `render`): the wgpu renderer, windowed or headless,
+//!   with GPU skinning.
 //!
 //! Coordinates (D1): right-handed, Y up, metres; a character in its
 //! reference pose faces +Z. The data path is f64; the per-frame fast path
@@ -26,6 +28,8 @@ pub mod error;
 pub mod model;
 pub mod pose;
 pub mod reference;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod rotation;
 pub mod skeleton;
 pub mod transition;

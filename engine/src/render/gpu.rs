@@ -1,0 +1,196 @@
+//! Devices and targets: finding an adapter (with a clear error when there
+//! is none), an offscreen colour target and its read-back to RGBA bytes,
+//! and PNG output.
+
+use std::path::Path;
+
+/// Why rendering could not start or finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter: names what was tried.
+    #[error("no graphics adapter found (tried backends {backends}): {reason}")]
+    NoAdapter {
+        /// The backends asked for.
+        backends: String,
+        /// wgpu's reason.
+        reason: String,
+    },
+    /// The adapter refused a device.
+    #[error("the adapter refused a device: {0}")]
+    Device(String),
+    /// A surface could not be made for the window.
+    #[error("cannot render to the window: {0}")]
+    Surface(String),
+    /// Reading the frame back failed.
+    #[error("cannot read the frame back: {0}")]
+    Readback(String),
+    /// Writing a file failed.
+    #[error("{path}:0: cannot write: {message}")]
+    Write {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}
+
+/// The colour format of every target (linear shading, sRGB storage).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// An instance honouring `WGPU_BACKEND` (e.g. `vulkan`, `gl`), Vulkan and
+/// GL otherwise.
+#[must_use]
+pub fn instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
+    }
+    wgpu::Instance::new(desc)
+}
+
+/// An adapter (for `surface` when given) and a device on it.
+pub fn device(
+    instance: &wgpu::Instance,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
+    let backends = std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan, gl".to_owned());
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: surface,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| RenderError::NoAdapter {
+        backends,
+        reason: e.to_string(),
+    })?;
+    let limits = wgpu::Limits {
+        max_storage_buffer_binding_size: adapter.limits().max_storage_buffer_binding_size,
+        max_buffer_size: adapter.limits().max_buffer_size,
+        ..wgpu::Limits::downlevel_defaults()
+    };
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("ossos"),
+        required_limits: limits,
+        ..wgpu::DeviceDescriptor::default()
+    }))
+    .map_err(|e| RenderError::Device(e.to_string()))?;
+    Ok((adapter, device, queue))
+}
+
+/// An offscreen colour target with a buffer to read it back.
+pub struct Offscreen {
+    /// The texture rendered into.
+    pub texture: wgpu::Texture,
+    /// Its view.
+    pub view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+}
+
+impl Offscreen {
+    /// A `width` × `height` target.
+    #[must_use]
+    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Offscreen {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Offscreen {
+            texture,
+            view,
+            readback,
+            width,
+            height,
+            padded_row,
+        }
+    }
+
+    /// Width and height.
+    #[must_use]
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Copies the target to memory: RGBA8 (sRGB), rows top to bottom.
+    pub fn read(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit([enc.finish()]);
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut out = Vec::with_capacity((self.width * self.height * 4) as usize);
+        {
+            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+            for row in data.chunks(self.padded_row as usize).take(self.height as usize) {
+                out.extend_from_slice(&row[..(self.width * 4) as usize]);
+            }
+        }
+        self.readback.unmap();
+        Ok(out)
+    }
+}
+
+/// Writes RGBA8 pixels as a PNG.
+pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<(), RenderError> {
+    let err = |m: String| RenderError::Write {
+        path: path.display().to_string(),
+        message: m,
+    };
+    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(|e| err(e.to_string()))?;
+    w.write_image_data(rgba).map_err(|e| err(e.to_string()))?;
+    w.finish().map_err(|e| err(e.to_string()))
+}

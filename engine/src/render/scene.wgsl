@@ -1,0 +1,191 @@
+// Ossos scene shader: GPU skinning from a per-joint matrix palette in a
+// storage buffer (no fixed joint cap), one directional light with a shadow
+// map, ambient light, per-part colours; a tiled ground; overlay lines.
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    light_view_proj: mat4x4<f32>,
+    // xyz: direction the light travels (unit); w: ambient.
+    light_dir: vec4<f32>,
+    eye: vec4<f32>,
+};
+
+// One drawn character: where its palette starts, which parts show.
+struct Instance {
+    palette_base: u32,
+    mask_lo: u32,
+    mask_hi: u32,
+    highlight: u32,
+};
+
+@group(0) @binding(0) var<uniform> g: Globals;
+@group(0) @binding(1) var<storage, read> palette: array<mat4x4<f32>>;
+@group(0) @binding(2) var<storage, read> instances: array<Instance>;
+@group(1) @binding(0) var shadow_map: texture_depth_2d;
+@group(1) @binding(1) var shadow_sampler: sampler_comparison;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec3<f32>,
+    @location(3) joints: vec4<u32>,
+    @location(4) weights: vec4<f32>,
+    @location(5) part: u32,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec3<f32>,
+};
+
+fn visible(inst: Instance, part: u32) -> bool {
+    if part < 32u {
+        return ((inst.mask_lo >> part) & 1u) == 1u;
+    }
+    return ((inst.mask_hi >> (part - 32u)) & 1u) == 1u;
+}
+
+// Linear blend of up to four joints' matrices (a rigid part has one weight of 1).
+fn skin_matrix(inst: Instance, v: VertexIn) -> mat4x4<f32> {
+    let b = inst.palette_base;
+    var m = palette[b + v.joints.x] * v.weights.x;
+    if v.weights.y > 0.0 {
+        m = m + palette[b + v.joints.y] * v.weights.y;
+    }
+    if v.weights.z > 0.0 {
+        m = m + palette[b + v.joints.z] * v.weights.z;
+    }
+    if v.weights.w > 0.0 {
+        m = m + palette[b + v.joints.w] * v.weights.w;
+    }
+    return m;
+}
+
+@vertex
+fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
+    let inst = instances[instance];
+    var out: VertexOut;
+    if !visible(inst, v.part) {
+        // Outside the clip volume: the part's triangles are dropped.
+        out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
+        out.world = vec3<f32>(0.0);
+        out.normal = vec3<f32>(0.0, 1.0, 0.0);
+        out.color = vec3<f32>(0.0);
+        return out;
+    }
+    let m = skin_matrix(inst, v);
+    let world = (m * vec4<f32>(v.position, 1.0)).xyz;
+    out.clip = g.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = normalize((m * vec4<f32>(v.normal, 0.0)).xyz);
+    var color = v.color;
+    if inst.highlight == 1u {
+        color = mix(color, vec3<f32>(1.0, 0.85, 0.3), 0.25);
+    }
+    out.color = color;
+    return out;
+}
+
+@vertex
+fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
+    let inst = instances[instance];
+    if !visible(inst, v.part) {
+        return vec4<f32>(0.0, 0.0, -2.0, 1.0);
+    }
+    let m = skin_matrix(inst, v);
+    return g.light_view_proj * (m * vec4<f32>(v.position, 1.0));
+}
+
+// 0 (in shadow) to 1 (lit), 3x3 percentage-closer filtering.
+fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
+    let p = g.light_view_proj * vec4<f32>(world + normal * 0.02, 1.0);
+    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
+    if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0 {
+        return 1.0;
+    }
+    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
+    var sum = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let o = vec2<f32>(f32(dx), f32(dy)) * texel;
+            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, p.z - 0.002);
+        }
+    }
+    return sum / 9.0;
+}
+
+fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    let to_light = -g.light_dir.xyz;
+    let diffuse = max(dot(normal, to_light), 0.0) * lit(world, normal);
+    let ambient = g.light_dir.w;
+    // A little sky light from above.
+    let sky = 0.12 * (normal.y * 0.5 + 0.5);
+    return color * (ambient + sky + 0.85 * diffuse);
+}
+
+@fragment
+fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade(in.color, in.world, normalize(in.normal)), 1.0);
+}
+
+// The ground: a large square at y = 0, tiles of 1 m with darker 5 m lines.
+struct GroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+};
+
+@vertex
+fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
+    let corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i] * 60.0;
+    var out: GroundOut;
+    out.world = vec3<f32>(c.x, 0.0, c.y);
+    out.clip = g.view_proj * vec4<f32>(out.world, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
+    let tile = floor(in.world.xz);
+    let checker = (i32(tile.x) + i32(tile.y)) & 1;
+    var color = select(vec3<f32>(0.36, 0.40, 0.33), vec3<f32>(0.42, 0.46, 0.38), checker == 1);
+    let f = abs(fract(in.world.xz / 5.0 + 0.5) - 0.5) * 5.0;
+    if min(f.x, f.y) < 0.03 {
+        color = color * 0.7;
+    }
+    // Fade into the sky colour far away.
+    let d = length(in.world.xz - g.eye.xz);
+    let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
+    let sky = vec3<f32>(0.52, 0.68, 0.86);
+    let shaded = shade(color, in.world, vec3<f32>(0.0, 1.0, 0.0));
+    return vec4<f32>(mix(shaded, sky, fog), 1.0);
+}
+
+// Overlay lines: bones and joint crosses, drawn over everything.
+struct LineIn {
+    @location(0) position: vec3<f32>,
+    @location(1) color: vec3<f32>,
+};
+
+struct LineOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec3<f32>,
+};
+
+@vertex
+fn vs_line(v: LineIn) -> LineOut {
+    var out: LineOut;
+    out.clip = g.view_proj * vec4<f32>(v.position, 1.0);
+    out.color = v.color;
+    return out;
+}
+
+@fragment
+fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.color, 1.0);
+}
