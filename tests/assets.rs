@@ -56,7 +56,7 @@ fn the_committed_assets_are_the_generators_output() {
     let generated = files_under(&dir);
     let committed: Vec<PathBuf> = files_under(&assets())
         .into_iter()
-        .filter(|p| p != Path::new("README.md") && !p.starts_with("fonts"))
+        .filter(|p| p != Path::new("README.md") && !p.starts_with("fonts") && !p.starts_with("machines"))
         .collect();
     assert_eq!(generated, committed);
     for rel in &generated {

@@ -13,6 +13,7 @@ use engine::model::Model;
 
 use crate::cli::Messages;
 use crate::content::load_body;
+use crate::sim::machine::{Machine, table_of};
 use crate::error::read_text;
 use crate::table::IndexTable;
 
@@ -51,7 +52,7 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             files.push(path.clone());
         } else {
             errors.push(format!(
-                "{}:0: not a file ossos checks: expected a .pts point file, a .obj model, a {TABLE_FILE}, a {BODY_FILE} or a folder",
+                "{}:0: not a file ossos checks: expected a .pts point file, a .obj model, a {TABLE_FILE}, a {BODY_FILE}, a machines/*.toml or a folder",
                 path.display()
             ));
         }
@@ -62,6 +63,8 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             Some(check_table(file))
         } else if file.file_name().is_some_and(|n| n == BODY_FILE) {
             Some(load_body(file).map(|_| ()).map_err(|e| e.to_string()))
+        } else if is_machine(file) {
+            Some(check_machine(file))
         } else if file.extension().is_some_and(|e| e == "obj") {
             Some(
                 Model::load(file, &file.with_extension("pts"))
@@ -109,9 +112,30 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
 
 fn is_known(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "pts" || e == "obj")
-        || path
-            .file_name()
-            .is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)
+        || path.file_name().is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)
+        || is_machine(path)
+}
+
+/// State machines are the `.toml` files of a folder named `machines`.
+fn is_machine(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "toml")
+        && path.parent().and_then(Path::file_name).is_some_and(|d| d == "machines")
+}
+
+/// A machine must name its table, and ask it only for pairs it has.
+fn check_machine(path: &Path) -> Result<(), String> {
+    let text = read_text(path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
+    let shown = path.display().to_string();
+    let Some(rel) = table_of(&text) else {
+        return Err(format!("{shown}:1: a machine needs `table = \"PATH\"`, the index table it asks"));
+    };
+    let table_path = path.parent().unwrap_or(Path::new(".")).join(rel);
+    let table_text = read_text(&table_path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
+    let dir = table_path.parent().unwrap_or(Path::new("."));
+    let exists = |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
+    let table = IndexTable::parse(&table_path.display().to_string(), &table_text, &exists).map_err(|e| e.to_string())?;
+    let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    Machine::parse(&shown, &name, &text, &table).map(|_| ()).map_err(|e| e.to_string())
 }
 
 /// A table's rows must name pose files of its folder.

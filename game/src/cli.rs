@@ -64,12 +64,50 @@ pub enum Command {
         #[arg(long, default_value_t = 1.0, value_parser = parse_fraction)]
         t: f64,
     },
+    /// Run the demo: a window, or with --headless the same simulation with
+    /// no window, printing `state-hash HEX` as its last line.
+    Play {
+        /// No window: simulate as fast as possible.
+        #[arg(long)]
+        headless: bool,
+        /// Ticks to simulate (60 per second); headless default 600.
+        #[arg(long)]
+        ticks: Option<u64>,
+        /// The seed of every character's random stream.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Render the demo scene at a tick, headless, to a PNG.
+    Shot {
+        /// The PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The tick to show.
+        #[arg(long, default_value_t = 240)]
+        tick: u64,
+        /// The seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Width x height in pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Draw the skeleton overlay and labels.
+        #[arg(long)]
+        overlay: bool,
+    },
     /// Regenerate the demo's content (point files, table, bodies, contact
     /// sheet) into a folder, deterministically: `ossos author assets`.
     Author {
         /// The folder to write (created if missing).
         out: PathBuf,
     },
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("'{text}' is not a size WIDTHxHEIGHT (each 16 to 8192)");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if (16..=8192).contains(&w) && (16..=8192).contains(&h) { Ok((w, h)) } else { Err(bad()) }
 }
 
 fn parse_fraction(text: &str) -> Result<f64, String> {
@@ -83,9 +121,13 @@ fn parse_fraction(text: &str) -> Result<f64, String> {
 /// `err`. Returns the process exit status.
 pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     let result = match cli.command {
-        None => {
-            let help = <Cli as clap::CommandFactory>::command().render_help();
-            write!(out, "{help}").map(|_| 0).map_err(|e| vec![e.to_string()])
+        None => crate::app::run_window(&assets_dir(), 1, None).map(|()| 0),
+        Some(Command::Play { headless: false, ticks, seed }) => {
+            crate::app::run_window(&assets_dir(), seed, ticks).map(|()| 0)
+        }
+        Some(Command::Play { headless: true, ticks, seed }) => play_headless(ticks.unwrap_or(600), seed, out).map(|()| 0),
+        Some(Command::Shot { out: file, tick, seed, size, overlay }) => {
+            crate::app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0)
         }
         Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => transition(&rest, &from, &to, out).map(|()| 0),
@@ -154,6 +196,31 @@ fn pose(rest: &Path, from: Option<&Path>, to: &Path, t: f64, out: &mut dyn Write
         ));
     }
     out.write_all(text.as_bytes()).map_err(|e| vec![e.to_string()])
+}
+
+/// The assets folder: `$OSSOS_ASSETS`, else `assets` in the current folder,
+/// else the source tree's.
+#[must_use]
+pub fn assets_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os("OSSOS_ASSETS") {
+        return PathBuf::from(dir);
+    }
+    let here = PathBuf::from("assets");
+    if here.join("skeleton").is_dir() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
+    }
+}
+
+fn play_headless(ticks: u64, seed: u64, out: &mut dyn Write) -> Result<(), Messages> {
+    let content = crate::content::Content::load(&assets_dir()).map_err(|e| vec![e.to_string()])?;
+    let mut world = crate::sim::World::new(&content, seed).map_err(|e| vec![e.to_string()])?;
+    for _ in 0..ticks {
+        world.step(&content, crate::sim::input::TickInput::default());
+    }
+    writeln!(out, "ticks {ticks} seed {seed}").map_err(|e| vec![e.to_string()])?;
+    writeln!(out, "state-hash {:016x}", world.state_hash()).map_err(|e| vec![e.to_string()])
 }
 
 fn author(dir: &Path, out: &mut dyn Write) -> Result<(), Messages> {

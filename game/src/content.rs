@@ -16,6 +16,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{FileError, line_of, read_text};
+use crate::sim::machine::Machine;
 use crate::table::IndexTable;
 
 /// Largest TOML file read.
@@ -84,6 +85,26 @@ pub fn load_body(path: &Path) -> Result<(String, Body, Vec<String>), FileError> 
     Ok((name, body, wears))
 }
 
+/// Loads every `*.toml` of `dir` as a state machine checked against
+/// `table`, sorted by name.
+pub fn load_machines(dir: &Path, table: &IndexTable) -> Result<Vec<Machine>, FileError> {
+    let shown = dir.display().to_string();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files.iter().map(|p| load_machine(p, table)).collect()
+}
+
+/// Loads one state machine checked against `table`.
+pub fn load_machine(path: &Path, table: &IndexTable) -> Result<Machine, FileError> {
+    let text = read_text(path, MAX_TOML_BYTES)?;
+    let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    Machine::parse(&path.display().to_string(), &name, &text, table)
+}
+
 /// Everything the game plays.
 #[derive(Debug, Clone)]
 pub struct Content {
@@ -99,6 +120,8 @@ pub struct Content {
     pub transitions: Vec<Transition>,
     /// The bodies, sorted by name.
     pub bodies: Vec<BodyContent>,
+    /// The state machines (`machines/*.toml`), sorted by name.
+    pub machines: Vec<Machine>,
 }
 
 impl Content {
@@ -144,6 +167,7 @@ impl Content {
                 wears,
             });
         }
+        let machines = load_machines(&assets.join("machines"), &table)?;
         Ok(Content {
             root: assets.to_path_buf(),
             skeleton,
@@ -151,6 +175,7 @@ impl Content {
             table,
             transitions,
             bodies,
+            machines,
         })
     }
 

@@ -21,6 +21,8 @@ use crate::model::Model;
 
 pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, device, instance, write_png};
 pub use text::{Label, ScreenText};
+/// The wgpu this renderer is built on, for windows the game creates.
+pub use wgpu;
 
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Side of the shadow map, texels.

@@ -87,6 +87,30 @@ pub fn table_rows(poses: &[PoseSpec]) -> Vec<(&'static str, &'static str, u32)> 
         ("hit", "idle_a", 24),
         ("hit", "block", 16),
     ];
+    // Whatever a character does while standing, walking or running, it may
+    // start any other action or gait next.
+    let locomotion = [
+        "idle_a", "idle_b", "walk_contact_l", "walk_pass_l", "walk_contact_r", "walk_pass_r", "run_contact_l",
+        "run_pass_l", "run_contact_r", "run_pass_r",
+    ];
+    let starts = [
+        ("idle_a", 18),
+        ("walk_contact_l", 14),
+        ("run_contact_l", 12),
+        ("attack_windup", 16),
+        ("block", 9),
+        ("wave_a", 18),
+        ("reach_back", 16),
+        ("crouch", 22),
+        ("victory", 24),
+    ];
+    for from in locomotion {
+        for (to, ticks) in starts {
+            if from != to && !rows.iter().any(|(f, t, _)| *f == from && *t == to) {
+                rows.push((from, to, ticks));
+            }
+        }
+    }
     // A hit interrupts anything: from every pose of the library.
     for p in poses {
         if p.name != "hit" {

@@ -1,0 +1,317 @@
+//! Character state machines, defined in data (`assets/machines/*.toml`).
+//!
+//! A state plays a sequence of poses of the library, once or in a loop,
+//! moving the character at a gait; its exits name other states, each with a
+//! weight and an optional condition on the character's context. A machine
+//! never computes a transition: going from pose to pose, it asks the index
+//! table for the row of (current pose, next pose).
+//!
+//! ```toml
+//! table = "../skeleton/table.toml"   # the index table it asks
+//! start = "idle"
+//!
+//! [[state]]
+//! name = "idle"
+//! poses = ["idle_a", "idle_b"]
+//! loop = true          # repeat the poses (default false: play once, then exit)
+//! gait = "none"        # none | walk | run: ground speed while in the state
+//! stay = 4             # weight of staying on, for loops (default 0)
+//! exits = [
+//!   { to = "patrol", weight = 2 },
+//!   { to = "wave", weight = 8, when = "player_near" },
+//! ]
+//!
+//! [[state]]
+//! name = "attack"
+//! poses = ["attack_windup", "attack_strike", "attack_recover"]
+//! effect = { at = "attack_strike", does = "strike" }
+//! exits = [{ to = "idle", weight = 1 }]
+//! ```
+//!
+//! Exits of a loop are weighed at every pose the state reaches (against
+//! `stay`); exits of a one-shot state when its last pose is reached (with
+//! none whose condition holds, the machine goes to `start`).
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{FileError, line_of};
+use crate::table::IndexTable;
+
+/// What a character knows when choosing an exit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Condition {
+    /// The player is within 4 m.
+    PlayerNear,
+    /// The player is further than 4 m.
+    PlayerFar,
+    /// Its sparring partner is within 2.5 m.
+    PartnerNear,
+    /// Its sparring partner is further.
+    PartnerFar,
+    /// Its partner is winding up or striking.
+    PartnerAttacks,
+    /// It was hit within the last second.
+    WasHit,
+    /// (Player) the stick is pushed.
+    Move,
+    /// (Player) the stick is pushed hard.
+    Run,
+    /// (Player) the stick is pushed, not hard.
+    Walk,
+    /// (Player) the stick is at rest.
+    Still,
+    /// (Player) attack pressed.
+    Attack,
+    /// (Player) block held.
+    Block,
+    /// (Player) block released.
+    Unblock,
+    /// (Player) wave pressed.
+    Wave,
+    /// (Player) cycle weapon pressed.
+    Weapon,
+    /// (Player) cycle armour pressed.
+    Armour,
+}
+
+/// Ground speed of a state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Gait {
+    /// Standing.
+    #[default]
+    None,
+    /// Walking: speed tied to the walk cycle's stride.
+    Walk,
+    /// Running: speed tied to the run cycle's stride.
+    Run,
+}
+
+/// What happens when a state reaches a pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Effect {
+    /// Hits the nearest character in front, within reach.
+    Strike,
+    /// Swaps to the next weapon.
+    CycleWeapon,
+    /// Swaps to the next armour.
+    CycleArmour,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MachineFile {
+    table: Option<String>,
+    start: Spanned<String>,
+    state: Vec<StateFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateFile {
+    name: Spanned<String>,
+    poses: Vec<Spanned<String>>,
+    #[serde(default, rename = "loop")]
+    looping: bool,
+    #[serde(default)]
+    gait: Gait,
+    #[serde(default)]
+    stay: u32,
+    #[serde(default)]
+    effect: Option<EffectFile>,
+    #[serde(default)]
+    exits: Vec<ExitFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EffectFile {
+    at: Spanned<String>,
+    does: Effect,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExitFile {
+    to: Spanned<String>,
+    weight: u32,
+    #[serde(default)]
+    when: Option<Condition>,
+}
+
+/// An exit of a state.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Exit {
+    /// Target state index.
+    pub to: usize,
+    /// Relative weight.
+    pub weight: u32,
+    /// Only when this holds.
+    pub when: Option<Condition>,
+}
+
+/// A state.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct State {
+    /// Its name.
+    pub name: String,
+    /// Pose stems, in order.
+    pub poses: Vec<String>,
+    /// Loops (else plays once).
+    pub looping: bool,
+    /// Ground speed.
+    pub gait: Gait,
+    /// Weight of staying (loops).
+    pub stay: u32,
+    /// Effect at a pose (index into `poses`).
+    pub effect: Option<(usize, Effect)>,
+    /// Exits.
+    pub exits: Vec<Exit>,
+    /// The line of its name (for errors).
+    pub line: usize,
+}
+
+/// The `table` key of a machine's text, read before the machine itself
+/// (which is checked against that table).
+#[must_use]
+pub fn table_of(text: &str) -> Option<String> {
+    #[derive(Deserialize)]
+    struct TableKey {
+        table: Option<String>,
+    }
+    toml::from_str::<TableKey>(text).ok().and_then(|t| t.table)
+}
+
+/// A state machine: its states; the first to run is `start`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Machine {
+    /// File stem (the kind of character).
+    pub name: String,
+    /// The index table it asks, relative to its file (how `ossos check`
+    /// finds the table of a machine given alone).
+    pub table: Option<String>,
+    /// States.
+    pub states: Vec<State>,
+    /// The start state.
+    pub start: usize,
+}
+
+impl Machine {
+    /// Parses a machine and checks it against the table: every state's
+    /// poses exist, and every pair of poses it can ask for (within a state,
+    /// around a loop, from a state to an exit's first pose) is a row of the
+    /// table. Errors name the file and line.
+    pub fn parse(path: &str, name: &str, text: &str, table: &IndexTable) -> Result<Machine, FileError> {
+        let at = |offset: usize, m: String| FileError::new(path, line_of(text, offset), m);
+        let file: MachineFile = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            at(offset, e.message().trim().to_owned())
+        })?;
+        let names: Vec<&str> = file.state.iter().map(|s| s.name.get_ref().as_str()).collect();
+        let index = |n: &Spanned<String>| {
+            names
+                .iter()
+                .position(|s| *s == n.get_ref())
+                .ok_or_else(|| at(n.span().start, format!("no state named '{}'", n.get_ref())))
+        };
+        for (i, s) in file.state.iter().enumerate() {
+            if names[..i].contains(&s.name.get_ref().as_str()) {
+                return Err(at(s.name.span().start, format!("state '{}' is defined twice", s.name.get_ref())));
+            }
+        }
+        let known = table.poses();
+        let mut states = Vec::new();
+        for s in &file.state {
+            if s.poses.is_empty() {
+                return Err(at(s.name.span().start, format!("state '{}' has no poses", s.name.get_ref())));
+            }
+            for p in &s.poses {
+                if !known.contains(&p.get_ref().as_str()) {
+                    return Err(at(p.span().start, format!("pose '{}' is in no row of the table", p.get_ref())));
+                }
+            }
+            let effect = match &s.effect {
+                None => None,
+                Some(e) => {
+                    let i = s.poses.iter().position(|p| p.get_ref() == e.at.get_ref()).ok_or_else(|| {
+                        at(e.at.span().start, format!("effect at '{}', a pose the state does not play", e.at.get_ref()))
+                    })?;
+                    Some((i, e.does))
+                }
+            };
+            let exits = s
+                .exits
+                .iter()
+                .map(|x| Ok(Exit { to: index(&x.to)?, weight: x.weight, when: x.when }))
+                .collect::<Result<Vec<_>, FileError>>()?;
+            if !s.looping && exits.is_empty() {
+                return Err(at(s.name.span().start, format!("state '{}' plays once but has no exits", s.name.get_ref())));
+            }
+            states.push(State {
+                name: s.name.get_ref().clone(),
+                poses: s.poses.iter().map(|p| p.get_ref().clone()).collect(),
+                looping: s.looping,
+                gait: s.gait,
+                stay: s.stay,
+                effect,
+                exits,
+                line: line_of(text, s.name.span().start),
+            });
+        }
+        let machine = Machine {
+            name: name.to_owned(),
+            table: file.table.clone(),
+            start: index(&file.start)?,
+            states,
+        };
+        for (from, to, line) in machine.pairs() {
+            if table.index(&from, &to).is_none() {
+                return Err(FileError::new(
+                    path,
+                    line,
+                    format!("asks for the transition {from} -> {to}, which the table lacks"),
+                ));
+            }
+        }
+        Ok(machine)
+    }
+
+    /// Every (from pose, to pose) pair the machine can ask for, with the
+    /// line of the state that asks.
+    #[must_use]
+    pub fn pairs(&self) -> Vec<(String, String, usize)> {
+        let mut out = Vec::new();
+        for s in &self.states {
+            for w in s.poses.windows(2) {
+                out.push((w[0].clone(), w[1].clone(), s.line));
+            }
+            if s.looping && s.poses.len() > 1 {
+                out.push((s.poses[s.poses.len() - 1].clone(), s.poses[0].clone(), s.line));
+            }
+            let leaving: Vec<&String> = if s.looping { s.poses.iter().collect() } else { s.poses.last().into_iter().collect() };
+            let mut targets: Vec<usize> = s.exits.iter().map(|e| e.to).collect();
+            if !s.looping {
+                targets.push(self.start);
+            }
+            for &t in &targets {
+                for from in &leaving {
+                    out.push(((*from).clone(), self.states[t].poses[0].clone(), s.line));
+                }
+            }
+        }
+        // Staying on a pose needs no transition.
+        out.retain(|(from, to, _)| from != to);
+        out.sort();
+        out.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+        out
+    }
+
+    /// The state named `name`.
+    #[must_use]
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|s| s.name == name)
+    }
+}
