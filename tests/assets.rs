@@ -56,7 +56,12 @@ fn the_committed_assets_are_the_generators_output() {
     let generated = files_under(&dir);
     let committed: Vec<PathBuf> = files_under(&assets())
         .into_iter()
-        .filter(|p| p != Path::new("README.md") && !p.starts_with("fonts") && !p.starts_with("machines"))
+        .filter(|p| {
+            p != Path::new("README.md")
+                && !p.starts_with("fonts")
+                && !p.starts_with("machines")
+                && !p.starts_with("screenshots")
+        })
         .collect();
     assert_eq!(generated, committed);
     for rel in &generated {

@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 use engine::animate::Figure;
 use engine::render::wgpu;
 use engine::render::{
-    Camera, DrawCharacter, FrameDesc, Label, Offscreen, RenderError, Renderer, ScreenText, SkeletonLines, device,
-    instance, write_png,
+    Camera, DrawCharacter, FrameDesc, Label, Offscreen, RenderError, Renderer, ScreenText, SkeletonLines,
+    device, instance, write_png,
 };
 use glam::{Affine3A, Quat, Vec3};
 use winit::application::ApplicationHandler;
@@ -48,7 +48,8 @@ impl Snapshot {
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
-        self.characters.resize_with(world.characters.len(), CharacterShot::default);
+        self.characters
+            .resize_with(world.characters.len(), CharacterShot::default);
         for (i, (s, c)) in self.characters.iter_mut().zip(&world.characters).enumerate() {
             let body = &content.bodies[c.body].body;
             s.body = c.body;
@@ -86,8 +87,11 @@ impl Presenter {
     /// Buffers for the characters of `snapshot`.
     #[must_use]
     pub fn new(content: &Content, snapshot: &Snapshot) -> Presenter {
-        let figures: Vec<Figure> =
-            snapshot.characters.iter().map(|c| Figure::new(&content.bodies[c.body].body)).collect();
+        let figures: Vec<Figure> = snapshot
+            .characters
+            .iter()
+            .map(|c| Figure::new(&content.bodies[c.body].body))
+            .collect();
         Presenter {
             palettes: figures.iter().map(|f| f.matrices.clone()).collect(),
             joints: figures.iter().map(|f| f.positions.clone()).collect(),
@@ -120,7 +124,10 @@ impl Presenter {
             let position = a.position.lerp(b.position, alpha);
             let turn = (b.heading - a.heading + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
                 - std::f32::consts::PI;
-            let place = Affine3A::from_rotation_translation(Quat::from_rotation_y(a.heading + turn * alpha), position);
+            let place = Affine3A::from_rotation_translation(
+                Quat::from_rotation_y(a.heading + turn * alpha),
+                position,
+            );
             for (w, m) in self.palettes[i].iter_mut().zip(&f.matrices) {
                 *w = place * *m;
             }
@@ -128,11 +135,19 @@ impl Presenter {
                 *w = place.transform_point3(*p);
             }
             if labels {
-                let head = body.model.skeleton.find("head").map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
+                let head = body
+                    .model
+                    .skeleton
+                    .find("head")
+                    .map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
                 self.labels.push(Label {
                     world: head + Vec3::Y * 0.35,
                     text: b.label.clone(),
-                    color: if b.player { [1.0, 0.9, 0.4, 1.0] } else { [1.0, 1.0, 1.0, 1.0] },
+                    color: if b.player {
+                        [1.0, 0.9, 0.4, 1.0]
+                    } else {
+                        [1.0, 1.0, 1.0, 1.0]
+                    },
                 });
             }
         }
@@ -206,7 +221,14 @@ fn render_error(e: RenderError) -> Messages {
 }
 
 /// `ossos shot`: the demo scene at `tick`, headless, as a PNG.
-pub fn shot(assets: &Path, out: &Path, tick: u64, seed: u64, size: (u32, u32), overlay: bool) -> Result<(), Messages> {
+pub fn shot(
+    assets: &Path,
+    out: &Path,
+    tick: u64,
+    seed: u64,
+    size: (u32, u32),
+    overlay: bool,
+) -> Result<(), Messages> {
     let (content, mut world) = load(assets, seed)?;
     let mut prev = Snapshot::default();
     for t in 0..tick {
@@ -237,7 +259,9 @@ pub fn shot(assets: &Path, out: &Path, tick: u64, seed: u64, size: (u32, u32), o
     let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
     let frame = presenter.frame(&cur, camera, overlay, &texts, &mut draws, &mut skeletons);
     renderer.render(&frame, &target.view);
-    let pixels = target.read(renderer.device(), renderer.queue()).map_err(render_error)?;
+    let pixels = target
+        .read(renderer.device(), renderer.queue())
+        .map_err(render_error)?;
     write_png(out, size.0, size.1, &pixels).map_err(render_error)
 }
 
@@ -281,19 +305,24 @@ impl App {
         self.cur.capture(&self.world, &self.content);
     }
 
-    fn handle(&mut self, action: Action, event_loop: &ActiveEventLoop) {
+    fn handle(&mut self, action: Action) {
         if let Some(toggle) = self.controls.apply(action) {
             match toggle {
                 Action::Button(Button::Pause, _) => self.paused = !self.paused,
                 Action::Button(Button::Overlay, _) => self.overlay = !self.overlay,
                 Action::Button(Button::Help, _) => self.help = !self.help,
-                Action::Gamepad(on) => self
-                    .notices
-                    .push((if on { "gamepad connected" } else { "gamepad disconnected" }.to_owned(), Instant::now())),
+                Action::Gamepad(on) => self.notices.push((
+                    if on {
+                        "gamepad connected"
+                    } else {
+                        "gamepad disconnected"
+                    }
+                    .to_owned(),
+                    Instant::now(),
+                )),
                 _ => {}
             }
         }
-        let _ = event_loop;
     }
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
@@ -312,7 +341,9 @@ impl App {
             if self.smoke && !self.resized_once && self.world.tick >= max / 2 {
                 self.resized_once = true;
                 if let Some(g) = &self.gpu {
-                    let _ = g.window.request_inner_size(winit::dpi::PhysicalSize::new(800, 500));
+                    let _ = g
+                        .window
+                        .request_inner_size(winit::dpi::PhysicalSize::new(800, 500));
                 }
             }
             if self.world.tick >= max {
@@ -326,8 +357,18 @@ impl App {
             self.frames = 0;
             self.fps_since = Instant::now();
         }
-        let alpha = if self.paused { 1.0 } else { (self.accumulator * f64::from(TICK_HZ)) as f32 };
-        self.presenter.update(&self.content, &self.prev, &self.cur, alpha.clamp(0.0, 1.0), self.overlay);
+        let alpha = if self.paused {
+            1.0
+        } else {
+            (self.accumulator * f64::from(TICK_HZ)) as f32
+        };
+        self.presenter.update(
+            &self.content,
+            &self.prev,
+            &self.cur,
+            alpha.clamp(0.0, 1.0),
+            self.overlay,
+        );
         self.notices.retain(|(_, t)| t.elapsed() < Duration::from_secs(4));
         let mut texts = vec![ScreenText {
             x: 12.0,
@@ -379,7 +420,14 @@ impl App {
         let player = self.presenter.joints[0][0] - Vec3::Y * self.presenter.joints[0][0].y;
         let camera = follow_camera(player, self.controls.yaw, 7.5);
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
-        let desc = self.presenter.frame(&self.cur, camera, self.overlay, &texts, &mut draws, &mut skeletons);
+        let desc = self.presenter.frame(
+            &self.cur,
+            camera,
+            self.overlay,
+            &texts,
+            &mut draws,
+            &mut skeletons,
+        );
         g.renderer.render(&desc, &view);
         g.window.pre_present_notify();
         g.renderer.queue().present(frame);
@@ -428,7 +476,9 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::KeyboardInput { event, .. } => {
-                let PhysicalKey::Code(code) = event.physical_key else { return };
+                let PhysicalKey::Code(code) = event.physical_key else {
+                    return;
+                };
                 let down = event.state == ElementState::Pressed;
                 if matches!(code, KeyCode::ControlLeft | KeyCode::ControlRight) {
                     self.controls.run = down;
@@ -438,13 +488,17 @@ impl ApplicationHandler for App {
                         self.controls.keys.0 = (self.controls.keys.0 + dx * s).clamp(-1, 1);
                         self.controls.keys.1 = (self.controls.keys.1 + dy * s).clamp(-1, 1);
                     }
-                } else if let Some(b) = key_button(code) {
-                    if !event.repeat {
-                        self.handle(Action::Button(b, down), event_loop);
-                    }
+                } else if let Some(b) = key_button(code)
+                    && !event.repeat
+                {
+                    self.handle(Action::Button(b, down));
                 }
             }
-            WindowEvent::MouseInput { state, button: MouseButton::Left | MouseButton::Right, .. } => {
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left | MouseButton::Right,
+                ..
+            } => {
                 if state == ElementState::Released {
                     self.dragging = None;
                 } else {
@@ -454,7 +508,7 @@ impl ApplicationHandler for App {
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some(last) = self.dragging {
                     if last.is_finite() {
-                        self.handle(Action::OrbitBy(((position.x - last) * -0.008) as f32), event_loop);
+                        self.handle(Action::OrbitBy(((position.x - last) * -0.008) as f32));
                     }
                     self.dragging = Some(position.x);
                 }
@@ -469,7 +523,7 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
         let mut actions = Vec::new();
         if let Some(gilrs) = &mut self.gilrs {
             while let Some(ev) = gilrs.next_event() {
@@ -477,14 +531,16 @@ impl ApplicationHandler for App {
             }
         }
         for a in actions {
-            self.handle(a, event_loop);
+            self.handle(a);
         }
     }
 }
 
 fn make_gpu(window: Arc<Window>, content: &Content) -> Result<Gpu, RenderError> {
     let inst = instance();
-    let surface = inst.create_surface(window.clone()).map_err(|e| RenderError::Surface(e.to_string()))?;
+    let surface = inst
+        .create_surface(window.clone())
+        .map_err(|e| RenderError::Surface(e.to_string()))?;
     let (adapter, dev, queue) = device(&inst, Some(&surface))?;
     let size = window.inner_size();
     let mut config = surface
@@ -499,7 +555,13 @@ fn make_gpu(window: Arc<Window>, content: &Content) -> Result<Gpu, RenderError> 
     config.view_formats = vec![format];
     config.format = format;
     surface.configure(&dev, &config);
-    let renderer = Renderer::new(dev, queue, format, (config.width, config.height), &models(content));
+    let renderer = Renderer::new(
+        dev,
+        queue,
+        format,
+        (config.width, config.height),
+        &models(content),
+    );
     Ok(Gpu {
         window,
         surface,
@@ -541,7 +603,9 @@ pub fn run_window(assets: &Path, seed: u64, max_ticks: Option<u64>) -> Result<()
         content,
         world,
     };
-    event_loop.run_app(&mut app).map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
     match app.error {
         Some(e) => Err(e),
         None => Ok(()),

@@ -13,8 +13,8 @@ use engine::model::Model;
 
 use crate::cli::Messages;
 use crate::content::load_body;
-use crate::sim::machine::{Machine, table_of};
 use crate::error::read_text;
+use crate::sim::machine::{Machine, table_of};
 use crate::table::IndexTable;
 
 /// The name of a transition index table: its poses are the point files of
@@ -112,14 +112,19 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
 
 fn is_known(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "pts" || e == "obj")
-        || path.file_name().is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)
+        || path
+            .file_name()
+            .is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)
         || is_machine(path)
 }
 
 /// State machines are the `.toml` files of a folder named `machines`.
 fn is_machine(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "toml")
-        && path.parent().and_then(Path::file_name).is_some_and(|d| d == "machines")
+        && path
+            .parent()
+            .and_then(Path::file_name)
+            .is_some_and(|d| d == "machines")
 }
 
 /// A machine must name its table, and ask it only for pairs it has.
@@ -127,15 +132,23 @@ fn check_machine(path: &Path) -> Result<(), String> {
     let text = read_text(path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
     let shown = path.display().to_string();
     let Some(rel) = table_of(&text) else {
-        return Err(format!("{shown}:1: a machine needs `table = \"PATH\"`, the index table it asks"));
+        return Err(format!(
+            "{shown}:1: a machine needs `table = \"PATH\"`, the index table it asks"
+        ));
     };
     let table_path = path.parent().unwrap_or(Path::new(".")).join(rel);
     let table_text = read_text(&table_path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
     let dir = table_path.parent().unwrap_or(Path::new("."));
-    let exists = |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
-    let table = IndexTable::parse(&table_path.display().to_string(), &table_text, &exists).map_err(|e| e.to_string())?;
-    let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    Machine::parse(&shown, &name, &text, &table).map(|_| ()).map_err(|e| e.to_string())
+    let exists =
+        |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
+    let table = IndexTable::parse(&table_path.display().to_string(), &table_text, &exists)
+        .map_err(|e| e.to_string())?;
+    let name = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    Machine::parse(&shown, &name, &text, &table)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// A table's rows must name pose files of its folder.

@@ -107,7 +107,11 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let bad = || format!("'{text}' is not a size WIDTHxHEIGHT (each 16 to 8192)");
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
     let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
-    if (16..=8192).contains(&w) && (16..=8192).contains(&h) { Ok((w, h)) } else { Err(bad()) }
+    if (16..=8192).contains(&w) && (16..=8192).contains(&h) {
+        Ok((w, h))
+    } else {
+        Err(bad())
+    }
 }
 
 fn parse_fraction(text: &str) -> Result<f64, String> {
@@ -122,13 +126,23 @@ fn parse_fraction(text: &str) -> Result<f64, String> {
 pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     let result = match cli.command {
         None => crate::app::run_window(&assets_dir(), 1, None).map(|()| 0),
-        Some(Command::Play { headless: false, ticks, seed }) => {
-            crate::app::run_window(&assets_dir(), seed, ticks).map(|()| 0)
-        }
-        Some(Command::Play { headless: true, ticks, seed }) => play_headless(ticks.unwrap_or(600), seed, out).map(|()| 0),
-        Some(Command::Shot { out: file, tick, seed, size, overlay }) => {
-            crate::app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0)
-        }
+        Some(Command::Play {
+            headless: false,
+            ticks,
+            seed,
+        }) => crate::app::run_window(&assets_dir(), seed, ticks).map(|()| 0),
+        Some(Command::Play {
+            headless: true,
+            ticks,
+            seed,
+        }) => play_headless(ticks.unwrap_or(600), seed, out).map(|()| 0),
+        Some(Command::Shot {
+            out: file,
+            tick,
+            seed,
+            size,
+            overlay,
+        }) => crate::app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0),
         Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => transition(&rest, &from, &to, out).map(|()| 0),
         Some(Command::Pose { rest, from, to, t }) => pose(&rest, from.as_deref(), &to, t, out).map(|()| 0),

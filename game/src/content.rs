@@ -101,7 +101,9 @@ pub fn load_machines(dir: &Path, table: &IndexTable) -> Result<Vec<Machine>, Fil
 /// Loads one state machine checked against `table`.
 pub fn load_machine(path: &Path, table: &IndexTable) -> Result<Machine, FileError> {
     let text = read_text(path, MAX_TOML_BYTES)?;
-    let name = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let name = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     Machine::parse(&path.display().to_string(), &name, &text, table)
 }
 

@@ -439,7 +439,10 @@ mod tests {
         let m = Model::from_objects(
             "m.obj",
             skeleton(),
-            vec![object("knee", &TRI, &[], &[0, 1, 2]), object(SKIN_OBJECT, &TRI, &[], &[0, 1, 2])],
+            vec![
+                object("knee", &TRI, &[], &[0, 1, 2]),
+                object(SKIN_OBJECT, &TRI, &[], &[0, 1, 2]),
+            ],
         )
         .unwrap();
         let skin = m.skin.as_ref().unwrap();

@@ -109,7 +109,8 @@ impl Offscreen {
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row =
+            (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: u64::from(padded_row) * u64::from(height),
@@ -134,7 +135,9 @@ impl Offscreen {
 
     /// Copies the target to memory: RGBA8 (sRGB), rows top to bottom.
     pub fn read(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.texture,
@@ -170,7 +173,9 @@ impl Offscreen {
             .map_err(|e| RenderError::Readback(e.to_string()))?;
         let mut out = Vec::with_capacity((self.width * self.height * 4) as usize);
         {
-            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
             for row in data.chunks(self.padded_row as usize).take(self.height as usize) {
                 out.extend_from_slice(&row[..(self.width * 4) as usize]);
             }

@@ -224,7 +224,10 @@ impl Renderer {
         let gpu_bodies = bodies
             .iter()
             .map(|m| {
-                assert!(m.parts.len() <= MAX_PARTS, "a body has more than {MAX_PARTS} parts");
+                assert!(
+                    m.parts.len() <= MAX_PARTS,
+                    "a body has more than {MAX_PARTS} parts"
+                );
                 let mut vertices = body_vertices(m);
                 let mut indices = m.indices.clone();
                 if let Some(skin) = &m.skin {
@@ -546,7 +549,8 @@ impl Renderer {
             light_dir: Vec4::from((light, 0.32)).to_array(),
             eye: Vec4::from((frame.camera.eye, 1.0)).to_array(),
         };
-        self.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
 
         // Palettes and instance records, characters grouped by body so that
         // each body is one instanced draw. CPU-skinned characters get an
@@ -554,10 +558,16 @@ impl Renderer {
         self.palette_scratch.clear();
         self.instance_scratch.clear();
         let mut order: Vec<usize> = (0..frame.characters.len()).collect();
-        order.sort_by_key(|&i| (frame.characters[i].cpu_skinned.is_some(), frame.characters[i].body));
+        order.sort_by_key(|&i| {
+            (
+                frame.characters[i].cpu_skinned.is_some(),
+                frame.characters[i].body,
+            )
+        });
         let identity_base = 0u32;
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
-        self.palette_scratch.extend(std::iter::repeat_n(mat(&Affine3A::IDENTITY), max_joints));
+        self.palette_scratch
+            .extend(std::iter::repeat_n(mat(&Affine3A::IDENTITY), max_joints));
         for &i in &order {
             let c = &frame.characters[i];
             let base = if c.cpu_skinned.is_some() {
@@ -592,8 +602,10 @@ impl Renderer {
             });
         }
         self.ensure_capacity();
-        self.queue.write_buffer(&self.palette, 0, bytemuck::cast_slice(&self.palette_scratch));
-        self.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.instance_scratch));
+        self.queue
+            .write_buffer(&self.palette, 0, bytemuck::cast_slice(&self.palette_scratch));
+        self.queue
+            .write_buffer(&self.instances, 0, bytemuck::cast_slice(&self.instance_scratch));
         stats.upload_bytes += self.palette_scratch.len() * 64 + self.instance_scratch.len() * 16 + 160;
 
         // Runs of one body (GPU-skinned) as instance ranges.
@@ -625,12 +637,16 @@ impl Renderer {
             });
         }
         if !self.line_scratch.is_empty() {
-            self.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&self.line_scratch));
+            self.queue
+                .write_buffer(&self.lines, 0, bytemuck::cast_slice(&self.line_scratch));
             stats.upload_bytes += self.line_scratch.len() * std::mem::size_of::<LineVertex>();
         }
-        self.text.queue(&self.device, &self.queue, frame, view_proj, (width, height));
+        self.text
+            .queue(&self.device, &self.queue, frame, view_proj, (width, height));
 
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         if frame.meshes {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
@@ -730,7 +746,10 @@ impl Renderer {
             .enumerate()
             .map(|(i, v)| {
                 let (p, n) = if i < skinned.positions.len() {
-                    (skinned.positions.get(i).to_array(), skinned.normals.get(i).to_array())
+                    (
+                        skinned.positions.get(i).to_array(),
+                        skinned.normals.get(i).to_array(),
+                    )
                 } else {
                     (v.position, v.normal)
                 };
@@ -773,8 +792,13 @@ impl Renderer {
             grown = true;
         }
         if grown {
-            self.scene_group =
-                scene_bind_group(&self.device, &self.scene_layout, &self.globals, &self.palette, &self.instances);
+            self.scene_group = scene_bind_group(
+                &self.device,
+                &self.scene_layout,
+                &self.globals,
+                &self.palette,
+                &self.instances,
+            );
         }
     }
 }

@@ -98,22 +98,15 @@ fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @built
     return g.light_view_proj * (m * vec4<f32>(v.position, 1.0));
 }
 
-// 0 (in shadow) to 1 (lit), 3x3 percentage-closer filtering.
+// 0 (in shadow) to 1 (lit): one comparison tap, which the linear
+// comparison sampler filters over 2x2 texels (percentage-closer filtering).
 fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
     let p = g.light_view_proj * vec4<f32>(world + normal * 0.02, 1.0);
     let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
     if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0 {
         return 1.0;
     }
-    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
-    var sum = 0.0;
-    for (var dy = -1; dy <= 1; dy++) {
-        for (var dx = -1; dx <= 1; dx++) {
-            let o = vec2<f32>(f32(dx), f32(dy)) * texel;
-            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, p.z - 0.002);
-        }
-    }
-    return sum / 9.0;
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, p.z - 0.002);
 }
 
 fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {

@@ -81,7 +81,8 @@ impl Text {
                 continue;
             }
             let size = (14.0 * 12.0 / clip.w).clamp(9.0, 16.0);
-            let x = (ndc.x * 0.5 + 0.5) * w - l.text.lines().map(str::len).max().unwrap_or(0) as f32 * size * 0.3;
+            let x =
+                (ndc.x * 0.5 + 0.5) * w - l.text.lines().map(str::len).max().unwrap_or(0) as f32 * size * 0.3;
             let y = (0.5 - ndc.y * 0.5) * h - size * l.text.lines().count() as f32;
             sections.push(
                 Section::default()

@@ -90,8 +90,16 @@ pub fn table_rows(poses: &[PoseSpec]) -> Vec<(&'static str, &'static str, u32)> 
     // Whatever a character does while standing, walking or running, it may
     // start any other action or gait next.
     let locomotion = [
-        "idle_a", "idle_b", "walk_contact_l", "walk_pass_l", "walk_contact_r", "walk_pass_r", "run_contact_l",
-        "run_pass_l", "run_contact_r", "run_pass_r",
+        "idle_a",
+        "idle_b",
+        "walk_contact_l",
+        "walk_pass_l",
+        "walk_contact_r",
+        "walk_pass_r",
+        "run_contact_l",
+        "run_pass_l",
+        "run_contact_r",
+        "run_pass_r",
     ];
     let starts = [
         ("idle_a", 18),

@@ -51,7 +51,11 @@ pub const DEAD_ZONE: f32 = 0.18;
 #[must_use]
 pub fn dead_zone(v: f32) -> f32 {
     let v = if v.is_finite() { v.clamp(-1.0, 1.0) } else { 0.0 };
-    if v.abs() < DEAD_ZONE { 0.0 } else { (v.abs() - DEAD_ZONE) / (1.0 - DEAD_ZONE) * v.signum() }
+    if v.abs() < DEAD_ZONE {
+        0.0
+    } else {
+        (v.abs() - DEAD_ZONE) / (1.0 - DEAD_ZONE) * v.signum()
+    }
 }
 
 /// The mapping from a gilrs event to actions (dispatching to
@@ -215,7 +219,9 @@ impl Controls {
         TickInput {
             move_x: q(x),
             move_y: q(y),
-            yaw: (self.yaw / std::f32::consts::TAU * 65_536.0).round().rem_euclid(65_536.0) as u16,
+            yaw: (self.yaw / std::f32::consts::TAU * 65_536.0)
+                .round()
+                .rem_euclid(65_536.0) as u16,
             buttons,
         }
     }
@@ -306,7 +312,10 @@ mod tests {
         assert_eq!((t.move_x, t.move_y), (90, 90));
         let t = c.sample(1.0 / 60.0);
         assert!(!t.has(bits::ATTACK) && t.has(bits::BLOCK));
-        assert_eq!(c.apply(Action::Button(Button::Pause, true)), Some(Action::Button(Button::Pause, true)));
+        assert_eq!(
+            c.apply(Action::Button(Button::Pause, true)),
+            Some(Action::Button(Button::Pause, true))
+        );
         c.keys = (0, 1);
         c.stick = (0.0, 0.0);
         assert_eq!(c.sample(1.0 / 60.0).move_y, 76);

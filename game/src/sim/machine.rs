@@ -219,36 +219,61 @@ impl Machine {
         };
         for (i, s) in file.state.iter().enumerate() {
             if names[..i].contains(&s.name.get_ref().as_str()) {
-                return Err(at(s.name.span().start, format!("state '{}' is defined twice", s.name.get_ref())));
+                return Err(at(
+                    s.name.span().start,
+                    format!("state '{}' is defined twice", s.name.get_ref()),
+                ));
             }
         }
         let known = table.poses();
         let mut states = Vec::new();
         for s in &file.state {
             if s.poses.is_empty() {
-                return Err(at(s.name.span().start, format!("state '{}' has no poses", s.name.get_ref())));
+                return Err(at(
+                    s.name.span().start,
+                    format!("state '{}' has no poses", s.name.get_ref()),
+                ));
             }
             for p in &s.poses {
                 if !known.contains(&p.get_ref().as_str()) {
-                    return Err(at(p.span().start, format!("pose '{}' is in no row of the table", p.get_ref())));
+                    return Err(at(
+                        p.span().start,
+                        format!("pose '{}' is in no row of the table", p.get_ref()),
+                    ));
                 }
             }
             let effect = match &s.effect {
                 None => None,
                 Some(e) => {
-                    let i = s.poses.iter().position(|p| p.get_ref() == e.at.get_ref()).ok_or_else(|| {
-                        at(e.at.span().start, format!("effect at '{}', a pose the state does not play", e.at.get_ref()))
-                    })?;
+                    let i = s
+                        .poses
+                        .iter()
+                        .position(|p| p.get_ref() == e.at.get_ref())
+                        .ok_or_else(|| {
+                            at(
+                                e.at.span().start,
+                                format!("effect at '{}', a pose the state does not play", e.at.get_ref()),
+                            )
+                        })?;
                     Some((i, e.does))
                 }
             };
             let exits = s
                 .exits
                 .iter()
-                .map(|x| Ok(Exit { to: index(&x.to)?, weight: x.weight, when: x.when }))
+                .map(|x| {
+                    Ok(Exit {
+                        to: index(&x.to)?,
+                        weight: x.weight,
+                        when: x.when,
+                    })
+                })
                 .collect::<Result<Vec<_>, FileError>>()?;
             if !s.looping && exits.is_empty() {
-                return Err(at(s.name.span().start, format!("state '{}' plays once but has no exits", s.name.get_ref())));
+                return Err(at(
+                    s.name.span().start,
+                    format!("state '{}' plays once but has no exits", s.name.get_ref()),
+                ));
             }
             states.push(State {
                 name: s.name.get_ref().clone(),
@@ -291,7 +316,11 @@ impl Machine {
             if s.looping && s.poses.len() > 1 {
                 out.push((s.poses[s.poses.len() - 1].clone(), s.poses[0].clone(), s.line));
             }
-            let leaving: Vec<&String> = if s.looping { s.poses.iter().collect() } else { s.poses.last().into_iter().collect() };
+            let leaving: Vec<&String> = if s.looping {
+                s.poses.iter().collect()
+            } else {
+                s.poses.last().into_iter().collect()
+            };
             let mut targets: Vec<usize> = s.exits.iter().map(|e| e.to).collect();
             if !s.looping {
                 targets.push(self.start);

@@ -131,8 +131,12 @@ pub struct World {
     speeds: (f64, f64),
 }
 
-/// Who stands where at the start: body, machine, position, heading, partner.
-const ARENA: [(&str, &str, &str, [f64; 2], f64, Option<usize>); 10] = [
+/// Who stands where at the start: name, body, machine, position, heading,
+/// partner.
+type Spawn<'a> = (&'a str, &'a str, &'a str, [f64; 2], f64, Option<usize>);
+
+/// The demo's arena: the player and nine others of all four bodies.
+const ARENA: [Spawn<'static>; 10] = [
     ("player", "knight", "player", [0.0, 0.0], 0.0, None),
     ("giant", "giant", "sparring", [-6.0, 4.0], 0.0, Some(2)),
     ("robot", "robot", "sparring", [-6.0, 6.4], PI, Some(1)),
@@ -153,9 +157,48 @@ pub struct MissingContent(pub String);
 impl World {
     /// The arena at tick 0 for `seed`.
     pub fn new(content: &Content, seed: u64) -> Result<World, MissingContent> {
+        World::spawn(content, seed, &ARENA)
+    }
+
+    /// A crowd of `n` characters (at least 1) on a grid, for benchmarks: the
+    /// player, then sparring pairs, patrols and sentries of every body in
+    /// turn.
+    pub fn crowd(content: &Content, seed: u64, n: usize) -> Result<World, MissingContent> {
+        let bodies = ["knight", "giant", "dwarf", "robot"];
+        let side = (n as f64).sqrt().ceil() as usize;
+        let mut specs: Vec<Spawn<'_>> = vec![ARENA[0]];
+        while specs.len() < n {
+            let i = specs.len();
+            let (gx, gz) = ((i % side) as f64, (i / side) as f64);
+            let at = [
+                (gx - side as f64 / 2.0) * 3.0,
+                (gz - side as f64 / 2.0) * 3.0 + 1.5,
+            ];
+            let body = bodies[i % 4];
+            match (i / 4) % 3 {
+                0 if i + 1 < n => {
+                    specs.push(("sparring", body, "sparring", at, 0.0, Some(i + 1)));
+                    specs.push((
+                        "sparring",
+                        bodies[(i + 1) % 4],
+                        "sparring",
+                        [at[0], at[1] + 1.8],
+                        PI,
+                        Some(i),
+                    ));
+                }
+                1 => specs.push(("patrol", body, "patrol", at, 0.0, None)),
+                _ => specs.push(("sentry", body, "sentry", at, 0.0, None)),
+            }
+        }
+        specs.truncate(n.max(1));
+        World::spawn(content, seed, &specs)
+    }
+
+    fn spawn(content: &Content, seed: u64, specs: &[Spawn<'_>]) -> Result<World, MissingContent> {
         let speeds = (stride_speed(content, "walk")?, stride_speed(content, "run")?);
         let mut characters = Vec::new();
-        for (id, (name, body, kind, [x, z], heading, partner)) in ARENA.iter().enumerate() {
+        for (id, (name, body, kind, [x, z], heading, partner)) in specs.iter().enumerate() {
             let body_index = content
                 .bodies
                 .iter()
@@ -175,7 +218,9 @@ impl World {
                 .ok_or_else(|| MissingContent(format!("a row rest -> {first}")))?;
             let wears = &content.bodies[body_index].wears;
             let pick = |list: &[&str], default: usize| {
-                list.iter().position(|l| wears.iter().any(|w| w == l)).unwrap_or(default)
+                list.iter()
+                    .position(|l| wears.iter().any(|w| w == l))
+                    .unwrap_or(default)
             };
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(id as u64);
@@ -255,7 +300,11 @@ impl World {
             s.effect.is_some_and(|(_, e)| e == Effect::Strike)
         });
         Context {
-            player_distance: if i == 0 { f64::INFINITY } else { (player.position - c.position).length() },
+            player_distance: if i == 0 {
+                f64::INFINITY
+            } else {
+                (player.position - c.position).length()
+            },
             partner_distance: partner.map_or(f64::INFINITY, |p| (p.position - c.position).length()),
             partner_attacks,
             input: if i == 0 { Some(self.input) } else { None },
@@ -327,8 +376,12 @@ impl World {
 
     fn apply_effect(&mut self, i: usize, effect: Effect, content: &Content) {
         match effect {
-            Effect::CycleWeapon => self.characters[i].weapon = (self.characters[i].weapon + 1) % WEAPONS.len(),
-            Effect::CycleArmour => self.characters[i].armour = (self.characters[i].armour + 1) % ARMOURS.len(),
+            Effect::CycleWeapon => {
+                self.characters[i].weapon = (self.characters[i].weapon + 1) % WEAPONS.len()
+            }
+            Effect::CycleArmour => {
+                self.characters[i].armour = (self.characters[i].armour + 1) % ARMOURS.len()
+            }
             Effect::Strike => {
                 let me = &self.characters[i];
                 let reach = 1.6 * content.bodies[me.body].body.root_scale;
@@ -356,7 +409,8 @@ impl World {
         for i in 0..n {
             for j in i + 1..n {
                 let (a, b) = (&self.characters[i], &self.characters[j]);
-                let min = 0.45 * (content.bodies[a.body].body.root_scale + content.bodies[b.body].body.root_scale);
+                let min =
+                    0.45 * (content.bodies[a.body].body.root_scale + content.bodies[b.body].body.root_scale);
                 let d = b.position - a.position;
                 let len = d.length();
                 if len < min && len > 1e-9 {
@@ -439,7 +493,10 @@ fn arrived(c: &mut Character, content: &Content, context: &Context) -> Option<Ef
     let state = &machine.states[c.state];
     let first = !c.motion.arrived;
     c.motion.arrived = true;
-    let effect = state.effect.filter(|(at, _)| first && *at == c.seq).map(|(_, e)| e);
+    let effect = state
+        .effect
+        .filter(|(at, _)| first && *at == c.seq)
+        .map(|(_, e)| e);
     let holds: Vec<usize> = (0..state.exits.len())
         .filter(|&k| state.exits[k].when.is_none_or(|w| context.holds(c, w)))
         .collect();
@@ -473,7 +530,13 @@ fn arrived(c: &mut Character, content: &Content, context: &Context) -> Option<Ef
 /// Picks an exit among `holds` (indices into the state's exits) against a
 /// `stay` weight: the first that holds for the player, weighted at random
 /// otherwise. `None` means stay.
-fn choose(c: &mut Character, stay: u32, holds: &[usize], state: &machine::State, player: bool) -> Option<usize> {
+fn choose(
+    c: &mut Character,
+    stay: u32,
+    holds: &[usize],
+    state: &machine::State,
+    player: bool,
+) -> Option<usize> {
     if player {
         return holds.first().map(|&k| state.exits[k].to);
     }
@@ -563,13 +626,22 @@ fn blend_to(c: &mut Character, content: &Content, to: &str, divisor: u32, row: O
 /// (each the distance between the ankles in the contact pose) per cycle of
 /// four transitions, so the feet do not slide.
 fn stride_speed(content: &Content, gait: &str) -> Result<f64, MissingContent> {
-    let pose = |n: &str| content.poses.get(n).ok_or_else(|| MissingContent(format!("the pose {n}")));
+    let pose = |n: &str| {
+        content
+            .poses
+            .get(n)
+            .ok_or_else(|| MissingContent(format!("the pose {n}")))
+    };
     let contact = pose(&format!("{gait}_contact_l"))?;
     let s = &content.skeleton;
     let mut worlds = vec![DQuat::IDENTITY; s.len()];
     let mut pos = vec![DVec3::ZERO; s.len()];
     engine::pose::joint_positions(s, &contact.locals, contact.root_offset, &mut worlds, &mut pos);
-    let ankle = |n: &str| s.find(n).map(|j| pos[j]).ok_or_else(|| MissingContent(format!("the joint {n}")));
+    let ankle = |n: &str| {
+        s.find(n)
+            .map(|j| pos[j])
+            .ok_or_else(|| MissingContent(format!("the joint {n}")))
+    };
     let step = (ankle("lshin")?.z - ankle("rshin")?.z).abs();
     let cycle = [
         (format!("{gait}_contact_l"), format!("{gait}_pass_l")),
@@ -579,7 +651,10 @@ fn stride_speed(content: &Content, gait: &str) -> Result<f64, MissingContent> {
     ];
     let mut ticks = 0;
     for (a, b) in &cycle {
-        let row = content.table.index(a, b).ok_or_else(|| MissingContent(format!("a row {a} -> {b}")))?;
+        let row = content
+            .table
+            .index(a, b)
+            .ok_or_else(|| MissingContent(format!("a row {a} -> {b}")))?;
         ticks += content.table.rows[row].ticks.get();
     }
     Ok(2.0 * step / f64::from(ticks))

@@ -1,0 +1,93 @@
+//! Frame time of the demo scene, headless at 1280x720, with 12, 100 and
+//! 1,000 characters (more with `OSSOS_BENCH_COUNTS=12,100,1000,10000`), and
+//! the CPU cost per frame split into animation (simulation tick + posing
+//! every character's palette), upload + command recording (`render`), and
+//! the GPU's work (waiting for the frame to finish). `cargo bench -p game
+//! --bench frame`. Prints one table; a benchmark binary, not a test.
+
+use std::time::Instant;
+
+use engine::render::{Offscreen, Renderer, ScreenText, device, instance};
+use game::app::{Presenter, Snapshot, follow_camera};
+use game::content::Content;
+use game::sim::World;
+use game::sim::input::TickInput;
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        println!("frame: benchmark");
+        return;
+    }
+    let counts: Vec<usize> = std::env::var("OSSOS_BENCH_COUNTS")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![12, 100, 1000]);
+    let frames: u32 = std::env::var("OSSOS_BENCH_FRAMES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60);
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets");
+    let content = Content::load(&assets).expect("assets load");
+    let inst = instance();
+    let (adapter, dev, queue) = device(&inst, None).expect("an adapter");
+    let info = adapter.get_info();
+    let size = (1280, 720);
+    let target = Offscreen::new(&dev, size.0, size.1);
+    let models: Vec<_> = content.bodies.iter().map(|b| &b.body.model).collect();
+    let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &models);
+    println!(
+        "adapter: {} ({:?}), {}x{}, {frames} frames each",
+        info.name, info.backend, size.0, size.1
+    );
+    println!(
+        "characters | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB"
+    );
+    for n in counts {
+        let mut world = World::crowd(&content, 7, n).expect("crowd");
+        let (mut prev, mut cur) = (Snapshot::default(), Snapshot::default());
+        cur.capture(&world, &content);
+        let mut presenter = Presenter::new(&content, &cur);
+        let (mut anim, mut record, mut gpu, mut total) = (0.0, 0.0, 0.0, 0.0);
+        let mut stats = Default::default();
+        for f in 0..frames + 5 {
+            let t0 = Instant::now();
+            std::mem::swap(&mut prev, &mut cur);
+            world.step(&content, TickInput::default());
+            cur.capture(&world, &content);
+            presenter.update(&content, &prev, &cur, 0.5, false);
+            let t1 = Instant::now();
+            let camera = follow_camera(cur_position(&world), 0.0, 12.0 + (n as f32).sqrt());
+            let texts: [ScreenText; 0] = [];
+            let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
+            let frame = presenter.frame(&cur, camera, false, &texts, &mut draws, &mut skeletons);
+            stats = renderer.render(&frame, &target.view);
+            let t2 = Instant::now();
+            renderer
+                .device()
+                .poll(engine::render::wgpu::PollType::wait_indefinitely())
+                .expect("GPU idle");
+            let t3 = Instant::now();
+            if f >= 5 {
+                anim += (t1 - t0).as_secs_f64();
+                record += (t2 - t1).as_secs_f64();
+                gpu += (t3 - t2).as_secs_f64();
+                total += (t3 - t0).as_secs_f64();
+            }
+        }
+        let per = |x: f64| x * 1000.0 / f64::from(frames);
+        println!(
+            "{n:>10} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1}",
+            per(total),
+            f64::from(frames) / total,
+            per(anim),
+            per(record),
+            per(gpu),
+            stats.draw_calls,
+            stats.upload_bytes as f64 / 1024.0
+        );
+    }
+}
+
+fn cur_position(world: &World) -> glam::Vec3 {
+    world.characters[0].position.as_vec3()
+}

@@ -1,0 +1,204 @@
+//! Golden images: headless renders of fixed scenes compared with committed
+//! references (`tests/golden/*.png`) within a tolerance, and GPU skinning
+//! compared with the CPU fast path. Needs a Vulkan or GL adapter (lavapipe
+//! in CI).
+//!
+//! A missing reference fails. On a mismatch the test writes the actual
+//! image and a difference image under `target/golden/`. To accept new
+//! references after a deliberate change, run with `OSSOS_BLESS=1` and look
+//! at every image it writes.
+
+use std::path::{Path, PathBuf};
+
+use engine::animate::Figure;
+use engine::render::{
+    Camera, DrawCharacter, FrameDesc, Offscreen, Renderer, SkeletonLines, device, instance,
+};
+use game::content::Content;
+use glam::Vec3;
+
+const SIZE: (u32, u32) = (320, 240);
+/// A pixel differs when a channel differs by more than this (of 255).
+const CHANNEL_TOLERANCE: u8 = 24;
+/// At most this fraction of pixels may differ.
+const PIXEL_FRACTION: f64 = 0.005;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+struct Rig {
+    content: Content,
+    renderer: Renderer,
+    target: Offscreen,
+}
+
+fn rig() -> Rig {
+    let content = Content::load(&root().join("assets")).unwrap();
+    let inst = instance();
+    let (_adapter, dev, queue) =
+        device(&inst, None).expect("a Vulkan or GL adapter (install mesa-vulkan-drivers)");
+    let target = Offscreen::new(&dev, SIZE.0, SIZE.1);
+    let models: Vec<_> = content.bodies.iter().map(|b| &b.body.model).collect();
+    let renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, SIZE, &models);
+    Rig {
+        content,
+        renderer,
+        target,
+    }
+}
+
+/// One body at the origin, at fraction `t` of table row (from, to), wearing
+/// its default parts; drawn GPU-skinned or CPU-skinned, with or without the
+/// overlay.
+fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, cpu: bool) -> Vec<u8> {
+    let b = rig.content.bodies.iter().position(|x| x.name == body).unwrap();
+    let bc = &rig.content.bodies[b];
+    let row = rig.content.table.index(pair.0, pair.1).unwrap();
+    let mut fig = Figure::new(&bc.body);
+    for w in &bc.wears {
+        fig.wear(&bc.body, w, true);
+    }
+    fig.pose(&bc.body, &bc.keys[row], t).unwrap();
+    fig.skin(&bc.body).unwrap();
+    let height = bc.body.model.skeleton.joints()[bc.body.model.skeleton.find("head").unwrap()]
+        .rest
+        .y as f32;
+    let camera = Camera {
+        eye: Vec3::new(1.3, 0.95, 2.3) * height,
+        target: Vec3::new(0.0, 0.52, 0.0) * height,
+        fov_y: 40f32.to_radians(),
+    };
+    let parents = bc.body.rig.parents().to_vec();
+    let draws = [DrawCharacter {
+        body: b,
+        palette: &fig.matrices,
+        visible: &fig.visible,
+        highlight: false,
+        cpu_skinned: cpu.then_some(&fig.skinned),
+    }];
+    let skeletons = [SkeletonLines {
+        positions: &fig.positions,
+        parents: &parents,
+    }];
+    let frame = FrameDesc {
+        camera,
+        light_dir: Vec3::new(-0.45, -1.0, -0.35),
+        shadow_focus: (Vec3::ZERO, 4.0 * height),
+        characters: &draws,
+        meshes: true,
+        skeletons: if overlay { &skeletons } else { &[] },
+        labels: &[],
+        texts: &[],
+    };
+    rig.renderer.render(&frame, &rig.target.view);
+    rig.target
+        .read(rig.renderer.device(), rig.renderer.queue())
+        .unwrap()
+}
+
+fn read_png(path: &Path) -> Option<(u32, u32, Vec<u8>)> {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).ok()?));
+    let mut reader = decoder.read_info().ok()?;
+    let mut buf = vec![0; reader.output_buffer_size()?];
+    let info = reader.next_frame(&mut buf).ok()?;
+    buf.truncate(info.buffer_size());
+    (info.color_type == png::ColorType::Rgba).then_some((info.width, info.height, buf))
+}
+
+/// (pixels differing, difference image).
+fn compare(a: &[u8], b: &[u8]) -> (usize, Vec<u8>) {
+    let mut bad = 0;
+    let mut diff = Vec::with_capacity(a.len());
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        let d = (0..3).map(|k| pa[k].abs_diff(pb[k])).max().unwrap_or(0);
+        if d > CHANNEL_TOLERANCE {
+            bad += 1;
+        }
+        let v = d.saturating_mul(4);
+        diff.extend_from_slice(&[v, v, v, 255]);
+    }
+    (bad, diff)
+}
+
+fn golden(name: &str, actual: &[u8]) {
+    golden_check(name, actual, std::env::var_os("OSSOS_BLESS").is_some());
+}
+
+fn golden_check(name: &str, actual: &[u8], bless: bool) {
+    let reference = root().join("tests/golden").join(format!("{name}.png"));
+    let out = root().join("target/golden");
+    std::fs::create_dir_all(&out).unwrap();
+    if bless {
+        engine::render::write_png(&reference, SIZE.0, SIZE.1, actual).unwrap();
+        return;
+    }
+    let Some((w, h, expected)) = read_png(&reference) else {
+        engine::render::write_png(&out.join(format!("{name}.actual.png")), SIZE.0, SIZE.1, actual).unwrap();
+        panic!(
+            "missing reference {} (actual image in target/golden/; OSSOS_BLESS=1 to accept)",
+            reference.display()
+        );
+    };
+    assert_eq!((w, h), SIZE, "{name}: reference of another size");
+    let (bad, diff) = compare(&expected, actual);
+    let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
+    if bad > limit {
+        engine::render::write_png(&out.join(format!("{name}.actual.png")), SIZE.0, SIZE.1, actual).unwrap();
+        engine::render::write_png(&out.join(format!("{name}.diff.png")), SIZE.0, SIZE.1, &diff).unwrap();
+        panic!("{name}: {bad} pixels differ (at most {limit}); see target/golden/");
+    }
+}
+
+#[test]
+fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay() {
+    let mut rig = rig();
+    for body in ["knight", "giant", "dwarf", "robot"] {
+        let rest = render(&mut rig, body, ("rest", "idle_a"), 0.0, false, false);
+        golden(&format!("{body}_rest"), &rest);
+        let mid = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
+        golden(&format!("{body}_windup_half"), &mid);
+        // The two are different pictures: the test can tell poses apart.
+        let (bad, _) = compare(&rest, &mid);
+        assert!(
+            bad > 200,
+            "{body}: rest and mid-transition look alike ({bad} pixels)"
+        );
+    }
+    let overlay = render(
+        &mut rig,
+        "knight",
+        ("walk_contact_l", "walk_pass_l"),
+        0.5,
+        true,
+        false,
+    );
+    golden("knight_walk_overlay", &overlay);
+}
+
+#[test]
+fn gpu_skinning_matches_the_cpu_fast_path() {
+    let mut rig = rig();
+    for body in ["knight", "giant", "dwarf", "robot"] {
+        let gpu = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
+        let cpu = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, true);
+        let (bad, _) = compare(&gpu, &cpu);
+        let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
+        assert!(
+            bad <= limit,
+            "{body}: GPU and CPU skinning differ in {bad} pixels"
+        );
+    }
+}
+
+#[test]
+fn a_missing_reference_fails() {
+    let result = std::panic::catch_unwind(|| {
+        golden_check(
+            "no_such_reference",
+            &vec![0u8; (SIZE.0 * SIZE.1 * 4) as usize],
+            false,
+        )
+    });
+    assert!(result.is_err());
+}
