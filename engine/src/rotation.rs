@@ -1,5 +1,6 @@
 //! Rotations between bone vectors and axis-angle pairs, exact in the
-//! degenerate cases (D4).
+//! degenerate cases (D4). Transcendentals come from the `libm` crate, so
+//! they give the same bits on every platform and build.
 
 use std::f64::consts::PI;
 
@@ -40,7 +41,7 @@ impl AxisAngle {
         }
         AxisAngle {
             axis: v / s,
-            angle: 2.0 * s.atan2(q.w),
+            angle: 2.0 * libm::atan2(s, q.w),
         }
     }
 
@@ -74,7 +75,7 @@ pub fn swing(from: DVec3, to: DVec3) -> DQuat {
             DQuat::from_axis_angle(perpendicular(a), PI)
         };
     }
-    DQuat::from_axis_angle(cross / s, s.atan2(c))
+    DQuat::from_axis_angle(cross / s, libm::atan2(s, c))
 }
 
 /// A unit vector perpendicular to `v` (nonzero), chosen deterministically:

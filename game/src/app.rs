@@ -20,6 +20,9 @@ use winit::window::{Window, WindowId};
 
 use crate::cli::Messages;
 use crate::content::Content;
+use crate::replay::{InputRecord, Recorder};
+use crate::sim::autopilot::Autopilot;
+use crate::sim::input::TickInput;
 use crate::sim::input::{Action, Button, Controls, KEY_HELP, from_gilrs, key_button, key_direction};
 use crate::sim::{TICK_HZ, World};
 
@@ -235,7 +238,7 @@ pub fn shot(
         if t + 1 == tick {
             prev.capture(&world, &content);
         }
-        world.step(&content, crate::sim::input::TickInput::default());
+        world.step(&content, TickInput::default());
     }
     let mut cur = Snapshot::default();
     cur.capture(&world, &content);
@@ -295,13 +298,38 @@ struct App {
     max_ticks: Option<u64>,
     smoke: bool,
     resized_once: bool,
+    recorder: Option<Recorder>,
+    script: Option<(Vec<InputRecord>, usize, TickInput)>,
+    autopilot: Option<Autopilot>,
 }
 
 impl App {
     fn tick(&mut self) {
-        let input = self.controls.sample(1.0 / TICK_HZ as f32);
+        // Sampled once per tick: a slow frame runs several ticks, each with
+        // its own input, never one tick's input twice.
+        let live = self.controls.sample(1.0 / TICK_HZ as f32);
+        let input = if let Some((records, cursor, current)) = &mut self.script {
+            let tick = self.world.tick + 1;
+            while let Some(r) = records.get(*cursor).filter(|r| r.tick <= tick) {
+                *current = TickInput {
+                    move_x: r.move_x,
+                    move_y: r.move_y,
+                    yaw: r.yaw,
+                    buttons: r.buttons,
+                };
+                *cursor += 1;
+            }
+            *current
+        } else if let Some(pilot) = &mut self.autopilot {
+            pilot.input(&self.world)
+        } else {
+            live
+        };
         std::mem::swap(&mut self.prev, &mut self.cur);
         self.world.step(&self.content, input);
+        if let Some(r) = &mut self.recorder {
+            r.tick(&self.world, input);
+        }
         self.cur.capture(&self.world, &self.content);
     }
 
@@ -570,10 +598,46 @@ fn make_gpu(window: Arc<Window>, content: &Content) -> Result<Gpu, RenderError> 
     })
 }
 
+/// How a window run plays.
+#[derive(Debug, Clone)]
+pub struct WindowRun {
+    /// The seed.
+    pub seed: u64,
+    /// Close after this many ticks.
+    pub max_ticks: Option<u64>,
+    /// Record the run here.
+    pub record: Option<std::path::PathBuf>,
+    /// A scripted player instead of the controls.
+    pub autopilot: bool,
+    /// Recorded inputs to play instead of the controls (a replay shown).
+    pub script: Option<Vec<InputRecord>>,
+}
+
+impl Default for WindowRun {
+    fn default() -> WindowRun {
+        WindowRun {
+            seed: 1,
+            max_ticks: None,
+            record: None,
+            autopilot: false,
+            script: None,
+        }
+    }
+}
+
 /// Opens the demo window and runs until it is closed (or, with
 /// `max_ticks`, until that many ticks have run: the smoke test).
-pub fn run_window(assets: &Path, seed: u64, max_ticks: Option<u64>) -> Result<(), Messages> {
-    let (content, world) = load(assets, seed)?;
+pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
+    let (content, world) = load(assets, run.seed)?;
+    let recorder = match &run.record {
+        Some(_) => Some(Recorder::new(
+            run.seed,
+            crate::replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?,
+            world.characters.len(),
+        )),
+        None => None,
+    };
+    let max_ticks = run.max_ticks;
     let event_loop = EventLoop::new().map_err(|e| vec![format!("ossos: cannot open a window: {e}")])?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut cur = Snapshot::default();
@@ -600,12 +664,19 @@ pub fn run_window(assets: &Path, seed: u64, max_ticks: Option<u64>) -> Result<()
         max_ticks,
         smoke: std::env::var_os("OSSOS_SMOKE").is_some(),
         resized_once: false,
+        recorder,
+        script: run.script.map(|s| (s, 0, TickInput::default())),
+        autopilot: run.autopilot.then(Autopilot::default),
         content,
         world,
     };
     event_loop
         .run_app(&mut app)
         .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
+    if let (Some(path), Some(r)) = (&run.record, &app.recorder) {
+        std::fs::write(path, r.replay().to_text())
+            .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
+    }
     match app.error {
         Some(e) => Err(e),
         None => Ok(()),

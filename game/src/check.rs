@@ -1,7 +1,8 @@
 //! `ossos check`: validates every file it is pointed at, and every file it
 //! knows inside the folders it is pointed at: point files (`.pts`),
 //! transition tables (`table.toml`), models (`.obj` with the `.pts` of the
-//! same stem) and body definitions (`body.toml`).
+//! same stem), body definitions (`body.toml`), state machines
+//! (`machines/*.toml`) and replays (`.replay`).
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -52,7 +53,7 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             files.push(path.clone());
         } else {
             errors.push(format!(
-                "{}:0: not a file ossos checks: expected a .pts point file, a .obj model, a {TABLE_FILE}, a {BODY_FILE}, a machines/*.toml or a folder",
+                "{}:0: not a file ossos checks: expected a .pts point file, a .obj model, a {TABLE_FILE}, a {BODY_FILE}, a machines/*.toml, a .replay or a folder",
                 path.display()
             ));
         }
@@ -63,6 +64,8 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             Some(check_table(file))
         } else if file.file_name().is_some_and(|n| n == BODY_FILE) {
             Some(load_body(file).map(|_| ()).map_err(|e| e.to_string()))
+        } else if file.extension().is_some_and(|e| e == "replay") {
+            Some(crate::replay::load(file).map(|_| ()).map_err(|e| e.to_string()))
         } else if is_machine(file) {
             Some(check_machine(file))
         } else if file.extension().is_some_and(|e| e == "obj") {
@@ -111,7 +114,8 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
 }
 
 fn is_known(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e == "pts" || e == "obj")
+    path.extension()
+        .is_some_and(|e| e == "pts" || e == "obj" || e == "replay")
         || path
             .file_name()
             .is_some_and(|n| n == TABLE_FILE || n == BODY_FILE)

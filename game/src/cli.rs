@@ -76,6 +76,25 @@ pub enum Command {
         /// The seed of every character's random stream.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Record the run to this replay file.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Let a scripted player play (headless runs, tests, demos).
+        #[arg(long)]
+        autopilot: bool,
+    },
+    /// Replay a recorded run headless as fast as possible, verifying every
+    /// stored hash; prints `replay ok: T ticks, hash HEX`. On a mismatch:
+    /// status 1, the first diverging tick and what differs.
+    Replay {
+        /// The replay file.
+        file: PathBuf,
+        /// Show it in the window instead (not verified).
+        #[arg(long)]
+        window: bool,
+        /// Also write the state dump of a divergence here.
+        #[arg(long)]
+        dump: Option<PathBuf>,
     },
     /// Render the demo scene at a tick, headless, to a PNG.
     Shot {
@@ -125,17 +144,32 @@ fn parse_fraction(text: &str) -> Result<f64, String> {
 /// `err`. Returns the process exit status.
 pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     let result = match cli.command {
-        None => crate::app::run_window(&assets_dir(), 1, None).map(|()| 0),
+        None => crate::app::run_window(&assets_dir(), crate::app::WindowRun::default()).map(|()| 0),
         Some(Command::Play {
             headless: false,
             ticks,
             seed,
-        }) => crate::app::run_window(&assets_dir(), seed, ticks).map(|()| 0),
+            record,
+            autopilot,
+        }) => crate::app::run_window(
+            &assets_dir(),
+            crate::app::WindowRun {
+                seed,
+                max_ticks: ticks,
+                record,
+                autopilot,
+                script: None,
+            },
+        )
+        .map(|()| 0),
         Some(Command::Play {
             headless: true,
             ticks,
             seed,
-        }) => play_headless(ticks.unwrap_or(600), seed, out).map(|()| 0),
+            record,
+            autopilot,
+        }) => play_headless(ticks.unwrap_or(600), seed, record.as_deref(), autopilot, out).map(|()| 0),
+        Some(Command::Replay { file, window, dump }) => replay(&file, window, dump.as_deref(), out),
         Some(Command::Shot {
             out: file,
             tick,
@@ -227,14 +261,82 @@ pub fn assets_dir() -> PathBuf {
     }
 }
 
-fn play_headless(ticks: u64, seed: u64, out: &mut dyn Write) -> Result<(), Messages> {
-    let content = crate::content::Content::load(&assets_dir()).map_err(|e| vec![e.to_string()])?;
+fn play_headless(
+    ticks: u64,
+    seed: u64,
+    record: Option<&Path>,
+    autopilot: bool,
+    out: &mut dyn Write,
+) -> Result<(), Messages> {
+    let io = |e: std::io::Error| vec![e.to_string()];
+    let assets = assets_dir();
+    let content = crate::content::Content::load(&assets).map_err(|e| vec![e.to_string()])?;
     let mut world = crate::sim::World::new(&content, seed).map_err(|e| vec![e.to_string()])?;
+    let mut recorder = match record {
+        Some(_) => Some(crate::replay::Recorder::new(
+            seed,
+            crate::replay::assets_hash(&assets).map_err(|e| vec![e.to_string()])?,
+            world.characters.len(),
+        )),
+        None => None,
+    };
+    let mut pilot = crate::sim::autopilot::Autopilot::default();
     for _ in 0..ticks {
-        world.step(&content, crate::sim::input::TickInput::default());
+        let input = if autopilot {
+            pilot.input(&world)
+        } else {
+            crate::sim::input::TickInput::default()
+        };
+        world.step(&content, input);
+        if let Some(r) = &mut recorder {
+            r.tick(&world, input);
+        }
     }
-    writeln!(out, "ticks {ticks} seed {seed}").map_err(|e| vec![e.to_string()])?;
-    writeln!(out, "state-hash {:016x}", world.state_hash()).map_err(|e| vec![e.to_string()])
+    if let (Some(path), Some(r)) = (record, &recorder) {
+        std::fs::write(path, r.replay().to_text())
+            .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
+        writeln!(out, "recorded {} ticks to {}", ticks, path.display()).map_err(io)?;
+    }
+    writeln!(out, "ticks {ticks} seed {seed}").map_err(io)?;
+    writeln!(out, "state-hash {:016x}", world.state_hash()).map_err(io)
+}
+
+fn replay(file: &Path, window: bool, dump: Option<&Path>, out: &mut dyn Write) -> Result<i32, Messages> {
+    let replay = crate::replay::load(file).map_err(|e| vec![e.to_string()])?;
+    let assets = assets_dir();
+    if window {
+        return crate::app::run_window(
+            &assets,
+            crate::app::WindowRun {
+                seed: replay.seed,
+                max_ticks: Some(replay.ticks),
+                record: None,
+                autopilot: false,
+                script: Some(replay.inputs.clone()),
+            },
+        )
+        .map(|()| 0);
+    }
+    let content = crate::content::Content::load(&assets).map_err(|e| vec![e.to_string()])?;
+    let hash = crate::replay::assets_hash(&assets).map_err(|e| vec![e.to_string()])?;
+    let shown = file.display();
+    match crate::replay::verify(&content, &replay, hash) {
+        Err(why) => Err(vec![format!("{shown}:0: {why}")]),
+        Ok(Ok((ticks, hash))) => {
+            writeln!(out, "replay ok: {ticks} ticks, hash {hash:016x}").map_err(|e| vec![e.to_string()])?;
+            Ok(0)
+        }
+        Ok(Err(d)) => {
+            if let Some(path) = dump {
+                std::fs::write(path, &d.report)
+                    .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
+            }
+            Err(vec![
+                format!("{shown}:0: replay diverged at tick {}", d.tick),
+                d.report,
+            ])
+        }
+    }
 }
 
 fn author(dir: &Path, out: &mut dyn Write) -> Result<(), Messages> {

@@ -7,5 +7,6 @@ pub mod check;
 pub mod cli;
 pub mod content;
 pub mod error;
+pub mod replay;
 pub mod sim;
 pub mod table;

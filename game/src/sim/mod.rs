@@ -7,6 +7,7 @@
 //! character steps its current transition by one, D4, from the reference
 //! coordinates), motion over the ground at the stride of its gait.
 
+pub mod autopilot;
 pub mod hash;
 pub mod input;
 pub mod machine;
@@ -138,8 +139,8 @@ type Spawn<'a> = (&'a str, &'a str, &'a str, [f64; 2], f64, Option<usize>);
 /// The demo's arena: the player and nine others of all four bodies.
 const ARENA: [Spawn<'static>; 10] = [
     ("player", "knight", "player", [0.0, 0.0], 0.0, None),
-    ("giant", "giant", "sparring", [-6.0, 4.0], 0.0, Some(2)),
-    ("robot", "robot", "sparring", [-6.0, 6.4], PI, Some(1)),
+    ("giant", "giant", "sparring", [-6.0, 3.4], 0.0, Some(2)),
+    ("robot", "robot", "sparring", [-6.0, 6.8], PI, Some(1)),
     ("dwarf", "dwarf", "sparring", [6.0, 4.0], 0.0, Some(4)),
     ("knight", "knight", "sparring", [6.0, 5.5], PI, Some(3)),
     ("robot patrol", "robot", "patrol", [0.0, 14.0], 0.0, None),
@@ -327,16 +328,16 @@ impl World {
             if x * x + y * y > 0.01 {
                 // Forward is away from the camera, which looks along yaw.
                 let yaw = f64::from(input.yaw) / 65_536.0 * TAU;
-                let (s, co) = yaw.sin_cos();
+                let (s, co) = (libm::sin(yaw), libm::cos(yaw));
                 let dir = DVec3::new(s * y - co * x, 0.0, co * y + s * x);
-                Some(dir.x.atan2(dir.z))
+                Some(libm::atan2(dir.x, dir.z))
             } else {
                 None
             }
         } else {
             target.map(|t| {
                 let d = t - c.position;
-                d.x.atan2(d.z)
+                libm::atan2(d.x, d.z)
             })
         };
         if let Some(h) = desired {
@@ -345,7 +346,7 @@ impl World {
             c.heading = wrap_pi(c.heading + diff.clamp(-max, max));
         }
         if speed > 0.0 {
-            c.position += DVec3::new(c.heading.sin(), 0.0, c.heading.cos()) * speed;
+            c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;
         }
         // Patrols turn at their corners.
         if content.machines[c.kind].name == "patrol" {
@@ -385,7 +386,7 @@ impl World {
             Effect::Strike => {
                 let me = &self.characters[i];
                 let reach = 1.6 * content.bodies[me.body].body.root_scale;
-                let facing = DVec3::new(me.heading.sin(), 0.0, me.heading.cos());
+                let facing = DVec3::new(libm::sin(me.heading), 0.0, libm::cos(me.heading));
                 let target = (0..self.characters.len())
                     .filter(|&j| j != i)
                     .map(|j| (j, self.characters[j].position - me.position))
@@ -396,11 +397,17 @@ impl World {
                     let t = &self.characters[j];
                     let blocking = content.machines[t.kind].states[t.state].name == "block";
                     if !blocking {
-                        interrupt(&mut self.characters[j], content, "hit");
+                        self.hit(j, content);
                     }
                 }
             }
         }
+    }
+
+    /// Character `i` is hit: whatever it does is interrupted by its `hit`
+    /// state (if its machine has one), from its current rotations (D7).
+    pub fn hit(&mut self, i: usize, content: &Content) {
+        interrupt(&mut self.characters[i], content, "hit");
     }
 
     /// Keeps characters from walking through each other.

@@ -1,0 +1,320 @@
+//! Deterministic replays: recording a run's inputs with its state hashes,
+//! replaying and verifying them, and naming the first divergence.
+
+pub mod format;
+
+use std::path::Path;
+
+use engine::error::FileError;
+
+use crate::content::Content;
+use crate::sim::hash::{Fnv1a, character};
+use crate::sim::input::TickInput;
+use crate::sim::{Character, TICK_HZ, World};
+pub use format::{Checkpoint, FIELDS, InputRecord, Replay};
+
+/// Ticks between checkpoints in recorded replays.
+pub const HASH_EVERY: u64 = 60;
+
+/// The hash of the asset files the simulation reads (their paths relative to
+/// the assets folder and their bytes, in sorted order): the skeleton, poses
+/// and table, the bodies, the machines. A replay recorded with other assets
+/// cannot be replayed.
+pub fn assets_hash(assets: &Path) -> Result<u64, FileError> {
+    let mut files = Vec::new();
+    for dir in ["skeleton", "bodies", "machines"] {
+        collect(&assets.join(dir), &mut files)?;
+    }
+    files.sort();
+    let mut h = Fnv1a::default();
+    for f in &files {
+        let rel = f
+            .strip_prefix(assets)
+            .unwrap_or(f)
+            .to_string_lossy()
+            .replace('\\', "/");
+        let bytes = std::fs::read(f)
+            .map_err(|e| FileError::new(f.display().to_string(), 0, format!("cannot read: {e}")))?;
+        h.str(&rel);
+        h.u64(bytes.len() as u64);
+        h.bytes(&bytes);
+    }
+    Ok(h.finish())
+}
+
+fn collect(dir: &Path, out: &mut Vec<std::path::PathBuf>) -> Result<(), FileError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| FileError::new(dir.display().to_string(), 0, format!("cannot read: {e}")))?;
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            collect(&p, out)?;
+        } else {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+/// The field fingerprints of one character (the order of [`FIELDS`]).
+#[must_use]
+pub fn field_prints(c: &Character) -> [u16; 7] {
+    let fp = |f: &dyn Fn(&mut Fnv1a)| {
+        let mut h = Fnv1a::default();
+        f(&mut h);
+        format::fold16(h.finish())
+    };
+    [
+        fp(&|h| c.position.to_array().iter().for_each(|v| h.f64(*v))),
+        fp(&|h| h.f64(c.heading)),
+        fp(&|h| {
+            for v in [
+                c.state as u64,
+                c.seq as u64,
+                u64::from(c.state_ticks),
+                u64::from(c.since_hit),
+                u64::from(c.waypoint),
+            ] {
+                h.u64(v);
+            }
+            h.bytes(&[c.pending]);
+        }),
+        fp(&|h| {
+            let m = &c.motion;
+            h.str(&m.from);
+            h.str(&m.to);
+            for v in [m.row as u64, u64::from(m.step), u64::from(m.divisor)] {
+                h.u64(v);
+            }
+            h.bytes(&[u8::from(m.arrived), u8::from(m.interrupt.is_some())]);
+        }),
+        fp(&|h| {
+            c.locals
+                .iter()
+                .for_each(|q| q.to_array().iter().for_each(|v| h.f64(*v)));
+            c.root_offset.to_array().iter().for_each(|v| h.f64(*v));
+        }),
+        fp(&|h| {
+            h.bytes(&c.rng.get_seed());
+            h.u64(c.rng.get_stream());
+            h.bytes(&c.rng.get_word_pos().to_le_bytes());
+        }),
+        fp(&|h| {
+            h.u64(c.weapon as u64);
+            h.u64(c.armour as u64);
+            h.bytes(&[u8::from(c.shield), u8::from(c.helmet)]);
+        }),
+    ]
+}
+
+/// Records a run: call [`Recorder::tick`] after every step.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    replay: Replay,
+    last: Option<TickInput>,
+}
+
+impl Recorder {
+    /// A recorder for a world starting now with `seed` on these assets.
+    #[must_use]
+    pub fn new(seed: u64, assets: u64, characters: usize) -> Recorder {
+        Recorder {
+            replay: Replay {
+                tick_hz: TICK_HZ,
+                seed,
+                assets,
+                characters,
+                hash_every: HASH_EVERY,
+                ticks: 0,
+                inputs: Vec::new(),
+                prints: Vec::new(),
+                checks: Vec::new(),
+                end_hash: 0,
+            },
+            last: None,
+        }
+    }
+
+    /// Notes the step that produced `world`'s current tick with `input`.
+    pub fn tick(&mut self, world: &World, input: TickInput) {
+        if self.last != Some(input) {
+            self.replay.inputs.push(InputRecord {
+                tick: world.tick,
+                move_x: input.move_x,
+                move_y: input.move_y,
+                yaw: input.yaw,
+                buttons: input.buttons,
+            });
+            self.last = Some(input);
+        }
+        let hash = world.state_hash();
+        self.replay.prints.push(format::fold16(hash));
+        self.replay.ticks = world.tick;
+        self.replay.end_hash = hash;
+        if world.tick.is_multiple_of(HASH_EVERY) {
+            self.replay.checks.push(Checkpoint {
+                tick: world.tick,
+                hash,
+                fields: world.characters.iter().map(field_prints).collect(),
+            });
+        }
+    }
+
+    /// The replay so far.
+    #[must_use]
+    pub fn replay(&self) -> &Replay {
+        &self.replay
+    }
+}
+
+/// Where a replay stopped agreeing with its recording.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Divergence {
+    /// The first tick whose state differs.
+    pub tick: u64,
+    /// What differs, readable: the first checkpoint at or after it, which
+    /// characters and which fields, then the replayed state at `tick`.
+    pub report: String,
+}
+
+/// The input of the step producing `tick` (records apply from their tick).
+fn input_at(inputs: &[InputRecord], cursor: &mut usize, tick: u64, current: &mut TickInput) {
+    while let Some(r) = inputs.get(*cursor).filter(|r| r.tick <= tick) {
+        *current = TickInput {
+            move_x: r.move_x,
+            move_y: r.move_y,
+            yaw: r.yaw,
+            buttons: r.buttons,
+        };
+        *cursor += 1;
+    }
+}
+
+/// Replays `replay` on `content` (whose assets hash must match), checking
+/// every stored fingerprint and hash. `Ok` gives the ticks and final hash.
+pub fn verify(
+    content: &Content,
+    replay: &Replay,
+    assets: u64,
+) -> Result<Result<(u64, u64), Divergence>, String> {
+    if replay.assets != assets {
+        return Err(format!(
+            "the assets changed since this replay was recorded (recorded {:016x}, now {assets:016x})",
+            replay.assets
+        ));
+    }
+    if replay.tick_hz != TICK_HZ {
+        return Err(format!(
+            "recorded at {} ticks per second; this build simulates {TICK_HZ}",
+            replay.tick_hz
+        ));
+    }
+    let mut world = World::new(content, replay.seed).map_err(|e| e.to_string())?;
+    if world.characters.len() != replay.characters {
+        return Err(format!(
+            "the replay has {} characters, the world {}",
+            replay.characters,
+            world.characters.len()
+        ));
+    }
+    let (mut cursor, mut input) = (0, TickInput::default());
+    let mut checks = replay.checks.iter().peekable();
+    let mut diverged: Option<(u64, String)> = None;
+    for tick in 1..=replay.ticks {
+        input_at(&replay.inputs, &mut cursor, tick, &mut input);
+        world.step(content, input);
+        let hash = world.state_hash();
+        if diverged.is_none() && format::fold16(hash) != replay.prints[(tick - 1) as usize] {
+            diverged = Some((tick, dump(&world, content)));
+        }
+        if let Some(c) = checks.next_if(|c| c.tick == tick)
+            && (c.hash != hash || diverged.is_some())
+        {
+            let first = diverged.as_ref().map_or(tick, |d| d.0);
+            let state = diverged.map_or_else(|| dump(&world, content), |d| d.1);
+            return Ok(Err(Divergence {
+                tick: first,
+                report: difference(&world, c, first, &state),
+            }));
+        }
+    }
+    if let Some((tick, state)) = diverged {
+        let report = format!(
+            "diverged at tick {tick} (no checkpoint after it)\nreplayed state at tick {tick}:\n{state}"
+        );
+        return Ok(Err(Divergence { tick, report }));
+    }
+    if world.state_hash() != replay.end_hash {
+        return Ok(Err(Divergence {
+            tick: replay.ticks,
+            report: format!("final hash differs\n{}", dump(&world, content)),
+        }));
+    }
+    Ok(Ok((replay.ticks, world.state_hash())))
+}
+
+/// The characters and fields that differ from checkpoint `c`.
+fn difference(world: &World, c: &Checkpoint, first: u64, state: &str) -> String {
+    let mut s = format!(
+        "first diverging tick: {first}\nat the checkpoint of tick {}:\n",
+        c.tick
+    );
+    for (i, (ch, want)) in world.characters.iter().zip(&c.fields).enumerate() {
+        let got = field_prints(ch);
+        let fields: Vec<&str> = FIELDS
+            .iter()
+            .zip(got.iter().zip(want))
+            .filter(|(_, (g, w))| g != w)
+            .map(|(f, _)| *f)
+            .collect();
+        if !fields.is_empty() {
+            s.push_str(&format!(
+                "  character {i} ({}): {} differ\n",
+                ch.name,
+                fields.join(", ")
+            ));
+        }
+    }
+    s.push_str(&format!("replayed state at tick {first}:\n{state}"));
+    s
+}
+
+/// A readable dump of the whole state (every hashed field).
+#[must_use]
+pub fn dump(world: &World, content: &Content) -> String {
+    let mut s = format!("tick {} input {:?}\n", world.tick, world.input);
+    for (i, c) in world.characters.iter().enumerate() {
+        let mut h = Fnv1a::default();
+        character(&mut h, c);
+        s.push_str(&format!(
+            "character {i} {}: position {:?} heading {} state {} pose {} motion {} -> {} {}/{} equipment {:?} hash {:016x}\n",
+            c.name,
+            c.position.to_array(),
+            c.heading,
+            world.state_name(i, content),
+            c.seq,
+            c.motion.from,
+            c.motion.to,
+            c.motion.step,
+            c.motion.divisor,
+            c.wears(),
+            h.finish()
+        ));
+    }
+    s
+}
+
+/// Reads and parses a replay file.
+pub fn load(path: &Path) -> Result<Replay, FileError> {
+    let shown = path.display().to_string();
+    let meta = std::fs::metadata(path).map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?;
+    if meta.len() > format::MAX_BYTES {
+        return Err(FileError::new(
+            &shown,
+            0,
+            format!("file too large: {} bytes", meta.len()),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?;
+    Replay::parse(&shown, &bytes)
+}

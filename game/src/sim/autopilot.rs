@@ -1,0 +1,61 @@
+//! A scripted player, for tests, golden replays and benchmarks: visits every
+//! other character in turn (running when far, walking when close), then
+//! attacks it, blocks, waves and swaps weapon and armour before moving on.
+//! Camera yaw stays 0, so forward is +Z.
+
+use super::World;
+use super::input::{TickInput, bits};
+
+/// The autopilot's state: whom it visits and for how long it has stood by.
+#[derive(Debug, Clone, Default)]
+pub struct Autopilot {
+    target: usize,
+    near_ticks: u32,
+}
+
+impl Autopilot {
+    /// The input for the next tick of `world`.
+    pub fn input(&mut self, world: &World) -> TickInput {
+        let n = world.characters.len();
+        if n < 2 {
+            return TickInput::default();
+        }
+        if self.target == 0 || self.target >= n {
+            self.target = 1;
+        }
+        let me = world.characters[0].position;
+        let d = world.characters[self.target].position - me;
+        let dist = d.length();
+        if dist > 1.4 && self.near_ticks == 0 {
+            let dir = d / dist;
+            let speed = if dist > 6.0 { 127.0 } else { 80.0 };
+            // With yaw 0, move_x pushes towards -X and move_y towards +Z.
+            return TickInput {
+                move_x: (-dir.x * speed) as i8,
+                move_y: (dir.z * speed) as i8,
+                yaw: 0,
+                buttons: 0,
+            };
+        }
+        self.near_ticks += 1;
+        let t = self.near_ticks;
+        let buttons = match t {
+            _ if t < 180 && t % 45 == 1 => bits::ATTACK,
+            200..=240 => bits::BLOCK,
+            250 => bits::WAVE,
+            280 => bits::WEAPON,
+            330 => bits::ARMOUR,
+            _ => 0,
+        };
+        if t > 400 {
+            self.near_ticks = 0;
+            self.target = self.target % (n - 1) + 1;
+        }
+        TickInput {
+            move_x: 0,
+            move_y: 0,
+            yaw: 0,
+            buttons,
+        }
+    }
+}
