@@ -202,3 +202,24 @@ fn a_missing_reference_fails() {
     });
     assert!(result.is_err());
 }
+
+#[test]
+fn no_adapter_is_a_clear_error_with_status_1() {
+    // Metal is not compiled in on Linux: asking for it finds no adapter.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ossos"))
+        .args([
+            "shot",
+            "--out",
+            &std::env::temp_dir().join("ossos-none.png").display().to_string(),
+        ])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no graphics adapter found (tried backends metal)"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -434,7 +434,15 @@ impl App {
         }
         let Some(g) = &mut self.gpu else { return };
         if g.config.width == 0 || g.config.height == 0 {
+            // Minimised: nothing to draw into.
             return;
+        }
+        // High-DPI: text keeps its size in logical pixels.
+        let scale = g.window.scale_factor() as f32;
+        for t in &mut texts {
+            t.x *= scale;
+            t.y *= scale;
+            t.size *= scale;
         }
         let frame = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
@@ -681,4 +689,94 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         Some(e) => Err(e),
         None => Ok(()),
     }
+}
+
+/// `ossos shot --contact-sheet`: every pose of the table (rows, in table
+/// order of first appearance, `rest` first) on every body, front and side
+/// (columns), rendered by the real renderer, `cell` pixels square.
+pub fn contact_sheet(assets: &Path, out: &Path, cell: u32) -> Result<(), Messages> {
+    let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
+    let inst = instance();
+    let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;
+    let target = Offscreen::new(&dev, cell, cell);
+    let mut renderer = Renderer::new(
+        dev,
+        queue,
+        engine::render::COLOR_FORMAT,
+        (cell, cell),
+        &models(&content),
+    );
+    let mut poses: Vec<&str> = vec!["rest"];
+    for r in &content.table.rows {
+        for p in [r.from.as_str(), r.to.as_str()] {
+            if !poses.contains(&p) {
+                poses.push(p);
+            }
+        }
+    }
+    let cols = content.bodies.len() as u32 * 2;
+    let (width, height) = (cols * cell, poses.len() as u32 * cell);
+    let mut sheet = vec![0u8; (width * height * 4) as usize];
+    let tallest = content
+        .bodies
+        .iter()
+        .map(|b| height_of(&b.body))
+        .fold(0.0f32, f32::max);
+    for (row, pose) in poses.iter().enumerate() {
+        for (b, bc) in content.bodies.iter().enumerate() {
+            let mut fig = Figure::new(&bc.body);
+            for w in &bc.wears {
+                fig.wear(&bc.body, w, true);
+            }
+            let tr = engine::Transition::between(
+                &engine::Pose::rest(&content.skeleton),
+                &content.poses[*pose],
+                std::num::NonZeroU32::MIN,
+            );
+            fig.pose(&bc.body, &bc.body.keys(&tr), 1.0)
+                .map_err(|e| vec![e.to_string()])?;
+            let mid = Vec3::Y * tallest * 0.55;
+            for (v, dir) in [Vec3::Z, Vec3::NEG_X].into_iter().enumerate() {
+                let camera = Camera {
+                    eye: mid + dir * tallest * 2.6,
+                    target: mid,
+                    fov_y: 40f32.to_radians(),
+                };
+                let draws = [DrawCharacter {
+                    body: b,
+                    palette: &fig.matrices,
+                    visible: &fig.visible,
+                    highlight: false,
+                    cpu_skinned: None,
+                }];
+                let frame = FrameDesc {
+                    camera,
+                    light_dir: Vec3::new(-0.45, -1.0, -0.35),
+                    shadow_focus: (Vec3::ZERO, tallest * 1.5),
+                    characters: &draws,
+                    meshes: true,
+                    skeletons: &[],
+                    labels: &[],
+                    texts: &[],
+                };
+                renderer.render(&frame, &target.view);
+                let pixels = target
+                    .read(renderer.device(), renderer.queue())
+                    .map_err(render_error)?;
+                let (x0, y0) = ((b as u32 * 2 + v as u32) * cell, row as u32 * cell);
+                for y in 0..cell {
+                    let src = (y * cell * 4) as usize;
+                    let dst = (((y0 + y) * width + x0) * 4) as usize;
+                    sheet[dst..dst + (cell * 4) as usize]
+                        .copy_from_slice(&pixels[src..src + (cell * 4) as usize]);
+                }
+            }
+        }
+    }
+    write_png(out, width, height, &sheet).map_err(render_error)
+}
+
+fn height_of(body: &engine::animate::Body) -> f32 {
+    let s = &body.model.skeleton;
+    s.find("head").map_or(2.0, |h| s.joints()[h].rest.y as f32)
 }

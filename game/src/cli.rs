@@ -113,6 +113,10 @@ pub enum Command {
         /// Draw the skeleton overlay and labels.
         #[arg(long)]
         overlay: bool,
+        /// Instead, every pose on every body, front and side, in cells of
+        /// this many pixels (the assets' rendered contact sheet).
+        #[arg(long)]
+        contact_sheet: Option<u32>,
     },
     /// Regenerate the demo's content (point files, table, bodies, contact
     /// sheet) into a folder, deterministically: `ossos author assets`.
@@ -172,10 +176,16 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Some(Command::Replay { file, window, dump }) => replay(&file, window, dump.as_deref(), out),
         Some(Command::Shot {
             out: file,
+            contact_sheet: Some(cell),
+            ..
+        }) => crate::app::contact_sheet(&assets_dir(), &file, cell.clamp(32, 1024)).map(|()| 0),
+        Some(Command::Shot {
+            out: file,
             tick,
             seed,
             size,
             overlay,
+            contact_sheet: None,
         }) => crate::app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0),
         Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => transition(&rest, &from, &to, out).map(|()| 0),
