@@ -76,26 +76,29 @@ impl LocalToModel<'_> {
         JobError::check("positions", n, self.positions.len())?;
         JobError::check("matrices", n, self.matrices.len())?;
         let (parents, rest, bones) = (self.rig.parents(), self.rig.rest(), self.rig.bones());
-        let palette = |world: Quat, pivot_now: Vec3, pivot_rest: Vec3| {
-            let rotation = Mat3A::from_quat(world);
-            Affine3A {
-                matrix3: rotation,
-                translation: Vec3A::from(pivot_now) - rotation * Vec3A::from(pivot_rest),
-            }
-        };
         // The order starts at the root (a preorder), so the loop over the
         // rest has no branch.
         let root = self.rig.root();
         self.worlds[root] = self.locals[root];
         self.positions[root] = rest[root] + self.root_offset;
-        self.matrices[root] = palette(self.worlds[root], self.positions[root], rest[root]);
+        let rotation = Mat3A::from_quat(self.worlds[root]);
+        self.matrices[root] = Affine3A {
+            matrix3: rotation,
+            translation: Vec3A::from(self.positions[root]) - rotation * Vec3A::from(rest[root]),
+        };
         for &j in &self.rig.order()[1..] {
             let j = usize::from(j);
             let p = usize::from(parents[j]);
             let world = self.worlds[p] * self.locals[j];
+            // One rotation matrix serves the bone and the palette.
+            let rotation = Mat3A::from_quat(world);
+            let pivot = Vec3A::from(self.positions[p]);
             self.worlds[j] = world;
-            self.positions[j] = self.positions[p] + world * bones[j];
-            self.matrices[j] = palette(world, self.positions[p], rest[p]);
+            self.positions[j] = (pivot + rotation * Vec3A::from(bones[j])).into();
+            self.matrices[j] = Affine3A {
+                matrix3: rotation,
+                translation: pivot - rotation * Vec3A::from(rest[p]),
+            };
         }
         Ok(())
     }
@@ -135,6 +138,29 @@ mod tests {
         );
     }
 
+    /// Worlds, positions and palette at step `k` of `keys`.
+    fn animate(rig: &Rig, keys: &Keys, k: u32) -> (Vec<Quat>, Vec<Vec3>, Vec<Affine3A>) {
+        let n = rig.len();
+        let mut locals = vec![Quat::IDENTITY; n];
+        let root = keys.step(k, &mut locals).unwrap();
+        let (mut w, mut p, mut m) = (
+            vec![Quat::IDENTITY; n],
+            vec![Vec3::ZERO; n],
+            vec![Affine3A::IDENTITY; n],
+        );
+        LocalToModel {
+            rig,
+            locals: &locals,
+            root_offset: root,
+            worlds: &mut w,
+            positions: &mut p,
+            matrices: &mut m,
+        }
+        .run()
+        .unwrap();
+        (w, p, m)
+    }
+
     /// The paper's example at half way, on the fast path.
     #[test]
     fn worked_example_on_the_fast_path() {
@@ -144,19 +170,7 @@ mod tests {
         let tr = Transition::between(&Pose::rest(&rest), &b, NonZeroU32::new(2).unwrap());
         let keys = Keys::new(&tr, &[0, 1, 2], 1.0);
         let rig = Rig::new(&rest);
-        let mut locals = [Quat::IDENTITY; 3];
-        let root = keys.step(1, &mut locals).unwrap();
-        let (mut w, mut p, mut m) = ([Quat::IDENTITY; 3], [Vec3::ZERO; 3], [Affine3A::IDENTITY; 3]);
-        LocalToModel {
-            rig: &rig,
-            locals: &locals,
-            root_offset: root,
-            worlds: &mut w,
-            positions: &mut p,
-            matrices: &mut m,
-        }
-        .run()
-        .unwrap();
+        let (_, p, m) = animate(&rig, &keys, 1);
         let h = std::f32::consts::FRAC_1_SQRT_2;
         assert!((p[1] - Vec3::new(h, h, 0.0)).length() < 1e-6);
         assert!((p[2] - Vec3::new(0.5 + h, 0.5 + h, h)).length() < 1e-6);
@@ -181,19 +195,7 @@ mod tests {
         let keys = Keys::new(&tr, &[0, 1, 2, 3], 1.0);
         let rig = Rig::new(&rest);
         for k in 0..=7 {
-            let mut locals = [Quat::IDENTITY; 4];
-            let root = keys.step(k, &mut locals).unwrap();
-            let (mut w, mut p, mut m) = ([Quat::IDENTITY; 4], [Vec3::ZERO; 4], [Affine3A::IDENTITY; 4]);
-            LocalToModel {
-                rig: &rig,
-                locals: &locals,
-                root_offset: root,
-                worlds: &mut w,
-                positions: &mut p,
-                matrices: &mut m,
-            }
-            .run()
-            .unwrap();
+            let (_, p, _) = animate(&rig, &keys, k);
             let mut l64 = [DQuat::IDENTITY; 4];
             let r64 = tr.step(k, &mut l64);
             let (mut w64, mut p64) = ([DQuat::IDENTITY; 4], [DVec3::ZERO; 4]);

@@ -163,14 +163,38 @@ pub fn skin_rigid(
             got: matrices.len(),
         })?;
         let r = run.vertices.clone();
-        transform_run(m, &src.positions, &mut out.positions, r.clone(), true);
-        transform_run(m, &src.normals, &mut out.normals, r, false);
+        dispatch(|| {
+            transform_run(m, &src.positions, &mut out.positions, r.clone(), true);
+            transform_run(m, &src.normals, &mut out.normals, r.clone(), false);
+        });
     }
     Ok(())
 }
 
-/// `out[r] = M · src[r]` (with the translation when `point`).
+/// Runs `f` compiled for AVX2 and FMA when the processor has them (the
+/// inner loops then vectorise 8 wide with fused multiply-adds), else for the
+/// baseline x86-64 (SSE2) or other targets. Same results up to the rounding
+/// of fused multiply-adds; skinned vertices are output, never simulation
+/// state, so determinism does not depend on it.
 #[inline]
+fn dispatch(f: impl FnOnce()) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn wide(f: impl FnOnce()) {
+            f();
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the processor has AVX2 and FMA, checked just above.
+            unsafe { wide(f) };
+            return;
+        }
+    }
+    f();
+}
+
+/// `out[r] = M · src[r]` (with the translation when `point`).
+#[inline(always)]
 fn transform_run(m: &Affine3A, src: &Streams, out: &mut Streams, r: Range<usize>, point: bool) {
     let (c0, c1, c2) = (m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis);
     let t = if point { m.translation } else { glam::Vec3A::ZERO };
@@ -278,14 +302,14 @@ pub fn skin_linear(src: &SkinVertices, matrices: &[Affine3A], out: &mut Skinned)
     src.check(out, matrices.len())?;
     for (r, j) in &src.joint_runs {
         let m = j.map(|k| matrices[usize::from(k)]);
-        blend_run(&m, src, out, r.clone());
+        dispatch(|| blend_run(&m, src, out, r.clone()));
     }
     Ok(())
 }
 
 /// One run of [`skin_linear`]: the four matrices are fixed, so the loop
 /// over the streams vectorises.
-#[inline]
+#[inline(always)]
 fn blend_run(m: &[Affine3A; 4], src: &SkinVertices, out: &mut Skinned, r: Range<usize>) {
     let col = |k: usize, c: usize| {
         let a = &m[k];
