@@ -24,7 +24,7 @@ use crate::replay::{InputRecord, Recorder};
 use crate::sim::autopilot::Autopilot;
 use crate::sim::input::TickInput;
 use crate::sim::input::{Action, Button, Controls, KEY_HELP, from_gilrs, key_button, key_direction};
-use crate::sim::{TICK_HZ, World};
+use crate::sim::{ARMOURS, TICK_HZ, WEAPONS, World};
 
 /// What the renderer needs of one character at one tick.
 #[derive(Debug, Clone, Default)]
@@ -121,8 +121,8 @@ impl Presenter {
             let root = a.root_offset.lerp(b.root_offset, alpha);
             // Bodies come from the content; sizes always match.
             let _ = f.update_palette(body, root);
-            for label in ["sword", "axe", "mace", "tunic", "plate", "shield", "helmet"] {
-                f.wear(body, label, b.wears.contains(&label));
+            for label in WEAPONS.iter().chain(&ARMOURS).chain(&["shield", "helmet"]) {
+                f.wear(body, label, b.wears.contains(label));
             }
             let position = a.position.lerp(b.position, alpha);
             let turn = (b.heading - a.heading + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)

@@ -25,9 +25,11 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Validate point files (files or folders, recursively). Every `.pts` in
-    /// a folder holding a `rest.pts` must be a pose of it: the same joints
-    /// with the same parents.
+    /// Validate content: point files (.pts), models (.obj with the .pts of
+    /// the same stem), transition tables (table.toml), bodies (body.toml),
+    /// state machines (machines/*.toml) and replays (.replay), as files or
+    /// folders (recursively). Every `.pts` in a folder holding a `rest.pts`
+    /// must be a pose of it: the same joints with the same parents.
     Check {
         /// Files or folders.
         #[arg(required = true)]
