@@ -287,7 +287,9 @@ struct App {
     last: Instant,
     accumulator: f64,
     paused: bool,
-    overlay: bool,
+    /// Debug overlay: 0 off, 1 skeletons and labels over the meshes, 2
+    /// skeletons and labels instead of the meshes.
+    overlay: u8,
     help: bool,
     gilrs: Option<gilrs::Gilrs>,
     notices: Vec<(String, Instant)>,
@@ -337,7 +339,7 @@ impl App {
         if let Some(toggle) = self.controls.apply(action) {
             match toggle {
                 Action::Button(Button::Pause, _) => self.paused = !self.paused,
-                Action::Button(Button::Overlay, _) => self.overlay = !self.overlay,
+                Action::Button(Button::Overlay, _) => self.overlay = (self.overlay + 1) % 3,
                 Action::Button(Button::Help, _) => self.help = !self.help,
                 Action::Gamepad(on) => self.notices.push((
                     if on {
@@ -395,7 +397,7 @@ impl App {
             &self.prev,
             &self.cur,
             alpha.clamp(0.0, 1.0),
-            self.overlay,
+            self.overlay > 0,
         );
         self.notices.retain(|(_, t)| t.elapsed() < Duration::from_secs(4));
         let mut texts = vec![ScreenText {
@@ -456,14 +458,15 @@ impl App {
         let player = self.presenter.joints[0][0] - Vec3::Y * self.presenter.joints[0][0].y;
         let camera = follow_camera(player, self.controls.yaw, 7.5);
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
-        let desc = self.presenter.frame(
+        let mut desc = self.presenter.frame(
             &self.cur,
             camera,
-            self.overlay,
+            self.overlay > 0,
             &texts,
             &mut draws,
             &mut skeletons,
         );
+        desc.meshes = self.overlay < 2;
         g.renderer.render(&desc, &view);
         g.window.pre_present_notify();
         g.renderer.queue().present(frame);
@@ -661,7 +664,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         last: Instant::now(),
         accumulator: 0.0,
         paused: false,
-        overlay: false,
+        overlay: 0,
         help: false,
         gilrs: gilrs::Gilrs::new().ok(),
         notices: Vec::new(),

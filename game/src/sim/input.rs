@@ -141,7 +141,7 @@ Shift / K      block (hold)
 E              wave
 Q              next weapon
 R              next armour
-Tab / F3       debug overlay
+Tab / F3       debug overlay (over, instead of meshes, off)
 P / Esc        pause
 F1             this help";
 
