@@ -113,20 +113,14 @@ impl Canvas {
         if area.abs() < 1e-12 {
             return;
         }
-        let min_x = a.0.min(b.0).min(c.0).floor().max(cx as f64) as usize;
-        let max_x =
-            a.0.max(b.0)
-                .max(c.0)
-                .ceil()
-                .min((cx + cell) as f64 - 1.0)
-                .max(0.0) as usize;
-        let min_y = a.1.min(b.1).min(c.1).floor().max(cy as f64) as usize;
-        let max_y =
-            a.1.max(b.1)
-                .max(c.1)
-                .ceil()
-                .min((cy + cell) as f64 - 1.0)
-                .max(0.0) as usize;
+        // The pixel span of three coordinates, clipped to the cell [lo, hi).
+        let span = |v: [f64; 3], lo: usize, hi: usize| {
+            let min = v[0].min(v[1]).min(v[2]).floor().max(lo as f64) as usize;
+            let max = v[0].max(v[1]).max(v[2]).ceil().min(hi as f64 - 1.0).max(0.0) as usize;
+            (min, max)
+        };
+        let (min_x, max_x) = span([a.0, b.0, c.0], cx, cx + cell);
+        let (min_y, max_y) = span([a.1, b.1, c.1], cy, cy + cell);
         for y in min_y..=max_y.min(self.height - 1) {
             for x in min_x..=max_x.min(self.width - 1) {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
