@@ -109,13 +109,32 @@ fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
     return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, p.z - 0.002);
 }
 
-fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+// The ground's cheaper test: one texel fetched and compared, no filtering
+// (on a software rasteriser the filtered comparison of every ground pixel
+// costs about a third of the frame).
+fn lit_nearest(world: vec3<f32>) -> f32 {
+    let p = g.light_view_proj * vec4<f32>(world, 1.0);
+    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
+    if uv.x < 0.0 || uv.x >= 1.0 || uv.y < 0.0 || uv.y >= 1.0 || p.z > 1.0 {
+        return 1.0;
+    }
+    let size = vec2<f32>(textureDimensions(shadow_map));
+    let depth = textureLoad(shadow_map, vec2<i32>(uv * size), 0);
+    return select(0.0, 1.0, p.z - 0.002 <= depth);
+}
+
+// Diffuse light (scaled by `light`, 0 in shadow), ambient, and a little
+// sky light from above.
+fn shade_lit(color: vec3<f32>, normal: vec3<f32>, light: f32) -> vec3<f32> {
     let to_light = -g.light_dir.xyz;
-    let diffuse = max(dot(normal, to_light), 0.0) * lit(world, normal);
+    let diffuse = max(dot(normal, to_light), 0.0) * light;
     let ambient = g.light_dir.w;
-    // A little sky light from above.
     let sky = 0.12 * (normal.y * 0.5 + 0.5);
     return color * (ambient + sky + 0.85 * diffuse);
+}
+
+fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    return shade_lit(color, normal, lit(world, normal));
 }
 
 @fragment
@@ -155,7 +174,7 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let d = length(in.world.xz - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
     let sky = vec3<f32>(0.52, 0.68, 0.86);
-    let shaded = shade(color, in.world, vec3<f32>(0.0, 1.0, 0.0));
+    let shaded = shade_lit(color, vec3<f32>(0.0, 1.0, 0.0), lit_nearest(in.world));
     return vec4<f32>(mix(shaded, sky, fog), 1.0);
 }
 
