@@ -141,12 +141,7 @@ fn check_machine(path: &Path) -> Result<(), String> {
         ));
     };
     let table_path = path.parent().unwrap_or(Path::new(".")).join(rel);
-    let table_text = read_text(&table_path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
-    let dir = table_path.parent().unwrap_or(Path::new("."));
-    let exists =
-        |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
-    let table = IndexTable::parse(&table_path.display().to_string(), &table_text, &exists)
-        .map_err(|e| e.to_string())?;
+    let table = IndexTable::load(&table_path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
     let name = path
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
@@ -157,11 +152,7 @@ fn check_machine(path: &Path) -> Result<(), String> {
 
 /// A table's rows must name pose files of its folder.
 fn check_table(path: &Path) -> Result<(), String> {
-    let text = read_text(path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let exists =
-        |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
-    IndexTable::parse(&path.display().to_string(), &text, &exists)
+    IndexTable::load(path, MAX_TEXT_BYTES)
         .map(|_| ())
         .map_err(|e| e.to_string())
 }

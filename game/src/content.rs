@@ -15,7 +15,7 @@ use engine::{Pose, Skeleton, Transition};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of, read_text};
+use crate::error::{FileError, line_of, parse_toml, read_text};
 use crate::sim::machine::Machine;
 use crate::table::IndexTable;
 
@@ -55,10 +55,7 @@ pub struct BodyContent {
 pub fn load_body(path: &Path) -> Result<(String, Body, Vec<String>), FileError> {
     let shown = path.display().to_string();
     let text = read_text(path, MAX_TOML_BYTES)?;
-    let file: BodyFile = toml::from_str(&text).map_err(|e| {
-        let offset = e.span().map_or(0, |s| s.start);
-        FileError::new(&shown, line_of(&text, offset), e.message().trim())
-    })?;
+    let file: BodyFile = parse_toml(&shown, &text)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let skeleton = Skeleton::load(&dir.join(file.skeleton.get_ref()))?;
     let model = Model::load(&dir.join(file.model.get_ref()), &dir.join(file.points.get_ref()))?;
@@ -131,10 +128,7 @@ impl Content {
     /// line.
     pub fn load(assets: &Path) -> Result<Content, FileError> {
         let dir = assets.join("skeleton");
-        let table_path = dir.join("table.toml");
-        let text = read_text(&table_path, MAX_TOML_BYTES)?;
-        let exists = |p: &str| engine::skeleton::is_valid_name(p) && dir.join(format!("{p}.pts")).is_file();
-        let table = IndexTable::parse(&table_path.display().to_string(), &text, &exists)?;
+        let table = IndexTable::load(&dir.join("table.toml"), MAX_TOML_BYTES)?;
         let skeleton = Skeleton::load(&dir.join(format!("{}.pts", table.rest)))?;
         let mut poses = BTreeMap::new();
         for name in table.poses() {

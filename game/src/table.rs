@@ -16,7 +16,7 @@ use std::num::NonZeroU32;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of};
+use crate::error::{FileError, line_of, parse_toml, read_text};
 
 /// The most ticks one transition may take (10 minutes at 60 Hz).
 pub const MAX_TICKS: i64 = 36_000;
@@ -72,10 +72,7 @@ impl IndexTable {
         pose_exists: &dyn Fn(&str) -> bool,
     ) -> Result<IndexTable, FileError> {
         let at = |offset: usize, message: String| FileError::new(path, line_of(text, offset), message);
-        let file: TableFile = toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            at(offset, e.message().trim().to_owned())
-        })?;
+        let file: TableFile = parse_toml(path, text)?;
         if !pose_exists(file.rest.get_ref()) {
             return Err(at(
                 file.rest.span().start,
@@ -130,6 +127,16 @@ impl IndexTable {
             rows,
             by_pair,
         })
+    }
+
+    /// Reads the table at `path` (at most `max_bytes`); its poses are the
+    /// point files of its folder (`STEM.pts`).
+    pub fn load(path: &std::path::Path, max_bytes: u64) -> Result<IndexTable, FileError> {
+        let text = read_text(path, max_bytes)?;
+        let dir = path.parent().unwrap_or(std::path::Path::new("."));
+        let exists =
+            |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
+        IndexTable::parse(&path.display().to_string(), &text, &exists)
     }
 
     /// The row index of (from, to): the paper's table lookup.

@@ -35,7 +35,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of};
+use crate::error::{FileError, line_of, parse_toml};
 use crate::table::IndexTable;
 
 /// What a character knows when choosing an exit.
@@ -206,10 +206,7 @@ impl Machine {
     /// table. Errors name the file and line.
     pub fn parse(path: &str, name: &str, text: &str, table: &IndexTable) -> Result<Machine, FileError> {
         let at = |offset: usize, m: String| FileError::new(path, line_of(text, offset), m);
-        let file: MachineFile = toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            at(offset, e.message().trim().to_owned())
-        })?;
+        let file: MachineFile = parse_toml(path, text)?;
         let names: Vec<&str> = file.state.iter().map(|s| s.name.get_ref().as_str()).collect();
         let index = |n: &Spanned<String>| {
             names
