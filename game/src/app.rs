@@ -219,6 +219,15 @@ fn models(content: &Content) -> Vec<&engine::model::Model> {
     content.bodies.iter().map(|b| &b.body.model).collect()
 }
 
+/// A renderer of the content's bodies and an offscreen target of `size`.
+fn headless(content: &Content, size: (u32, u32)) -> Result<(Renderer, Offscreen), Messages> {
+    let inst = instance();
+    let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;
+    let target = Offscreen::new(&dev, size.0, size.1);
+    let renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &models(content));
+    Ok((renderer, target))
+}
+
 fn render_error(e: RenderError) -> Messages {
     vec![format!("ossos: {e}")]
 }
@@ -245,10 +254,7 @@ pub fn shot(
     if tick == 0 {
         prev = cur.clone();
     }
-    let inst = instance();
-    let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;
-    let target = Offscreen::new(&dev, size.0, size.1);
-    let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &models(&content));
+    let (mut renderer, target) = headless(&content, size)?;
     let mut presenter = Presenter::new(&content, &cur);
     presenter.update(&content, &prev, &cur, 1.0, overlay);
     let camera = follow_camera(cur.characters[0].position, 0.0, 11.0);
@@ -699,16 +705,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
 /// (columns), rendered by the real renderer, `cell` pixels square.
 pub fn contact_sheet(assets: &Path, out: &Path, cell: u32) -> Result<(), Messages> {
     let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
-    let inst = instance();
-    let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;
-    let target = Offscreen::new(&dev, cell, cell);
-    let mut renderer = Renderer::new(
-        dev,
-        queue,
-        engine::render::COLOR_FORMAT,
-        (cell, cell),
-        &models(&content),
-    );
+    let (mut renderer, target) = headless(&content, (cell, cell))?;
     let mut poses: Vec<&str> = vec!["rest"];
     for r in &content.table.rows {
         for p in [r.from.as_str(), r.to.as_str()] {
