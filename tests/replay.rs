@@ -142,6 +142,24 @@ fn an_altered_input_fails_at_exactly_its_tick() {
     }
 }
 
+#[test]
+fn an_altered_fingerprint_alone_is_named_as_such() {
+    let content = content();
+    let assets = assets_hash(&root().join("assets")).unwrap();
+    let mut altered = sim::replay::load(&golden("idle_seed2.replay")).unwrap();
+    altered.prints[99] ^= 1;
+    let reparsed = Replay::parse("altered", altered.to_text().as_bytes()).unwrap();
+    let divergence = verify(&content, &reparsed, assets).unwrap().unwrap_err();
+    assert_eq!(divergence.tick, 100);
+    assert!(
+        divergence.report.starts_with(
+            "first diverging tick: 100\nat the checkpoint of tick 120:\n  the state agrees with the checkpoint: only the fingerprint stored for the first diverging tick differs"
+        ),
+        "{}",
+        divergence.report
+    );
+}
+
 fn write_temp(name: &str, bytes: &[u8]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ossos-replays-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -164,20 +182,21 @@ fn refused(name: &str, bytes: &[u8], needle: &str) {
 fn bad_replay_files_are_refused_without_a_panic() {
     let good = std::fs::read(golden("idle_seed2.replay")).unwrap();
     let text = String::from_utf8(good.clone()).unwrap();
-    refused("truncated.replay", &good[..good.len() * 2 / 3], "truncated");
+    refused("truncated.replay", &good[..good.len() * 2 / 3], "cut short");
+    refused("header_only.replay", &good[..60], "truncated");
     let mut corrupt = good.clone();
     let k = corrupt.len() / 2;
     corrupt[k] = if corrupt[k] == b'7' { b'8' } else { b'7' };
     refused("corrupted.replay", &corrupt, "");
     refused(
         "version.replay",
-        text.replace("ossos-replay 2", "ossos-replay 9").as_bytes(),
+        text.replace("ossos-replay 3", "ossos-replay 9").as_bytes(),
         "version 9",
     );
     refused(
         "absurd_ticks.replay",
-        text.replace("ticks 1200", "ticks 99999999999999").as_bytes(),
-        "ticks",
+        text.replace("end 1200", "end 99999999999999").as_bytes(),
+        "end at tick 99999999999999",
     );
     refused(
         "absurd_count.replay",

@@ -17,6 +17,8 @@
 //!   (*RenderizaModelo*, *PropagaRotação*), the oracle of every fast path (D8).
 //! - [`model`]: models of rigid parts on joints (D5), their own proportions
 //!   (D6) and optional soft skins, read from OBJ + MTL + point files.
+//! - [`text`]: the rules of every file read: regular files only, a size
+//!   cap per format, UTF-8 with any line ending, hidden characters escaped.
 //! - [`bvh`]: BVH motion capture read into rest and frame skeletons.
 //! - [`retarget`]: a skeleton's poses on a model of other proportions (D6,
 //!   the paper's *proporções*): joints by name, root offsets scaled.
@@ -41,6 +43,7 @@ pub mod retarget;
 pub mod rotation;
 pub mod sequence;
 pub mod skeleton;
+pub mod text;
 pub mod transition;
 
 pub use error::FileError;

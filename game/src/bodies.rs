@@ -16,7 +16,8 @@ use sim::content::BodyDef;
 /// the model has no parts for.
 pub fn load_body(def: &BodyDef) -> Result<Body, FileError> {
     let skeleton = Skeleton::load(&def.skeleton)?;
-    let body = Body::new(Model::load(&def.model, &def.points)?, &skeleton)?;
+    let model = Model::load(&def.model, &def.points).map_err(|e| named(def, e))?;
+    let body = Body::new(model, &skeleton)?;
     let labels = body.model.labels();
     if let Some(w) = def.wears.iter().find(|w| !labels.contains(&w.label.as_str())) {
         return Err(FileError::new(
@@ -30,6 +31,23 @@ pub fn load_body(def: &BodyDef) -> Result<Body, FileError> {
         ));
     }
     Ok(body)
+}
+
+/// `e` at the line of `body.toml` naming the model or its points when it
+/// says that file could not be read at all ([`sim::error::named_by`]).
+fn named(def: &BodyDef, e: FileError) -> FileError {
+    let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
+    let by = def.path.display().to_string();
+    for (key, file, line) in [
+        ("model", &def.model, def.lines[0]),
+        ("points", &def.points, def.lines[1]),
+    ] {
+        if e.path == file.display().to_string() {
+            let name = file.strip_prefix(dir).unwrap_or(file).display().to_string();
+            return sim::error::named_by(e, &by, line, key, &name);
+        }
+    }
+    e
 }
 
 /// Every body of `content`, in its order (the simulation's body indices).

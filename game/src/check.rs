@@ -8,10 +8,11 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use engine::FileError;
 use engine::Skeleton;
-use engine::model::Model;
-use sim::content::BodyDef;
-use sim::error::read_text;
+use engine::model::{Model, material_warnings};
+use sim::content::{BodyDef, MAX_TOML_BYTES};
+use sim::error::{named_by, read_text};
 use sim::files::walk;
 use sim::machine::{Machine, table_of};
 use sim::table::IndexTable;
@@ -26,20 +27,19 @@ pub const TABLE_FILE: &str = "table.toml";
 /// The name of a body definition: a model bound to a skeleton.
 pub const BODY_FILE: &str = "body.toml";
 
-/// Largest text file `check` reads (and the game loads).
-pub const MAX_TEXT_BYTES: u64 = 16 << 20;
-
 /// The name of a folder's reference pose: every other point file of the
 /// folder must be a pose of it.
 pub const REST_FILE: &str = "rest.pts";
 
 /// Checks `paths` (files or folders, folders recursively; links to folders
 /// are not followed). On success prints `ok: N files checked` to `out`; on
-/// failure returns one `PATH:LINE: message` per bad file.
+/// failure returns one `PATH:LINE: message` per bad file. Warnings (files
+/// that load and play, but likely not as meant: see `assets/README.md`) go
+/// to `warn` as `PATH:LINE: warning: message` and do not fail the check.
 ///
 /// Files named explicitly must be of a known kind; unknown kinds inside
 /// folders (pictures, notes) are skipped.
-pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
+pub fn run(paths: &[PathBuf], out: &mut dyn Write, warn: &mut dyn Write) -> Result<(), Messages> {
     let mut files = Vec::new();
     let mut errors = Vec::new();
     for path in paths {
@@ -63,24 +63,38 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
         }
     }
     let mut rests: BTreeMap<PathBuf, Option<Skeleton>> = BTreeMap::new();
+    let mut warnings = Vec::new();
     for file in &files {
         let other = if file.file_name().is_some_and(|n| n == TABLE_FILE) {
             Some(check_table(file))
         } else if file.file_name().is_some_and(|n| n == BODY_FILE) {
             Some(
                 BodyDef::load(file)
-                    .and_then(|def| load_body(&def))
-                    .map(|_| ())
+                    .and_then(|def| {
+                        load_body(&def)?;
+                        warnings.extend(material_warnings(&def.model));
+                        Ok(())
+                    })
                     .map_err(|e| e.to_string()),
             )
         } else if file.extension().is_some_and(|e| e == "replay") {
-            Some(sim::replay::load(file).map(|_| ()).map_err(|e| e.to_string()))
+            Some(sim::replay::load(file).map_err(|e| e.to_string()).and_then(|r| {
+                if r.complete {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "{}:0: the recording was cut short (it has no end): it holds {} ticks up to its last checkpoint",
+                        file.display(),
+                        r.ticks
+                    ))
+                }
+            }))
         } else if is_machine(file) {
-            Some(check_machine(file))
+            Some(check_machine(file, &mut warnings))
         } else if file.extension().is_some_and(|e| e == "obj") {
             Some(
                 Model::load(file, &file.with_extension("pts"))
-                    .map(|_| ())
+                    .map(|_| warnings.extend(material_warnings(file)))
                     .map_err(|e| e.to_string()),
             )
         } else {
@@ -115,6 +129,12 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write) -> Result<(), Messages> {
             errors.push(e.to_string());
         }
     }
+    warnings.sort();
+    warnings.dedup();
+    for w in &warnings {
+        let shown = FileError::new(&w.path, w.line, format!("warning: {}", w.message));
+        writeln!(warn, "{shown}").map_err(|e| vec![e.to_string()])?;
+    }
     if errors.is_empty() {
         writeln!(out, "ok: {} files checked", files.len()).map_err(|e| vec![e.to_string()])
     } else {
@@ -140,28 +160,35 @@ fn is_machine(path: &Path) -> bool {
             .is_some_and(|d| d == "machines")
 }
 
-/// A machine must name its table, and ask it only for pairs it has.
-fn check_machine(path: &Path) -> Result<(), String> {
-    let text = read_text(path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
+/// A machine must name its table, and ask it only for pairs it has; what
+/// [`Machine::warnings`] finds is added to `warnings`.
+fn check_machine(path: &Path, warnings: &mut Vec<FileError>) -> Result<(), String> {
+    let text = read_text(path, MAX_TOML_BYTES).map_err(|e| e.to_string())?;
     let shown = path.display().to_string();
-    let Some(rel) = table_of(&text) else {
+    let Some((rel, line)) = table_of(&text) else {
         return Err(format!(
             "{shown}:1: a machine needs `table = \"PATH\"`, the index table it asks"
         ));
     };
-    let table_path = path.parent().unwrap_or(Path::new(".")).join(rel);
-    let table = IndexTable::load(&table_path, MAX_TEXT_BYTES).map_err(|e| e.to_string())?;
+    let table_path = path.parent().unwrap_or(Path::new(".")).join(&rel);
+    let table = IndexTable::load(&table_path, MAX_TOML_BYTES)
+        .map_err(|e| named_by(e, &shown, line, "table", &rel).to_string())?;
     let name = path
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    Machine::parse(&shown, &name, &text, &table)
-        .map(|_| ())
-        .map_err(|e| e.to_string())
+    let machine = Machine::parse(&shown, &name, &text, &table).map_err(|e| e.to_string())?;
+    warnings.extend(
+        machine
+            .warnings()
+            .into_iter()
+            .map(|(line, m)| FileError::new(&shown, line, m)),
+    );
+    Ok(())
 }
 
 /// A table's rows must name pose files of its folder.
 fn check_table(path: &Path) -> Result<(), String> {
-    IndexTable::load(path, MAX_TEXT_BYTES)
+    IndexTable::load(path, MAX_TOML_BYTES)
         .map(|_| ())
         .map_err(|e| e.to_string())
 }

@@ -112,6 +112,10 @@ pub enum Command {
         /// Show it in the window instead (not verified).
         #[arg(long)]
         window: bool,
+        /// Accept a recording cut short (killed before its end): verify it
+        /// up to its last checkpoint.
+        #[arg(long)]
+        partial: bool,
         /// Also write the state dump of a divergence here.
         #[arg(long)]
         dump: Option<PathBuf>,
@@ -261,9 +265,12 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             out,
         )
         .map(|()| 0),
-        Some(Command::Replay { file, window, dump }) => {
-            headless::replay(&assets_dir(), &file, window, dump.as_deref(), out)
-        }
+        Some(Command::Replay {
+            file,
+            window,
+            partial,
+            dump,
+        }) => headless::replay(&assets_dir(), &file, window, partial, dump.as_deref(), out),
         Some(Command::Shot {
             out: file,
             contact_sheet: Some(cell),
@@ -284,7 +291,7 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             contact_sheet: None,
             walk_cycle: false,
         }) => app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0),
-        Some(Command::Check { paths }) => check::run(&paths, out).map(|()| 0),
+        Some(Command::Check { paths }) => check::run(&paths, out, err).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => poses::transition(&rest, &from, &to, out).map(|()| 0),
         Some(Command::Pose {
             rest,
@@ -354,9 +361,10 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     match result {
         Ok(code) => code,
         Err(messages) => {
-            for m in messages {
-                // Nothing better to do if stderr itself is gone.
-                let _ = writeln!(err, "{m}");
+            for line in messages.iter().flat_map(|m| m.split('\n')) {
+                // Hidden characters escaped whatever made the message; nothing
+                // better to do if stderr itself is gone.
+                let _ = writeln!(err, "{}", engine::text::escape(line));
             }
             1
         }

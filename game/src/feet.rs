@@ -17,7 +17,7 @@
 //! in `docs/cli.md`. The same functions serve the tests ([`analyse`]).
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
+use std::io::{BufRead, Read, Write};
 use std::path::Path;
 
 use engine::Skeleton;
@@ -37,6 +37,9 @@ pub const PLANTED: f64 = 0.005;
 /// A joint counts as below its rest height when it is more than this
 /// below it (metres): a micron, above the rounding of the trace.
 pub const BELOW: f64 = 1e-6;
+/// Longest line of a trace read (a row is under 100 bytes): a longer one
+/// is an error, so a file that is no trace cannot take memory without bound.
+pub const MAX_LINE_BYTES: u64 = 4096;
 
 /// What the report says of one foot joint of one body.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -173,7 +176,8 @@ pub fn analyse(
     let mut number = 0;
     loop {
         row.clear();
-        let read = text
+        let read = (&mut text)
+            .take(MAX_LINE_BYTES + 1)
             .read_line(&mut row)
             .map_err(|e| vec![format!("{name}:{}: cannot read: {e}", number + 1)])?;
         if read == 0 {
@@ -181,6 +185,11 @@ pub fn analyse(
         }
         number += 1;
         let at = |why: String| vec![format!("{name}:{number}: {why}")];
+        if row.len() as u64 > MAX_LINE_BYTES {
+            return Err(at(format!(
+                "line longer than {MAX_LINE_BYTES} bytes: not a trace"
+            )));
+        }
         let line = row.strip_suffix('\n').unwrap_or(&row);
         let line = line.strip_suffix('\r').unwrap_or(line);
         if number == 1 {
@@ -321,7 +330,7 @@ pub fn run(assets: &Path, trace: &Path, out: &mut dyn Write) -> Result<(), Messa
     let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
     let mut skeletons: BTreeMap<String, Option<Skeleton>> = BTreeMap::new();
     let shown = trace.display().to_string();
-    let file = std::fs::File::open(trace).map_err(|e| vec![format!("{shown}:0: cannot read: {e}")])?;
+    let file = engine::text::open_regular(trace).map_err(|e| vec![e.to_string()])?;
     let mut failed = None;
     let lines = analyse(&shown, std::io::BufReader::new(file), |body, joint| {
         let skeleton = skeletons.entry(body.to_owned()).or_insert_with(|| {

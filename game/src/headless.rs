@@ -6,7 +6,7 @@ use std::path::Path;
 
 use sim::autopilot::Autopilot;
 use sim::input::TickInput;
-use sim::replay::{self, Recorder};
+use sim::replay::{self, RecordFile, Recorder};
 use sim::{Content, World};
 
 use crate::output::Messages;
@@ -46,11 +46,11 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
         None => None,
     };
     let mut recorder = match record {
-        Some(_) => Some(Recorder::new(
-            seed,
-            replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?,
-            world.characters.len(),
-        )),
+        Some(path) => {
+            let assets = replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?;
+            let recorder = Recorder::new(seed, assets, world.characters.len());
+            Some(RecordFile::create(path, recorder).map_err(|e| vec![e.to_string()])?)
+        }
         None => None,
     };
     let mut pilot = Autopilot::default();
@@ -62,7 +62,7 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
         };
         world.step(&content, input);
         if let Some(r) = &mut recorder {
-            r.tick(&world, input);
+            r.tick(&world, input).map_err(|e| vec![e.to_string()])?;
         }
         if let Some(t) = &mut trace {
             t.tick(&world, &content).map_err(|e| vec![e])?;
@@ -71,9 +71,8 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
     if let Some(t) = trace {
         t.finish().map_err(|e| vec![e])?;
     }
-    if let (Some(path), Some(r)) = (record, &recorder) {
-        std::fs::write(path, r.replay().to_text())
-            .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
+    if let (Some(path), Some(r)) = (record, recorder) {
+        r.finish().map_err(|e| vec![e.to_string()])?;
         writeln!(out, "recorded {} ticks to {}", ticks, path.display()).map_err(io)?;
     }
     writeln!(out, "ticks {ticks} seed {seed}").map_err(io)?;
@@ -81,15 +80,25 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
 }
 
 /// `ossos replay FILE`: verifies a recorded run (or shows it with
-/// `window`). Returns the exit status.
+/// `window`). Returns the exit status. A recording cut short (killed
+/// before its end) is refused unless `partial`, which verifies it up to its
+/// last checkpoint.
 pub fn replay(
     assets: &Path,
     file: &Path,
     window: bool,
+    partial: bool,
     dump: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<i32, Messages> {
     let recorded = replay::load(file).map_err(|e| vec![e.to_string()])?;
+    let shown = file.display();
+    if !recorded.complete && !partial {
+        return Err(vec![format!(
+            "{shown}:0: the recording was cut short (it has no end): it holds {} ticks up to its last checkpoint; `--partial` replays them",
+            recorded.ticks
+        )]);
+    }
     if window {
         return crate::app::run_window(
             assets,
@@ -105,11 +114,16 @@ pub fn replay(
     }
     let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
     let hash = replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?;
-    let shown = file.display();
     match replay::verify(&content, &recorded, hash) {
         Err(why) => Err(vec![format!("{shown}:0: {why}")]),
         Ok(Ok((ticks, hash))) => {
-            writeln!(out, "replay ok: {ticks} ticks, hash {hash:016x}").map_err(|e| vec![e.to_string()])?;
+            let cut = if recorded.complete {
+                ""
+            } else {
+                " (cut short: verified up to its last checkpoint)"
+            };
+            writeln!(out, "replay ok: {ticks} ticks, hash {hash:016x}{cut}")
+                .map_err(|e| vec![e.to_string()])?;
             Ok(0)
         }
         Ok(Err(d)) => {

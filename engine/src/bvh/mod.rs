@@ -59,7 +59,6 @@ mod parse;
 #[cfg(test)]
 mod tests;
 
-use std::io::Read;
 use std::path::Path;
 
 use glam::{DQuat, DVec3};
@@ -150,11 +149,13 @@ pub struct Bvh {
 
 impl Bvh {
     /// Reads a BVH file, positions multiplied by `scale` (1 keeps the file's
-    /// units; 0.01 turns centimetres into metres). An unreadable file, or
-    /// one over [`MAX_FILE_BYTES`], is an error at line 0.
+    /// units; 0.01 turns centimetres into metres). An unreadable file, one
+    /// that is not a regular file, or one over [`MAX_FILE_BYTES`], is an
+    /// error at line 0 ([`crate::text`]'s rules, CR line endings and a
+    /// byte-order mark included).
     pub fn load(path: &Path, scale: f64) -> Result<Bvh, FileError> {
         let shown = path.display().to_string();
-        let bytes = read_bounded(path, MAX_FILE_BYTES)?;
+        let bytes = crate::text::read_bytes(path, MAX_FILE_BYTES)?;
         Bvh::parse(&shown, &bytes, scale)
     }
 
@@ -168,11 +169,8 @@ impl Bvh {
                 format!("scale must be a finite number greater than 0, found {scale}"),
             ));
         }
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
-            err(line, "not valid UTF-8 text".into())
-        })?;
-        let parsed = parse::parse(path, text)?;
+        let text = crate::text::decode(path, bytes)?;
+        let parsed = parse::parse(path, &text)?;
         let mut joints = parsed.nodes;
         let mut points = Vec::new();
         for (n, joint) in joints.iter_mut().enumerate() {
@@ -387,21 +385,4 @@ fn out_of_range(p: DVec3) -> Option<String> {
         }
     }
     None
-}
-
-/// Reads at most `max` bytes of a file; a longer file is an error at line 0.
-fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, FileError> {
-    let shown = path.display().to_string();
-    let cannot = |e: std::io::Error| FileError::new(&shown, 0, format!("cannot read: {e}"));
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let mut bytes = Vec::new();
-    file.take(max + 1).read_to_end(&mut bytes).map_err(cannot)?;
-    if bytes.len() as u64 > max {
-        return Err(FileError::new(
-            &shown,
-            0,
-            format!("file too large: more than {max} bytes"),
-        ));
-    }
-    Ok(bytes)
 }

@@ -218,6 +218,15 @@ fn crlf_blank_lines_and_braces_on_the_header_line() {
     let bvh = parse(&text).unwrap();
     assert_eq!(positions(bvh.rest()), positions(parse(BASE).unwrap().rest()));
     assert_eq!(bvh.frames(), 2);
+    // Old Mac line endings and a byte-order mark read alike.
+    let mac = format!("\u{feff}{}", BASE.replace('\n', "\r"));
+    assert_eq!(
+        positions(parse(&mac).unwrap().rest()),
+        positions(parse(BASE).unwrap().rest())
+    );
+    // And errors keep their lines.
+    let bad = BASE.replacen("CHANNELS 3", "CHANNELS 4", 1);
+    assert_eq!(err(&bad.replace('\n', "\r")), err(&bad));
 }
 
 #[test]
@@ -226,12 +235,15 @@ fn load_reads_a_file_through_a_bounded_reader() {
     std::fs::write(&path, BASE).unwrap();
     let bvh = Bvh::load(&path, 1.0).unwrap();
     assert_eq!(bvh.frames(), 2);
-    let e = read_bounded(&path, 10).unwrap_err();
+    let e = crate::text::read_bytes(&path, 10).unwrap_err();
     assert_eq!(
         e.to_string(),
         format!("{}:0: file too large: more than 10 bytes", path.display())
     );
-    assert_eq!(read_bounded(&path, BASE.len() as u64).unwrap().len(), BASE.len());
+    assert_eq!(
+        crate::text::read_bytes(&path, BASE.len() as u64).unwrap().len(),
+        BASE.len()
+    );
     std::fs::remove_file(&path).unwrap();
     let e = Bvh::load(&path, 1.0).unwrap_err();
     assert_eq!(e.line, 0);

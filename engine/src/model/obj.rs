@@ -11,7 +11,8 @@ use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use crate::error::{FileError, read_text};
+use crate::error::FileError;
+use crate::text::read_text;
 
 /// Largest OBJ or MTL file read, in bytes.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
@@ -29,7 +30,8 @@ pub struct ObjObject {
     pub normals: Vec<f32>,
     /// Triangle indices into the positions.
     pub indices: Vec<u32>,
-    /// Diffuse colour of its material (mid grey without one).
+    /// Diffuse colour of its material, each component clamped to [0, 1]
+    /// (mid grey without one).
     pub colour: [f32; 3],
 }
 
@@ -109,7 +111,7 @@ pub fn read_obj(path: &Path) -> Result<Vec<ObjObject>, FileError> {
                 .material_id
                 .and_then(|i| materials.get(i))
                 .and_then(|mat| mat.diffuse)
-                .unwrap_or([0.5, 0.5, 0.5]);
+                .map_or([0.5, 0.5, 0.5], |c| c.map(|x| x.clamp(0.0, 1.0)));
             Ok(ObjObject {
                 name: m.name,
                 line,
@@ -161,7 +163,12 @@ fn scan_obj(path: &str, text: &str) -> Result<Scan, FileError> {
                             .parse()
                             .map_err(|_| err(format!("bad {what} index '{field}'")))?;
                         let resolved = if index < 0 { count + 1 + index } else { index };
-                        if index == 0 || resolved < 1 || resolved > count {
+                        if index == 0 {
+                            return Err(err(format!(
+                                "face {what} index 0: OBJ indices start at 1 (or count back from -1)"
+                            )));
+                        }
+                        if resolved < 1 || resolved > count {
                             return Err(err(format!(
                                 "face {what} index {index} is out of range: {count} defined so far"
                             )));
@@ -238,6 +245,64 @@ fn numbers<'a>(words: &mut impl Iterator<Item = &'a str>, min: usize, max: usize
     Ok(())
 }
 
+/// What an OBJ's material libraries hold that loads but is likely not
+/// meant, for `ossos check`'s warnings: a colour component outside [0, 1]
+/// (it is clamped when drawn) and a texture map (`map_Kd` and the other
+/// `map_` statements) whose file is missing (textures are not drawn; the
+/// material's colour is). Unreadable files give no warning: loading the
+/// model reports them as errors.
+#[must_use]
+pub fn material_warnings(obj: &Path) -> Vec<FileError> {
+    let mut out = Vec::new();
+    let Ok(text) = read_text(obj, MAX_FILE_BYTES) else {
+        return out;
+    };
+    let dir = obj.parent().unwrap_or(Path::new("."));
+    for raw in text.lines() {
+        let Some(lib) = raw.trim().strip_prefix("mtllib ") else {
+            continue;
+        };
+        let mtl = dir.join(lib.trim());
+        let Ok(mtl_text) = read_text(&mtl, MAX_FILE_BYTES) else {
+            continue;
+        };
+        let shown = mtl.display().to_string();
+        let mtl_dir = mtl.parent().unwrap_or(Path::new("."));
+        for (i, raw) in mtl_text.lines().enumerate() {
+            let mut words = raw.split_whitespace();
+            let Some(keyword) = words.next() else { continue };
+            let rest: Vec<&str> = words.collect();
+            if matches!(keyword, "Ka" | "Kd" | "Ks" | "Ke")
+                && rest
+                    .iter()
+                    .filter_map(|w| w.parse::<f32>().ok())
+                    .any(|x| !(0.0..=1.0).contains(&x))
+            {
+                out.push(FileError::new(
+                    &shown,
+                    i + 1,
+                    format!(
+                        "colour '{keyword} {}' has a component outside 0 to 1: it is clamped",
+                        rest.join(" ")
+                    ),
+                ));
+            }
+            // The file is the last word (options such as `-s 1 1 1` come first).
+            if keyword.starts_with("map_")
+                && let Some(file) = rest.last()
+                && !mtl_dir.join(file).is_file()
+            {
+                out.push(FileError::new(
+                    &shown,
+                    i + 1,
+                    format!("texture map '{file}' is missing (textures are not drawn; the colour is)"),
+                ));
+            }
+        }
+    }
+    out
+}
+
 /// Checks an MTL file's statements; returns the material names.
 fn scan_mtl(path: &str, text: &str) -> Result<Vec<String>, FileError> {
     let mut names = Vec::new();
@@ -281,7 +346,6 @@ mod tests {
         for (bad, line) in [
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\no a\nf 1 2 4\n", 5),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\no a\nf 1/-9 2 3\n", 5),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\no a\nf 0 1 2\n", 5),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\no a\nf 1//2 2//1 3//1\n", 6),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\no a\nf -4 1 2\n", 5),
         ] {
@@ -289,6 +353,11 @@ mod tests {
             assert_eq!(e.line, line, "{bad}: {e}");
             assert!(e.message.contains("out of range"), "{e}");
         }
+        let e = scan("v 0 0 0\nv 1 0 0\nv 0 1 0\no a\nf 0 1 2\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.obj:5: face vertex index 0: OBJ indices start at 1 (or count back from -1)"
+        );
     }
 
     #[test]

@@ -2,13 +2,16 @@
 
 use std::fmt;
 
+use crate::text::escape;
+
 /// An error in a point file, always naming the file and the line.
 ///
 /// Displays as `PATH:LINE: message`, the format of the `ossos` command line.
 /// Line numbers start at 1; line 0 means the file as a whole (it could not be
-/// read, or it holds no joint at all).
+/// read, or it holds no joint at all). Hidden characters are escaped when
+/// displayed ([`crate::text::escape`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{path}:{line}: {kind}")]
+#[error("{}:{line}: {}", escape(path), escape(&kind.to_string()))]
 pub struct PointFileError {
     /// The file, as the caller named it.
     pub path: String,
@@ -51,8 +54,9 @@ impl fmt::Display for NameField {
 /// What is wrong with a point file, or with a pose against its reference.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PointErrorKind {
-    /// The file could not be read.
-    #[error("cannot read: {0}")]
+    /// The file could not be read: missing, not a regular file, over
+    /// [`MAX_FILE_BYTES`](crate::skeleton::MAX_FILE_BYTES) (the whole message).
+    #[error("{0}")]
     Io(String),
     /// A line is not valid UTF-8.
     #[error("not valid UTF-8 text")]

@@ -18,6 +18,10 @@ pub const MAX_NAME_LEN: usize = 64;
 /// the bound keeps the recursive reference path's depth and any hostile
 /// file's cost small.
 pub const MAX_JOINTS: usize = 1024;
+
+/// Largest point file read (comments included): 1 MiB, some twenty times a
+/// skeleton of [`MAX_JOINTS`] joints.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// Largest accepted |coordinate|, metres. Squares stay far from overflow in
 /// f32 as well as f64.
 pub const MAX_COORDINATE: f64 = 1.0e9;
@@ -68,12 +72,12 @@ pub struct Skeleton {
 }
 
 impl Skeleton {
-    /// Reads and parses a point file. An unreadable file is an error at line 0.
+    /// Reads and parses a point file. An unreadable file (missing, not a
+    /// regular file, over [`MAX_FILE_BYTES`]) is an error at line 0.
     pub fn load(path: &Path) -> Result<Skeleton, PointFileError> {
-        let shown = path.display().to_string();
-        let bytes = std::fs::read(path)
-            .map_err(|e| PointFileError::new(&shown, 0, PointErrorKind::Io(e.to_string())))?;
-        Skeleton::parse(&shown, &bytes)
+        let bytes = crate::text::read_bytes(path, MAX_FILE_BYTES)
+            .map_err(|e| PointFileError::new(&e.path, 0, PointErrorKind::Io(e.message)))?;
+        Skeleton::parse(&path.display().to_string(), &bytes)
     }
 
     /// Parses point-file bytes; `path` only names the file in errors.

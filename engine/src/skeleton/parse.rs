@@ -6,6 +6,8 @@
 
 use glam::DVec3;
 
+use crate::text::{lines, strip_bom};
+
 use super::error::{NameField, PointErrorKind, PointFileError, quote};
 use super::{MAX_COORDINATE, MAX_JOINTS, MAX_NAME_LEN};
 
@@ -38,16 +40,15 @@ pub fn is_valid_name(name: &str) -> bool {
 
 /// Parses the text of a point file.
 ///
-/// `path` only names the file in errors. Lines end in `\n` (a trailing `\r`
-/// is dropped); `#` starts a comment; blank lines are skipped; fields are
+/// `path` only names the file in errors. A leading byte-order mark is
+/// dropped; lines end in LF, CRLF or CR ([`crate::text::lines`]); `#` starts a comment; blank lines are skipped; fields are
 /// separated by spaces or tabs. Stops at the first error. Never panics, on
 /// any bytes.
 pub fn parse_points(path: &str, bytes: &[u8]) -> Result<Vec<PointLine>, PointFileError> {
     let mut out = Vec::new();
-    for (index, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+    for (index, raw) in lines(strip_bom(bytes)).enumerate() {
         let line = index + 1;
         let err = |kind| PointFileError::new(path, line, kind);
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         let text = std::str::from_utf8(raw).map_err(|_| err(PointErrorKind::NotUtf8))?;
         let text = text.split('#').next().unwrap_or("");
         let fields: Vec<&str> = text.split([' ', '\t']).filter(|f| !f.is_empty()).collect();

@@ -15,9 +15,12 @@ use engine::{Pose, Retarget, Skeleton, Transition};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of, parse_toml, read_text};
+use crate::error::{FileError, line_of, named_by, parse_toml, read_text};
 use crate::machine::{Interp, Machine};
 use crate::table::IndexTable;
+
+/// The index table's file under the content's folder.
+pub const TABLE: &str = "skeleton/table.toml";
 
 /// Largest TOML file read.
 pub const MAX_TOML_BYTES: u64 = 1 << 20;
@@ -62,6 +65,9 @@ pub struct BodyDef {
     pub points: PathBuf,
     /// The skeleton whose poses drive it, resolved.
     pub skeleton: PathBuf,
+    /// The lines of `body.toml` naming the model, the points and the
+    /// skeleton (where a failure to read one of them is reported).
+    pub lines: [usize; 3],
     /// How the skeleton's rotations pass to the body's joints (D6).
     pub retarget: Retarget,
     /// Labels worn by default.
@@ -79,7 +85,14 @@ impl BodyDef {
         let dir = path.parent().unwrap_or(Path::new("."));
         let skeleton = dir.join(file.skeleton.get_ref());
         let points = dir.join(file.points.get_ref());
-        let retarget = Retarget::new(&Skeleton::load(&points)?, &Skeleton::load(&skeleton)?)?;
+        let line = |key: &Spanned<String>| line_of(&text, key.span().start);
+        let named = |key: &'static str, value: &Spanned<String>| {
+            let (by, at, name) = (shown.clone(), line(value), value.get_ref().clone());
+            move |e: engine::PointFileError| named_by(e, &by, at, key, &name)
+        };
+        let own = Skeleton::load(&points).map_err(named("points", &file.points))?;
+        let driver = Skeleton::load(&skeleton).map_err(named("skeleton", &file.skeleton))?;
+        let retarget = Retarget::new(&own, &driver)?;
         let wears = file
             .wears
             .iter()
@@ -95,6 +108,7 @@ impl BodyDef {
             name,
             path: path.to_path_buf(),
             model: dir.join(file.model.get_ref()),
+            lines: [line(&file.model), line(&file.points), line(&file.skeleton)],
             points,
             skeleton,
             retarget,
@@ -159,12 +173,19 @@ impl Content {
     /// Loads the content under `assets`. Every error names its file and
     /// line.
     pub fn load(assets: &Path) -> Result<Content, FileError> {
-        let dir = assets.join("skeleton");
-        let table = IndexTable::load(&dir.join("table.toml"), MAX_TOML_BYTES)?;
-        let skeleton = Skeleton::load(&dir.join(format!("{}.pts", table.rest)))?;
+        let table_path = assets.join(TABLE);
+        let dir = table_path.parent().unwrap_or(assets).to_path_buf();
+        let table = IndexTable::load(&table_path, MAX_TOML_BYTES)?;
+        let shown = table_path.display().to_string();
+        let load_pose = |stem: &str| {
+            let file = format!("{stem}.pts");
+            Skeleton::load(&dir.join(&file))
+                .map_err(|e| named_by(e, &shown, table.line_of_pose(stem), "pose", &file))
+        };
+        let skeleton = load_pose(&table.rest)?;
         let mut poses = BTreeMap::new();
         for name in table.poses() {
-            let pose = Skeleton::load(&dir.join(format!("{name}.pts")))?;
+            let pose = load_pose(name)?;
             poses.insert(name.to_owned(), Pose::from_skeleton(&skeleton, &pose)?);
         }
         let transitions: Vec<Transition> = table

@@ -53,7 +53,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of, parse_toml};
+use crate::error::{FileError, Int, in_range, line_of, parse_toml};
 use crate::table::IndexTable;
 
 /// What a character knows when choosing an exit.
@@ -198,7 +198,7 @@ struct StateFile {
     #[serde(default)]
     layer: Layer,
     #[serde(default)]
-    stay: u32,
+    stay: Option<Spanned<Int>>,
     #[serde(default)]
     effect: Option<EffectFile>,
     #[serde(default)]
@@ -216,7 +216,7 @@ struct EffectFile {
 #[serde(deny_unknown_fields)]
 struct ExitFile {
     to: Spanned<String>,
-    weight: u32,
+    weight: Spanned<Int>,
     #[serde(default)]
     when: Option<Condition>,
 }
@@ -259,16 +259,24 @@ pub struct State {
     pub line: usize,
 }
 
-/// The `table` key of a machine's text, read before the machine itself
-/// (which is checked against that table).
+/// The `table` key of a machine's text and its line, read before the
+/// machine itself (which is checked against that table).
 #[must_use]
-pub fn table_of(text: &str) -> Option<String> {
+pub fn table_of(text: &str) -> Option<(String, usize)> {
     #[derive(Deserialize)]
     struct TableKey {
-        table: Option<String>,
+        table: Option<Spanned<String>>,
     }
-    toml::from_str::<TableKey>(text).ok().and_then(|t| t.table)
+    let key = toml::from_str::<TableKey>(text).ok()?.table?;
+    Some((key.get_ref().clone(), line_of(text, key.span().start)))
 }
+
+/// The machine the player's character runs: it takes the first exit that
+/// holds, whatever the weights.
+pub const PLAYER: &str = "player";
+
+/// The state a landed strike interrupts a character with.
+pub const HIT: &str = "hit";
 
 /// A state machine: its states; the first to run is `start`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -289,6 +297,9 @@ pub struct Machine {
 
 /// The most exits a state may have.
 pub const MAX_EXITS: usize = 32;
+/// The largest weight of an exit or of staying: a state's weights then sum
+/// to at most 33 million, far inside the `u32` the draw adds them in.
+pub const MAX_WEIGHT: u32 = 1_000_000;
 
 /// The joint the upper layer starts at unless a machine says otherwise.
 pub const UPPER_ROOT: &str = "utorso";
@@ -355,7 +366,7 @@ impl Machine {
                 .map(|x| {
                     Ok(Exit {
                         to: index(&x.to)?,
-                        weight: x.weight,
+                        weight: in_range(path, text, "weight", &x.weight, (0, MAX_WEIGHT))?,
                         when: x.when,
                     })
                 })
@@ -411,7 +422,10 @@ impl Machine {
                 interp: s.interp,
                 ease: s.ease,
                 layer: s.layer,
-                stay: s.stay,
+                stay: match &s.stay {
+                    Some(stay) => in_range(path, text, "stay", stay, (0, MAX_WEIGHT))?,
+                    None => 0,
+                },
                 effect,
                 exits,
                 line: line_of(text, s.name.span().start),
@@ -446,6 +460,76 @@ impl Machine {
             }
         }
         Ok(machine)
+    }
+
+    /// Whether exit `e` can ever be taken: the player's machine takes the
+    /// first exit that holds, other machines draw by weight.
+    fn can_fire(&self, e: &Exit) -> bool {
+        self.name == PLAYER || e.weight > 0
+    }
+
+    /// The states state `s` can go on to by itself: its exits that can
+    /// fire, and for a one-shot the start (where it goes when no exit holds;
+    /// an exit with no condition always holds).
+    fn successors(&self, s: usize) -> Vec<usize> {
+        let state = &self.states[s];
+        let mut next: Vec<usize> = state
+            .exits
+            .iter()
+            .filter(|e| self.can_fire(e))
+            .map(|e| e.to)
+            .collect();
+        let always = state.exits.iter().any(|e| self.can_fire(e) && e.when.is_none());
+        if !state.looping && !always {
+            next.push(self.start);
+        }
+        next
+    }
+
+    /// What `ossos check` warns about in a machine that loads and plays,
+    /// each with the line of the state concerned: a state nothing enters
+    /// (from the start, or the `hit` state a strike interrupts with), an
+    /// exit of weight 0 in a machine that draws by weight (it never fires),
+    /// and a state that can never be left once entered (a loop with no exit
+    /// that can fire, a one-shot whose only exits lead back to itself).
+    /// These are warnings, not errors: the machine runs as documented, and
+    /// a final state may be meant.
+    #[must_use]
+    pub fn warnings(&self) -> Vec<(usize, String)> {
+        let mut out = Vec::new();
+        let mut seen = vec![false; self.states.len()];
+        let mut todo: Vec<usize> = std::iter::once(self.start).chain(self.find(HIT)).collect();
+        while let Some(s) = todo.pop() {
+            if !std::mem::replace(&mut seen[s], true) {
+                todo.extend(self.successors(s));
+            }
+        }
+        for (i, state) in self.states.iter().enumerate() {
+            let name = &state.name;
+            if !seen[i] {
+                out.push((
+                    state.line,
+                    format!("state '{name}' is never entered: no exit leads to it from the start"),
+                ));
+                continue;
+            }
+            for e in state.exits.iter().filter(|e| !self.can_fire(e)) {
+                out.push((
+                    state.line,
+                    format!(
+                        "the exit of '{name}' to '{}' has weight 0 and never fires (only the player's machine takes exits in order)",
+                        self.states[e.to].name
+                    ),
+                ));
+            }
+            if self.successors(i).iter().all(|&t| t == i) {
+                out.push((
+                    state.line,
+                    format!("state '{name}' can never be left: no exit of it can fire but back to itself"),
+                ));
+            }
+        }
+        out
     }
 
     /// Every (from pose, to pose) pair the machine can ask for, with the

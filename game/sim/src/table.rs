@@ -16,10 +16,10 @@ use std::num::NonZeroU32;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::error::{FileError, line_of, parse_toml, read_text};
+use crate::error::{FileError, Int, in_range, line_of, parse_toml, read_text};
 
 /// The most ticks one transition may take (10 minutes at 60 Hz).
-pub const MAX_TICKS: i64 = 36_000;
+pub const MAX_TICKS: u32 = 36_000;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -34,7 +34,7 @@ struct TableFile {
 struct RowFile {
     from: Spanned<String>,
     to: Spanned<String>,
-    ticks: Spanned<i64>,
+    ticks: Spanned<Int>,
 }
 
 /// One row: a transition a character may ask for.
@@ -55,6 +55,8 @@ pub struct Row {
 pub struct IndexTable {
     /// The reference pose's stem.
     pub rest: String,
+    /// The line of `rest`.
+    pub rest_line: usize,
     /// Rows in file order; a row's index is its position.
     pub rows: Vec<Row>,
     by_pair: BTreeMap<(String, String), usize>,
@@ -90,17 +92,8 @@ impl IndexTable {
                     ));
                 }
             }
-            let ticks = *r.ticks.get_ref();
-            let ticks = u32::try_from(ticks)
-                .ok()
-                .and_then(NonZeroU32::new)
-                .filter(|_| ticks <= MAX_TICKS)
-                .ok_or_else(|| {
-                    at(
-                        r.ticks.span().start,
-                        format!("ticks must be 1 to {MAX_TICKS}, not {ticks}"),
-                    )
-                })?;
+            let ticks = in_range(path, text, "ticks", &r.ticks, (1, MAX_TICKS))?;
+            let ticks = NonZeroU32::new(ticks).unwrap_or(NonZeroU32::MIN);
             let line = line_of(text, r.from.span().start);
             let pair = (r.from.into_inner(), r.to.into_inner());
             if let Some(&first) = by_pair.get(&pair) {
@@ -123,6 +116,7 @@ impl IndexTable {
             });
         }
         Ok(IndexTable {
+            rest_line: line_of(text, file.rest.span().start),
             rest: file.rest.into_inner(),
             rows,
             by_pair,
@@ -137,6 +131,19 @@ impl IndexTable {
         let exists =
             |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
         IndexTable::parse(&path.display().to_string(), &text, &exists)
+    }
+
+    /// The first line naming pose `stem`: `rest`'s, or the first row's
+    /// with it; 0 for a pose the table does not name.
+    #[must_use]
+    pub fn line_of_pose(&self, stem: &str) -> usize {
+        if stem == self.rest {
+            return self.rest_line;
+        }
+        self.rows
+            .iter()
+            .find(|r| r.from == stem || r.to == stem)
+            .map_or(0, |r| r.line)
     }
 
     /// The row index of (from, to): the paper's table lookup.

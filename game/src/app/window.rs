@@ -11,7 +11,7 @@ use glam::Vec3;
 use sim::World;
 use sim::autopilot::Autopilot;
 use sim::input::{Action, Button, Controls, TickInput};
-use sim::replay::{InputRecord, Recorder};
+use sim::replay::{InputRecord, RecordFile, Recorder};
 use sim::world::TICK_HZ;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, WindowEvent};
@@ -58,7 +58,7 @@ struct App {
     max_ticks: Option<u64>,
     smoke: bool,
     resized_once: bool,
-    recorder: Option<Recorder>,
+    recorder: Option<RecordFile>,
     script: Option<(Vec<InputRecord>, usize, TickInput)>,
     autopilot: Option<Autopilot>,
 }
@@ -87,8 +87,14 @@ impl App {
         };
         std::mem::swap(&mut self.prev, &mut self.cur);
         self.world.step(&self.loaded.content, input);
-        if let Some(r) = &mut self.recorder {
-            r.tick(&self.world, input);
+        if let Some(r) = &mut self.recorder
+            && let Err(e) = r.tick(&self.world, input)
+        {
+            // The file keeps what was flushed (it reads up to its last
+            // checkpoint); the run goes on, and ends with status 1.
+            log::error!("{e}; recording stopped");
+            self.recorder = None;
+            self.error.get_or_insert_with(Vec::new).push(e.to_string());
         }
         self.cur.capture(&self.world, &self.loaded.content);
     }
@@ -379,11 +385,11 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     let loaded = Loaded::load(assets)?;
     let world = loaded.world(run.seed)?;
     let recorder = match &run.record {
-        Some(_) => Some(Recorder::new(
-            run.seed,
-            sim::replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?,
-            world.characters.len(),
-        )),
+        Some(path) => {
+            let hash = sim::replay::assets_hash(assets).map_err(|e| vec![e.to_string()])?;
+            let recorder = Recorder::new(run.seed, hash, world.characters.len());
+            Some(RecordFile::create(path, recorder).map_err(|e| vec![e.to_string()])?)
+        }
         None => None,
     };
     let max_ticks = run.max_ticks;
@@ -422,9 +428,8 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     event_loop
         .run_app(&mut app)
         .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
-    if let (Some(path), Some(r)) = (&run.record, &app.recorder) {
-        std::fs::write(path, r.replay().to_text())
-            .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
+    if let Some(r) = app.recorder.take() {
+        r.finish().map_err(|e| vec![e.to_string()])?;
     }
     match app.error {
         Some(e) => Err(e),

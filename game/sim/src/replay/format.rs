@@ -1,27 +1,30 @@
-//! The replay file, version 1: UTF-8 text, one record per line, so that
+//! The replay file, version 3: UTF-8 text, one record per line, so that
 //! every error names its line. Its hash is [FNV-1a 64](crate::fnv).
 //!
 //! ```text
-//! ossos-replay 2                 # magic and format version (2: layers and smooth motion)
+//! ossos-replay 3                 # magic and format version (3: written as it is recorded)
 //! tick-hz 60                     # simulation ticks per second
 //! seed 1                         # the world's seed
 //! assets 89abcdef01234567        # FNV-1a 64 of the asset files read (paths and bytes)
 //! characters 10                  # characters in the world
 //! hash-every 60                  # ticks between checkpoints
-//! ticks 600                      # ticks recorded
 //! input 1 0 80 0 0               # from tick T on (the step producing state T):
 //!                                #   move_x move_y yaw buttons; changes only
 //! prints 1 a1b2c3d4...           # 16-bit fingerprints of the states of ticks
-//!                                #   T, T+1, ...: 4 hex digits each
+//!                                #   T, T+1, ...: 4 hex digits each, a block
+//!                                #   of hash-every ticks per line
 //! check 60 0123456789abcdef a1b2.c3d4... e5f6....  # tick, state hash, then per
 //!                                #   character its field fingerprints (see FIELDS)
 //! end 600 0123456789abcdef       # the last tick and its state hash
 //! checksum 0123456789abcdef      # FNV-1a 64 of every byte before this line
 //! ```
 //!
-//! `input`, `prints` and `check` lines come in tick order. Limits keep a
-//! hostile file from making the reader allocate or loop absurdly: files of
-//! at most [`MAX_BYTES`], at most [`MAX_TICKS`] ticks and
+//! `input`, `prints` and `check` lines come in tick order, a block at a
+//! time (its inputs, its prints, its checkpoint), so that a recorder can
+//! write and flush each block as it ends: a recording killed midway leaves
+//! a file that reads up to its last checkpoint ([`Replay::parse`]). Limits
+//! keep a hostile file from making the reader allocate or loop absurdly:
+//! files of at most [`MAX_BYTES`], at most [`MAX_TICKS`] ticks and
 //! [`MAX_CHARACTERS`] characters.
 
 use engine::error::FileError;
@@ -29,7 +32,7 @@ use engine::error::FileError;
 use crate::fnv::fnv1a;
 
 /// The format version this reader and writer speak.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// Largest replay file read.
 pub const MAX_BYTES: u64 = 256 << 20;
 /// Most ticks a replay may hold (about 19 days at 60 Hz).
@@ -88,6 +91,9 @@ pub struct Replay {
     pub checks: Vec<Checkpoint>,
     /// The last state's hash.
     pub end_hash: u64,
+    /// Whether the file held its end: `false` for a recording cut short,
+    /// read up to its last checkpoint ([`Replay::parse`]).
+    pub complete: bool,
 }
 
 /// A 64-bit hash folded to 16 bits.
@@ -97,89 +103,119 @@ pub fn fold16(h: u64) -> u16 {
 }
 
 impl Replay {
-    /// The file's text.
+    /// The header's text: magic, version and the run's settings.
     #[must_use]
-    pub fn to_text(&self) -> String {
+    pub fn header_text(&self) -> String {
+        format!(
+            "ossos-replay {VERSION}\ntick-hz {}\nseed {}\nassets {:016x}\ncharacters {}\nhash-every {}\n",
+            self.tick_hz, self.seed, self.assets, self.characters, self.hash_every
+        )
+    }
+
+    /// How many blocks of [`hash_every`](Self::hash_every) ticks its
+    /// fingerprints fill, the last one possibly short.
+    #[must_use]
+    pub fn blocks(&self) -> usize {
+        self.prints.len().div_ceil(self.hash_every.max(1) as usize)
+    }
+
+    /// The text of block `block` (from 0): the input changes of its ticks,
+    /// their fingerprints, and the checkpoints among them.
+    #[must_use]
+    pub fn block_text(&self, block: usize) -> String {
         use std::fmt::Write;
-        let mut s = String::new();
-        let _ = writeln!(s, "ossos-replay {VERSION}");
-        let _ = writeln!(s, "tick-hz {}", self.tick_hz);
-        let _ = writeln!(s, "seed {}", self.seed);
-        let _ = writeln!(s, "assets {:016x}", self.assets);
-        let _ = writeln!(s, "characters {}", self.characters);
-        let _ = writeln!(s, "hash-every {}", self.hash_every);
-        let _ = writeln!(s, "ticks {}", self.ticks);
-        let (mut inputs, mut checks) = (self.inputs.iter().peekable(), self.checks.iter().peekable());
         let every = self.hash_every.max(1) as usize;
-        for (block, prints) in self.prints.chunks(every).enumerate() {
-            let first = (block * every) as u64 + 1;
-            let last = first + prints.len() as u64 - 1;
-            while let Some(i) = inputs.next_if(|i| i.tick <= last) {
-                let _ = writeln!(
-                    s,
-                    "input {} {} {} {} {}",
-                    i.tick, i.move_x, i.move_y, i.yaw, i.buttons
-                );
-            }
-            let _ = write!(s, "prints {first} ");
-            for p in prints {
-                let _ = write!(s, "{p:04x}");
-            }
-            s.push('\n');
-            while let Some(c) = checks.next_if(|c| c.tick <= last) {
-                let _ = write!(s, "check {} {:016x}", c.tick, c.hash);
-                for f in &c.fields {
-                    let parts: Vec<String> = f.iter().map(|x| format!("{x:04x}")).collect();
-                    let _ = write!(s, " {}", parts.join("."));
-                }
-                s.push('\n');
-            }
-        }
-        for i in inputs {
+        let start = (block * every).min(self.prints.len());
+        let prints = &self.prints[start..(start + every).min(self.prints.len())];
+        let (first, last) = (start as u64 + 1, (start + prints.len()) as u64);
+        let mut s = String::new();
+        let inputs =
+            self.inputs.partition_point(|i| i.tick < first)..self.inputs.partition_point(|i| i.tick <= last);
+        for i in &self.inputs[inputs] {
             let _ = writeln!(
                 s,
                 "input {} {} {} {} {}",
                 i.tick, i.move_x, i.move_y, i.yaw, i.buttons
             );
         }
-        let _ = writeln!(s, "end {} {:016x}", self.ticks, self.end_hash);
+        let _ = write!(s, "prints {first} ");
+        for p in prints {
+            let _ = write!(s, "{p:04x}");
+        }
+        s.push('\n');
+        let checks =
+            self.checks.partition_point(|c| c.tick < first)..self.checks.partition_point(|c| c.tick <= last);
+        for c in &self.checks[checks] {
+            let _ = write!(s, "check {} {:016x}", c.tick, c.hash);
+            for f in &c.fields {
+                let parts: Vec<String> = f.iter().map(|x| format!("{x:04x}")).collect();
+                let _ = write!(s, " {}", parts.join("."));
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// The closing record, `end TICKS HASH` (the checksum line follows it).
+    #[must_use]
+    pub fn end_text(&self) -> String {
+        format!("end {} {:016x}\n", self.ticks, self.end_hash)
+    }
+
+    /// The file's text: the header, every block, the end and the checksum
+    /// of everything before it (what [`Recorder`](super::Recorder) writes
+    /// piece by piece).
+    #[must_use]
+    pub fn to_text(&self) -> String {
+        let mut s = self.header_text();
+        for block in 0..self.blocks() {
+            s.push_str(&self.block_text(block));
+        }
+        s.push_str(&self.end_text());
         let checksum = fnv1a(s.as_bytes());
-        let _ = writeln!(s, "checksum {checksum:016x}");
+        s.push_str(&format!("checksum {checksum:016x}\n"));
         s
     }
 
     /// Parses a replay's bytes; `path` names it in errors (with the line).
+    ///
+    /// A file that stops before its `end` record (a recording killed, a
+    /// disk full) is not an error: it parses as [`complete`](Self::complete)
+    /// `false`, cut back to its last checkpoint (a final line without its
+    /// newline dropped), so that it can be replayed that far; one with no
+    /// checkpoint at all is an error. Anything else out of place is an
+    /// error at its line. The text rules are [`engine::text`]'s (a
+    /// byte-order mark and CRLF endings read alike; the checksum is of the
+    /// text with LF endings).
     pub fn parse(path: &str, bytes: &[u8]) -> Result<Replay, FileError> {
         if bytes.len() as u64 > MAX_BYTES {
             return Err(FileError::new(
                 path,
                 0,
-                format!("file too large: {} bytes, at most {MAX_BYTES}", bytes.len()),
+                format!("file too large: more than {MAX_BYTES} bytes"),
             ));
         }
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
-            FileError::new(path, line, "not valid UTF-8 text: the file is corrupted")
-        })?;
+        let text = engine::text::decode(path, bytes)?;
+        let text: &str = &text;
         let mut lines = text.split_inclusive('\n').enumerate().peekable();
         let mut offset = 0usize;
-        let mut next = |what: &str| -> Result<(usize, Vec<&str>, usize), FileError> {
-            let Some((i, raw)) = lines.next() else {
-                return Err(FileError::new(
-                    path,
-                    text.lines().count(),
-                    format!("truncated: expected `{what}`"),
-                ));
-            };
+        let last_line = text.lines().count();
+        // The next line: its number, its words, its offset, and whether it
+        // ends in a newline.
+        let mut next = || {
+            let (i, raw) = lines.next()?;
             let start = offset;
             offset += raw.len();
-            Ok((
+            let whole = raw.ends_with('\n');
+            Some((
                 i + 1,
-                raw.trim_end_matches(['\n', '\r']).split(' ').collect(),
+                raw.trim_end_matches('\n').split(' ').collect::<Vec<_>>(),
                 start,
+                whole,
             ))
         };
         let err = |line: usize, m: String| FileError::new(path, line, m);
+        let truncated = |what: &str| err(last_line, format!("truncated: expected `{what}`"));
         let header = |words: &[&str], line: usize, key: &str| -> Result<u64, FileError> {
             let value = |v: &str| {
                 if key == "assets" {
@@ -193,7 +229,9 @@ impl Replay {
                 _ => Err(err(line, format!("expected `{key} N`"))),
             }
         };
-        let (line, words, _) = next("ossos-replay 2")?;
+        let (line, words, _, _) = next()
+            .filter(|l| l.3)
+            .ok_or_else(|| truncated("ossos-replay 3"))?;
         match words.as_slice() {
             ["ossos-replay", v] if *v == VERSION.to_string() => {}
             ["ossos-replay", v] => {
@@ -205,7 +243,7 @@ impl Replay {
             _ => return Err(err(line, "not an Ossos replay (no `ossos-replay` header)".into())),
         }
         let mut field = |key: &str| -> Result<(u64, usize), FileError> {
-            let (line, words, _) = next(key)?;
+            let (line, words, _, _) = next().filter(|l| l.3).ok_or_else(|| truncated(key))?;
             Ok((header(&words, line, key)?, line))
         };
         let (tick_hz, l) = field("tick-hz")?;
@@ -225,17 +263,6 @@ impl Replay {
         if hash_every == 0 || hash_every > MAX_TICKS {
             return Err(err(l, format!("hash-every {hash_every} is out of range")));
         }
-        let (ticks, l) = field("ticks")?;
-        if ticks > MAX_TICKS {
-            return Err(err(l, format!("ticks {ticks} is more than {MAX_TICKS}")));
-        }
-        // Prints take 4 bytes a tick: a file this short cannot hold them.
-        if ticks.saturating_mul(4) > bytes.len() as u64 {
-            return Err(err(
-                l,
-                format!("ticks {ticks} cannot fit in a file of {} bytes", bytes.len()),
-            ));
-        }
         let characters = characters as usize;
         let mut replay = Replay {
             tick_hz: tick_hz as u32,
@@ -243,14 +270,18 @@ impl Replay {
             assets,
             characters,
             hash_every,
-            ticks,
+            ticks: 0,
             inputs: Vec::new(),
-            prints: Vec::with_capacity(ticks as usize),
+            prints: Vec::new(),
             checks: Vec::new(),
             end_hash: 0,
+            complete: true,
         };
         loop {
-            let (line, words, start) = next("end")?;
+            // A last line without its newline was cut as it was written.
+            let Some((line, words, start, _)) = next().filter(|l| l.3) else {
+                return replay.cut_short(path, last_line);
+            };
             match words.as_slice() {
                 ["input", t, x, y, yaw, b] => {
                     let bad = || err(line, "bad `input TICK MOVE_X MOVE_Y YAW BUTTONS`".to_owned());
@@ -262,10 +293,13 @@ impl Replay {
                         buttons: b.parse().map_err(|_| bad())?,
                     };
                     let after = replay.inputs.last().map_or(0, |i| i.tick);
-                    if rec.tick <= after || rec.tick > ticks.max(1) {
+                    if rec.tick <= after
+                        || rec.tick > replay.prints.len() as u64 + hash_every
+                        || rec.tick > MAX_TICKS
+                    {
                         return Err(err(
                             line,
-                            format!("input at tick {} out of order or past the end", rec.tick),
+                            format!("input at tick {} out of order or past its block", rec.tick),
                         ));
                     }
                     replay.inputs.push(rec);
@@ -278,8 +312,11 @@ impl Replay {
                             format!("prints from tick {first}, expected {}", replay.prints.len() + 1),
                         ));
                     }
-                    if hex.len() % 4 != 0 || replay.prints.len() as u64 + hex.len() as u64 / 4 > ticks {
+                    if hex.len() % 4 != 0 || hex.is_empty() || hex.len() as u64 / 4 > hash_every {
                         return Err(err(line, "prints of the wrong length".to_owned()));
+                    }
+                    if replay.prints.len() as u64 + hex.len() as u64 / 4 > MAX_TICKS {
+                        return Err(err(line, format!("more than {MAX_TICKS} ticks")));
                     }
                     for k in (0..hex.len()).step_by(4) {
                         let p = hex.get(k..k + 4).and_then(|h| u16::from_str_radix(h, 16).ok());
@@ -291,10 +328,10 @@ impl Replay {
                 ["check", t, h, rest @ ..] => {
                     let tick: u64 = t.parse().map_err(|_| err(line, format!("bad tick '{t}'")))?;
                     let after = replay.checks.last().map_or(0, |c| c.tick);
-                    if tick <= after || tick > ticks {
+                    if tick <= after || tick > replay.prints.len() as u64 {
                         return Err(err(
                             line,
-                            format!("check at tick {tick} out of order or past the end"),
+                            format!("check at tick {tick} out of order or past the fingerprints"),
                         ));
                     }
                     if rest.len() != characters {
@@ -318,26 +355,27 @@ impl Replay {
                     replay.checks.push(Checkpoint { tick, hash, fields });
                 }
                 ["end", t, h] => {
+                    let ticks = replay.prints.len() as u64;
                     if t.parse::<u64>().ok() != Some(ticks) {
                         return Err(err(
                             line,
-                            format!("end at tick {t}, but the header says {ticks} ticks"),
+                            format!("end at tick {t}, but the file holds fingerprints of {ticks} ticks"),
                         ));
                     }
-                    if replay.prints.len() as u64 != ticks {
-                        return Err(err(
-                            line,
-                            format!("{} fingerprints for {ticks} ticks", replay.prints.len()),
-                        ));
+                    if replay.inputs.last().is_some_and(|i| i.tick > ticks.max(1)) {
+                        return Err(err(line, "an input past the end".to_owned()));
                     }
+                    replay.ticks = ticks;
                     replay.end_hash = hex64(h).ok_or_else(|| err(line, format!("bad hash '{h}'")))?;
-                    let (cline, words, _) = next("checksum")?;
+                    let Some((cline, words, _, _)) = next() else {
+                        return Err(truncated("checksum"));
+                    };
                     let want = match words.as_slice() {
                         ["checksum", c] => hex64(c).ok_or_else(|| err(cline, "bad checksum".to_owned()))?,
                         _ => return Err(err(cline, "expected `checksum HEX`".to_owned())),
                     };
                     let end = start + text[start..].find('\n').map_or(text.len() - start, |n| n + 1);
-                    if fnv1a(&bytes[..end]) != want {
+                    if fnv1a(&text.as_bytes()[..end]) != want {
                         return Err(err(cline, "checksum mismatch: the file is corrupted".to_owned()));
                     }
                     if lines.peek().is_some() {
@@ -353,6 +391,25 @@ impl Replay {
                 }
             }
         }
+    }
+
+    /// A file that stopped before its end, cut back to its last checkpoint;
+    /// an error at `line` when it has none.
+    fn cut_short(mut self, path: &str, line: usize) -> Result<Replay, FileError> {
+        let Some(last) = self.checks.last() else {
+            return Err(FileError::new(
+                path,
+                line,
+                "truncated before its first checkpoint: nothing of the recording can be verified",
+            ));
+        };
+        let tick = last.tick;
+        self.end_hash = last.hash;
+        self.ticks = tick;
+        self.prints.truncate(tick as usize);
+        self.inputs.retain(|i| i.tick <= tick);
+        self.complete = false;
+        Ok(self)
     }
 }
 
@@ -395,6 +452,7 @@ mod tests {
                 fields: vec![[1, 2, 3, 4, 5, 6, 7], [0; 7]],
             }],
             end_hash: 0xdead_beef,
+            complete: true,
         }
     }
 
@@ -408,22 +466,54 @@ mod tests {
     #[test]
     fn bad_files_are_refused_with_their_line() {
         let text = sample().to_text();
-        // Cut anywhere, a replay is refused (here mid-line: a short check).
-        for cut in [10, text.len() / 2, text.len() - 3] {
-            let e = Replay::parse("r", &text.as_bytes()[..cut]).unwrap_err();
-            assert!(e.line > 0, "{e}");
-        }
-        let e = Replay::parse("r", text.replace("ossos-replay 2", "ossos-replay 1").as_bytes()).unwrap_err();
-        assert_eq!((e.line, e.message.contains("version 1")), (1, true));
+        let e = Replay::parse("r", text.replace("ossos-replay 3", "ossos-replay 2").as_bytes()).unwrap_err();
+        assert_eq!((e.line, e.message.contains("version 2")), (1, true));
         let e = Replay::parse("r", text.replacen("0 80", "0 81", 1).as_bytes()).unwrap_err();
         assert!(e.message.contains("checksum mismatch"), "{e}");
-        let e = Replay::parse("r", text.replace("ticks 3", "ticks 99999999999").as_bytes()).unwrap_err();
-        assert_eq!(e.line, 7);
         let e = Replay::parse("r", text.replace("characters 2", "characters 0").as_bytes()).unwrap_err();
         assert_eq!(e.line, 5);
+        let e = Replay::parse("r", text.replace("prints 3 ", "prints 4 ").as_bytes()).unwrap_err();
+        assert_eq!(e.to_string(), "r:11: prints from tick 4, expected 3");
+        let e = Replay::parse("r", text.replace("end 3", "end 4").as_bytes()).unwrap_err();
+        assert!(e.message.contains("end at tick 4"), "{e}");
         let e = Replay::parse("r", b"\xff\xfe").unwrap_err();
         assert_eq!(e.line, 1);
         let e = Replay::parse("r", b"").unwrap_err();
         assert!(e.message.contains("truncated"));
+    }
+
+    #[test]
+    fn a_recording_cut_short_reads_up_to_its_last_checkpoint() {
+        let full = sample();
+        let text = full.to_text();
+        // Cut anywhere after the checkpoint of tick 2 and before the end:
+        // ticks 1 and 2 remain, marked incomplete.
+        let after_check =
+            text.find("check 2").unwrap() + text[text.find("check 2").unwrap()..].find('\n').unwrap() + 1;
+        for cut in after_check..text.find("checksum").unwrap() {
+            let r = Replay::parse("r", &text.as_bytes()[..cut]).unwrap();
+            assert!(!r.complete, "cut at {cut}");
+            assert_eq!((r.ticks, r.end_hash, r.prints.len()), (2, 99, 2), "cut at {cut}");
+            assert_eq!(r.inputs, full.inputs[..1], "cut at {cut}");
+        }
+        // Before it, nothing can be verified; within the header, it is truncated.
+        for cut in [10, text.find("check 2").unwrap() + 3] {
+            let e = Replay::parse("r", &text.as_bytes()[..cut]).unwrap_err();
+            assert!(e.message.contains("truncated"), "{e}");
+            assert!(e.line > 0, "{e}");
+        }
+        // A cut checksum line is still an error: the end was written.
+        let e = Replay::parse("r", &text.as_bytes()[..text.len() - 3]).unwrap_err();
+        assert!(e.message.contains("checksum"), "{e}");
+        // Written as blocks, the pieces make the whole.
+        let mut pieces = full.header_text();
+        for b in 0..full.blocks() {
+            pieces.push_str(&full.block_text(b));
+        }
+        assert!(text.starts_with(&pieces));
+        assert_eq!(
+            Replay::parse("r", text.replace('\n', "\r\n").as_bytes()).unwrap(),
+            full
+        );
     }
 }

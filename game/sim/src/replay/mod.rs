@@ -3,6 +3,7 @@
 
 pub mod format;
 
+use std::io::Write;
 use std::path::Path;
 
 use engine::error::FileError;
@@ -14,6 +15,10 @@ use crate::hash::{character, feed};
 use crate::input::TickInput;
 use crate::world::{Character, TICK_HZ, World};
 pub use format::{Checkpoint, FIELDS, InputRecord, Replay};
+
+/// Largest asset file hashed for a replay's header (64 MiB, the cap of the
+/// largest format the simulation reads).
+pub const MAX_ASSET_BYTES: u64 = 64 << 20;
 
 /// Ticks between checkpoints in recorded replays.
 pub const HASH_EVERY: u64 = 60;
@@ -38,8 +43,7 @@ pub fn assets_hash(assets: &Path) -> Result<u64, FileError> {
             .unwrap_or(f)
             .to_string_lossy()
             .replace('\\', "/");
-        let bytes = std::fs::read(f)
-            .map_err(|e| FileError::new(f.display().to_string(), 0, format!("cannot read: {e}")))?;
+        let bytes = engine::text::read_bytes(f, MAX_ASSET_BYTES)?;
         h.str(&rel);
         h.u64(bytes.len() as u64);
         h.bytes(&bytes);
@@ -81,6 +85,7 @@ impl Recorder {
                 prints: Vec::new(),
                 checks: Vec::new(),
                 end_hash: 0,
+                complete: true,
             },
             last: None,
         }
@@ -115,6 +120,88 @@ impl Recorder {
     #[must_use]
     pub fn replay(&self) -> &Replay {
         &self.replay
+    }
+}
+
+/// A recording written to its file as it runs: the header at once, each
+/// block of [`HASH_EVERY`] ticks written and flushed as its checkpoint is
+/// taken, the end and the checksum by [`finish`](Self::finish). A run
+/// killed midway leaves a file that reads up to its last checkpoint
+/// ([`Replay::parse`], `complete == false`).
+#[derive(Debug)]
+pub struct RecordFile {
+    recorder: Recorder,
+    out: std::io::BufWriter<std::fs::File>,
+    path: String,
+    checksum: Fnv1a,
+    blocks: usize,
+}
+
+impl RecordFile {
+    /// Creates (or truncates) `path` and writes the header. Errors (it
+    /// cannot be created or written) are at line 0 of `path`.
+    pub fn create(path: &Path, recorder: Recorder) -> Result<RecordFile, FileError> {
+        let shown = path.display().to_string();
+        let file = std::fs::File::create(path)
+            .map_err(|e| FileError::new(&shown, 0, format!("cannot write: {e}")))?;
+        let mut rec = RecordFile {
+            out: std::io::BufWriter::new(file),
+            path: shown,
+            checksum: Fnv1a::default(),
+            blocks: 0,
+            recorder,
+        };
+        let header = rec.recorder.replay.header_text();
+        rec.write(&header)?;
+        rec.flush()?;
+        Ok(rec)
+    }
+
+    /// [`Recorder::tick`], then writes and flushes the block a checkpoint
+    /// just closed.
+    pub fn tick(&mut self, world: &World, input: TickInput) -> Result<(), FileError> {
+        self.recorder.tick(world, input);
+        if world.tick.is_multiple_of(HASH_EVERY) {
+            self.write_blocks(self.recorder.replay.prints.len() / HASH_EVERY as usize)?;
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes what is left (the last, short block), the end and the
+    /// checksum; returns the replay recorded.
+    pub fn finish(mut self) -> Result<Replay, FileError> {
+        self.write_blocks(self.recorder.replay.blocks())?;
+        let end = self.recorder.replay.end_text();
+        self.write(&end)?;
+        let checksum = format!("checksum {:016x}\n", self.checksum.finish());
+        self.out
+            .write_all(checksum.as_bytes())
+            .map_err(|e| self.cannot(&e))?;
+        self.flush()?;
+        Ok(self.recorder.replay)
+    }
+
+    fn write_blocks(&mut self, upto: usize) -> Result<(), FileError> {
+        while self.blocks < upto {
+            let text = self.recorder.replay.block_text(self.blocks);
+            self.write(&text)?;
+            self.blocks += 1;
+        }
+        Ok(())
+    }
+
+    fn write(&mut self, text: &str) -> Result<(), FileError> {
+        self.checksum.bytes(text.as_bytes());
+        self.out.write_all(text.as_bytes()).map_err(|e| self.cannot(&e))
+    }
+
+    fn flush(&mut self) -> Result<(), FileError> {
+        self.out.flush().map_err(|e| self.cannot(&e))
+    }
+
+    fn cannot(&self, e: &std::io::Error) -> FileError {
+        FileError::new(&self.path, 0, format!("cannot write: {e}"))
     }
 }
 
@@ -226,6 +313,13 @@ fn difference(world: &World, c: &Checkpoint, first: u64, state: &str) -> String 
             ));
         }
     }
+    if !s.contains("  character ") {
+        s.push_str(if c.hash == world.state_hash() {
+            "  the state agrees with the checkpoint: only the fingerprint stored for the first diverging tick differs (the file was altered there, or the state differed and came back)\n"
+        } else {
+            "  no character's fields differ: the world's own state (tick, input) does\n"
+        });
+    }
     s.push_str(&format!("replayed state at tick {first}:\n{state}"));
     s
 }
@@ -269,15 +363,6 @@ pub fn dump(world: &World, content: &Content) -> String {
 
 /// Reads and parses a replay file.
 pub fn load(path: &Path) -> Result<Replay, FileError> {
-    let shown = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?;
-    if meta.len() > format::MAX_BYTES {
-        return Err(FileError::new(
-            &shown,
-            0,
-            format!("file too large: {} bytes", meta.len()),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?;
-    Replay::parse(&shown, &bytes)
+    let bytes = engine::text::read_bytes(path, format::MAX_BYTES)?;
+    Replay::parse(&path.display().to_string(), &bytes)
 }

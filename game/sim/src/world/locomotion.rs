@@ -6,7 +6,7 @@ use std::f64::consts::{PI, TAU};
 use glam::{DQuat, DVec3};
 
 use super::{MissingContent, NEAR, TICK_HZ, World};
-use crate::content::Content;
+use crate::content::{Content, TABLE};
 use crate::input::TickInput;
 use crate::machine::Gait;
 
@@ -83,7 +83,7 @@ pub(super) fn stride_speed(content: &Content, gait: &str) -> Result<f64, Missing
         content
             .poses
             .get(n)
-            .ok_or_else(|| MissingContent(format!("the pose {n}")))
+            .ok_or_else(|| MissingContent::new(content, format!("skeleton/{n}.pts"), format!("the pose {n}")))
     };
     let contact = pose(&format!("{gait}_contact_l"))?;
     let s = &content.skeleton;
@@ -91,9 +91,13 @@ pub(super) fn stride_speed(content: &Content, gait: &str) -> Result<f64, Missing
     let mut pos = vec![DVec3::ZERO; s.len()];
     engine::pose::joint_positions(s, &contact.locals, contact.root_offset, &mut worlds, &mut pos);
     let ankle = |n: &str| {
-        s.find(n)
-            .map(|j| pos[j])
-            .ok_or_else(|| MissingContent(format!("the joint {n}")))
+        s.find(n).map(|j| pos[j]).ok_or_else(|| {
+            MissingContent::new(
+                content,
+                format!("skeleton/{}.pts", content.table.rest),
+                format!("the joint {n}"),
+            )
+        })
     };
     let step = (ankle("lshin")?.z - ankle("rshin")?.z).abs();
     let cycle = [
@@ -107,7 +111,7 @@ pub(super) fn stride_speed(content: &Content, gait: &str) -> Result<f64, Missing
         let row = content
             .table
             .index(a, b)
-            .ok_or_else(|| MissingContent(format!("a row {a} -> {b}")))?;
+            .ok_or_else(|| MissingContent::new(content, TABLE, format!("a row {a} -> {b}")))?;
         ticks += content.table.rows[row].ticks.get();
     }
     Ok(2.0 * step / f64::from(ticks))

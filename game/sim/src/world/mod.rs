@@ -181,10 +181,27 @@ pub struct World {
     speeds: (f64, f64),
 }
 
-/// Errors building the world from content that lacks what the arena needs.
+/// Errors building the world from content that lacks what the arena needs,
+/// displayed `PATH:0: the arena needs WHAT, which is missing` with the file
+/// that would hold it.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("the content lacks {0}")]
-pub struct MissingContent(pub String);
+#[error("{}:0: the arena needs {what}, which is missing", path.display())]
+pub struct MissingContent {
+    /// The file that would hold it, under the content's folder.
+    pub path: std::path::PathBuf,
+    /// What is missing: `the machine 'patrol'`, `a row rest -> idle_a`...
+    pub what: String,
+}
+
+impl MissingContent {
+    /// `what`, which would be in `file` under `content`'s folder.
+    pub(crate) fn new(content: &Content, file: impl AsRef<std::path::Path>, what: String) -> MissingContent {
+        MissingContent {
+            path: content.root.join(file),
+            what,
+        }
+    }
+}
 
 impl World {
     /// The body layer's state name of character `i`.

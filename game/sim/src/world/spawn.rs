@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::locomotion::stride_speed;
 use super::{ARMOURS, Character, Curve, MissingContent, Motion, Track, WEAPONS, World};
-use crate::content::Content;
+use crate::content::{Content, TABLE};
 use crate::input::TickInput;
 
 /// Who stands where at the start: name, body, machine, position, heading,
@@ -79,19 +79,31 @@ impl World {
                 .bodies
                 .iter()
                 .position(|b| b.name == *body)
-                .ok_or_else(|| MissingContent(format!("the body '{body}'")))?;
+                .ok_or_else(|| {
+                    MissingContent::new(
+                        content,
+                        format!("bodies/{body}/body.toml"),
+                        format!("the body '{body}'"),
+                    )
+                })?;
             let kind_index = content
                 .machines
                 .iter()
                 .position(|m| m.name == *kind)
-                .ok_or_else(|| MissingContent(format!("the machine '{kind}'")))?;
+                .ok_or_else(|| {
+                    MissingContent::new(
+                        content,
+                        format!("machines/{kind}.toml"),
+                        format!("the machine '{kind}'"),
+                    )
+                })?;
             let machine = &content.machines[kind_index];
             let start = &machine.states[machine.start];
             let first = start.poses[0].clone();
             let row = content
                 .table
                 .index("rest", &first)
-                .ok_or_else(|| MissingContent(format!("a row rest -> {first}")))?;
+                .ok_or_else(|| MissingContent::new(content, TABLE, format!("a row rest -> {first}")))?;
             let def = &content.bodies[body_index];
             let pick =
                 |list: &[&str], default: usize| list.iter().position(|l| def.wears(l)).unwrap_or(default);

@@ -109,7 +109,7 @@ impl World {
     /// Character `i` is hit: whatever it does is interrupted by its `hit`
     /// state (if its machine has one), from its current rotations (D7).
     pub fn hit(&mut self, i: usize, content: &Content) {
-        interrupt(&mut self.characters[i], content, "hit", self.smooth);
+        interrupt(&mut self.characters[i], content, crate::machine::HIT, self.smooth);
     }
 
     /// Keeps characters from walking through each other.
