@@ -20,7 +20,7 @@ use glam::{DVec3, Vec3};
 use crate::error::FileError;
 use crate::skeleton::{JointId, Skeleton};
 
-pub use obj::{MAX_FILE_BYTES, ObjObject, material_warnings, read_obj};
+pub use obj::{MAX_FILE_BYTES, ObjObject, material_warnings, parse_obj, read_obj};
 
 /// The reserved object name of a model's soft skin.
 pub const SKIN_OBJECT: &str = "skin";

@@ -43,41 +43,56 @@ struct Scan {
     objects: Vec<(String, usize, usize)>,
 }
 
-/// Reads an OBJ file and its material libraries.
+/// Reads an OBJ file and its material libraries (beside it, as its
+/// `mtllib` lines name them): [`parse_obj`] on the files' text.
 ///
 /// Errors name the OBJ or MTL file and the line: unreadable files, a
-/// missing or unreadable material library, a face index of 0 or out of
-/// range, a face of fewer than 3 vertices, faces before any `o`/`g`, an
-/// object with no faces, an unknown material, a malformed MTL statement,
-/// and anything tobj itself refuses or panics on.
+/// missing or unreadable material library (at the OBJ's `mtllib` line),
+/// and everything [`parse_obj`] refuses.
 pub fn read_obj(path: &Path) -> Result<Vec<ObjObject>, FileError> {
-    let shown = path.display().to_string();
     let text = read_text(path, MAX_FILE_BYTES)?;
-    let scan = scan_obj(&shown, &text)?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut mtl_texts = BTreeMap::new();
+    parse_obj(&path.display().to_string(), &text, &|lib| {
+        let mtl_path = dir.join(lib);
+        let mtl = read_text(&mtl_path, MAX_FILE_BYTES).map_err(|e| e.message)?;
+        Ok((mtl_path.display().to_string(), mtl))
+    })
+}
+
+/// Parses OBJ text; `shown` only names it in errors, and `library` gives
+/// the shown path and text of the material library an `mtllib` line names
+/// (or why it cannot be read). Never panics, on any text: tobj's panics
+/// are caught.
+///
+/// Errors name the OBJ or MTL and the line: a library that cannot be read
+/// (at its `mtllib` line), a face index of 0 or out of range, a face of
+/// fewer than 3 vertices, faces before any `o`/`g`, an object with no
+/// faces, an unknown material, a malformed MTL statement, and anything
+/// tobj itself refuses or panics on.
+pub fn parse_obj(
+    shown: &str,
+    text: &str,
+    library: &dyn Fn(&str) -> Result<(String, String), String>,
+) -> Result<Vec<ObjObject>, FileError> {
+    let scan = scan_obj(shown, text)?;
+    let mut mtl_texts: BTreeMap<std::path::PathBuf, String> = BTreeMap::new();
     let mut known = BTreeMap::new();
     for (lib, line) in &scan.mtllibs {
-        let mtl_path = dir.join(lib);
-        let mtl = read_text(&mtl_path, MAX_FILE_BYTES).map_err(|e| {
+        let (mtl_path, mtl) = library(lib).map_err(|why| {
             FileError::new(
-                &shown,
+                shown,
                 *line,
-                format!("cannot read material library '{lib}': {}", e.message),
+                format!("cannot read material library '{lib}': {why}"),
             )
         })?;
-        for name in scan_mtl(&mtl_path.display().to_string(), &mtl)? {
+        for name in scan_mtl(&mtl_path, &mtl)? {
             known.insert(name, ());
         }
-        mtl_texts.insert(mtl_path, mtl);
+        mtl_texts.insert(lib.into(), mtl);
     }
     for (name, line) in &scan.usemtl {
         if !known.contains_key(name) {
-            return Err(FileError::new(
-                &shown,
-                *line,
-                format!("unknown material '{name}'"),
-            ));
+            return Err(FileError::new(shown, *line, format!("unknown material '{name}'")));
         }
     }
     let options = tobj::LoadOptions {
@@ -87,19 +102,15 @@ pub fn read_obj(path: &Path) -> Result<Vec<ObjObject>, FileError> {
         ignore_lines: true,
     };
     let loaded = catch_unwind(AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut text.as_bytes(), &options, |p| {
-            let full = dir.join(p);
-            match mtl_texts.get(&full) {
-                Some(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
-                None => Err(tobj::LoadError::OpenFileFailed),
-            }
+        tobj::load_obj_buf(&mut text.as_bytes(), &options, |p| match mtl_texts.get(p) {
+            Some(t) => tobj::load_mtl_buf(&mut t.as_bytes()),
+            None => Err(tobj::LoadError::OpenFileFailed),
         })
     }))
-    .map_err(|_| FileError::new(&shown, 0, "the OBJ reader failed on this file (tobj panicked)"))?;
+    .map_err(|_| FileError::new(shown, 0, "the OBJ reader failed on this file (tobj panicked)"))?;
     let (models, materials) =
-        loaded.map_err(|e| FileError::new(&shown, 0, format!("cannot read OBJ: {e}")))?;
-    let materials =
-        materials.map_err(|e| FileError::new(&shown, 0, format!("cannot read materials: {e}")))?;
+        loaded.map_err(|e| FileError::new(shown, 0, format!("cannot read OBJ: {e}")))?;
+    let materials = materials.map_err(|e| FileError::new(shown, 0, format!("cannot read materials: {e}")))?;
     let line_of_object: BTreeMap<&str, usize> =
         scan.objects.iter().map(|(n, l, _)| (n.as_str(), *l)).collect();
     models

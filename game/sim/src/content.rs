@@ -79,26 +79,36 @@ impl BodyDef {
     /// skeleton, and the body's own, which must have the skeleton's joints
     /// with the same parents. The model's meshes are not read.
     pub fn load(path: &Path) -> Result<BodyDef, FileError> {
-        let shown = path.display().to_string();
         let text = read_text(path, MAX_TOML_BYTES)?;
-        let file: BodyFile = parse_toml(&shown, &text)?;
+        BodyDef::parse(path, &text, &Skeleton::load)
+    }
+
+    /// [`BodyDef::load`] on the text of `path` (which places the files it
+    /// names), reading point files with `load`.
+    pub fn parse(
+        path: &Path,
+        text: &str,
+        load: &dyn Fn(&Path) -> Result<Skeleton, engine::PointFileError>,
+    ) -> Result<BodyDef, FileError> {
+        let shown = path.display().to_string();
+        let file: BodyFile = parse_toml(&shown, text)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let skeleton = dir.join(file.skeleton.get_ref());
         let points = dir.join(file.points.get_ref());
-        let line = |key: &Spanned<String>| line_of(&text, key.span().start);
+        let line = |key: &Spanned<String>| line_of(text, key.span().start);
         let named = |key: &'static str, value: &Spanned<String>| {
             let (by, at, name) = (shown.clone(), line(value), value.get_ref().clone());
             move |e: engine::PointFileError| named_by(e, &by, at, key, &name)
         };
-        let own = Skeleton::load(&points).map_err(named("points", &file.points))?;
-        let driver = Skeleton::load(&skeleton).map_err(named("skeleton", &file.skeleton))?;
+        let own = load(&points).map_err(named("points", &file.points))?;
+        let driver = load(&skeleton).map_err(named("skeleton", &file.skeleton))?;
         let retarget = Retarget::new(&own, &driver)?;
         let wears = file
             .wears
             .iter()
             .map(|w| Worn {
                 label: w.get_ref().clone(),
-                line: line_of(&text, w.span().start),
+                line: line_of(text, w.span().start),
             })
             .collect();
         let name = dir
