@@ -8,6 +8,10 @@ use engine::reference::{ReferenceFigure, pose_figure};
 use game::app::Loaded;
 use glam::DVec3;
 
+/// Rows of the demo's transition index table (`assets/skeleton/table.toml`):
+/// the comparison must cover every one of them on every body.
+const TABLE_ROWS: usize = 132;
+
 #[test]
 fn fast_and_reference_paths_agree_on_every_vertex_of_every_step() {
     let loaded = Loaded::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap();
@@ -16,6 +20,8 @@ fn fast_and_reference_paths_agree_on_every_vertex_of_every_step() {
     let mut worst = 0.0f64;
     let mut frames = 0;
     let mut compared = 0u64;
+    assert_eq!(content.table.rows.len(), TABLE_ROWS, "the demo's table");
+    assert_eq!(content.transitions.len(), TABLE_ROWS, "one transition per row");
     for (body, b) in loaded.bodies.iter().zip(&content.bodies) {
         let model = &body.model;
         let skeleton = &model.skeleton;
@@ -38,8 +44,12 @@ fn fast_and_reference_paths_agree_on_every_vertex_of_every_step() {
             .iter()
             .flatten()
             .flatten()
-            .flat_map(|s| s.transitions());
-        for (row, tr) in content.transitions.iter().chain(smooth).enumerate() {
+            .flat_map(|s| s.transitions())
+            .map(|tr| (false, tr));
+        let table = content.transitions.iter().map(|tr| (true, tr));
+        let mut rows = 0;
+        for (row, (of_table, tr)) in table.chain(smooth).enumerate() {
+            rows += usize::from(of_table);
             let keys = body.keys(tr);
             let body_tr = tr.retarget(&body.retarget);
             for k in 0..=tr.divisor().get() {
@@ -70,6 +80,7 @@ fn fast_and_reference_paths_agree_on_every_vertex_of_every_step() {
                 frames += 1;
             }
         }
+        assert_eq!(rows, TABLE_ROWS, "{}: table rows compared", b.name);
     }
     assert!(frames > 1000, "{frames}");
     println!("{frames} frames, {compared} vertex comparisons, worst vertex difference {worst:.3e} m");
