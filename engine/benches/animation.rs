@@ -3,7 +3,8 @@
 //! of 67 joints; (b) rigid skinning (position + normal, one joint per
 //! vertex) of 10k, 100k and 1M vertices; (c) 4-weight linear blend skinning
 //! of the same; (d) the reference path on the work of (a) + (b), beside the
-//! fast path on the same work; (e) smooth (D9, Hermite) against linear
+//! fast path on the same work (positions and normals on both sides, every
+//! output through `black_box`); (e) smooth (D9, Hermite) against linear
 //! (D4) in-betweens on the work of (a), the same transition's ends.
 
 use std::hint::black_box;
@@ -191,7 +192,10 @@ fn skinning(c: &mut Criterion) {
         let mut out = Skinned::with_len(n);
         group.throughput(Throughput::Elements(n as u64));
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| skin_rigid(black_box(&src), &matrices, &[true], &mut out).unwrap());
+            b.iter(|| {
+                skin_rigid(black_box(&src), &matrices, &[true], &mut out).unwrap();
+                black_box(&out);
+            });
         });
     }
     group.finish();
@@ -201,14 +205,22 @@ fn skinning(c: &mut Criterion) {
         let mut out = Skinned::with_len(n);
         group.throughput(Throughput::Elements(n as u64));
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| skin_linear(black_box(&src), &matrices, &mut out).unwrap());
+            b.iter(|| {
+                skin_linear(black_box(&src), &matrices, &mut out).unwrap();
+                black_box(&out);
+            });
         });
     }
     group.finish();
 }
 
 /// The work of (a) + (b) for one 20-joint character with `n` vertices, by
-/// the reference path and by the fast path.
+/// the reference path and by the fast path, each giving every vertex's
+/// position and normal. The reference path turns points only, so each
+/// normal rides as a second point, the tip `p + n` beside `p` on the same
+/// joint (the normal is the tip less the point); the fast path moves the
+/// positions and rotates the normals. Both poses come from the transition
+/// at the same fraction, and both outputs go through `black_box`.
 fn reference(c: &mut Criterion) {
     let mut group = c.benchmark_group("d_reference_vs_fast");
     group.sample_size(10);
@@ -221,13 +233,18 @@ fn reference(c: &mut Criterion) {
         let mut parts = vec![Vec::new(); joints];
         for r in &src.runs {
             for v in r.vertices.clone() {
-                parts[r.joint].push(src.positions.get(v).as_dvec3());
+                let p = src.positions.get(v).as_dvec3();
+                parts[r.joint].push(p);
+                parts[r.joint].push(p + src.normals.get(v).as_dvec3());
             }
         }
         let mut figure = ReferenceFigure::new(&skel, parts);
         group.throughput(Throughput::Elements(n as u64));
         group.bench_function(BenchmarkId::new("reference", n), |b| {
-            b.iter(|| pose_figure(&mut figure, &tr, black_box(0.4)));
+            b.iter(|| {
+                pose_figure(&mut figure, &tr, black_box(0.4));
+                black_box(figure.parts());
+            });
         });
         let mut frame = Frame::new(joints);
         let mut out = Skinned::with_len(n);
@@ -235,6 +252,7 @@ fn reference(c: &mut Criterion) {
             b.iter(|| {
                 frame.animate(&rig, &keys, black_box(0.4));
                 skin_rigid(&src, &frame.matrices, &[true], &mut out).unwrap();
+                black_box(&out);
             });
         });
     }
