@@ -13,6 +13,23 @@ use engine::rotation::angle_between;
 use engine::{End, Pose, Retarget, Sequence, Skeleton, Transition};
 use glam::{Affine3A, DQuat, DVec3, Quat, Vec3};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
+
+/// `cases` cases a property, a failing case's seed kept in
+/// `engine/proptest-regressions/tests/properties.txt` (commit it) and
+/// replayed before new cases on every run. The path is given outright:
+/// proptest's default looks for the crate root by a `lib.rs` or `main.rs`
+/// above the test's file, finds none from `tests/`, and warns.
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/proptest-regressions/tests/properties.txt"
+        )))),
+        ..ProptestConfig::default()
+    }
+}
 
 /// A random skeleton and two random poses of it, as point-file texts.
 #[derive(Debug, Clone)]
@@ -145,7 +162,7 @@ fn positions_at(l: &Loaded, tr: &Transition, t: f64) -> Vec<DVec3> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(config(1000))]
 
     #[test]
     fn ends_match_the_pose_files_and_bones_keep_their_length(c in case()) {
@@ -325,7 +342,7 @@ fn fast_positions(rig: &Rig, keys: &Keys, k: u32) -> Vec<Vec3> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(config(256))]
 
     /// D8 with D9: on every step of every segment of a smooth sequence the
     /// paper's recursion, the f64 quaternion path and the f32 fast path
