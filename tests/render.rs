@@ -5,9 +5,14 @@
 //!
 //! A missing reference fails. On a mismatch the test writes the actual
 //! image and a difference image under `target/golden/`. To accept new
-//! references after a deliberate change, run with `OSSOS_BLESS=1` and look
-//! at every image it writes.
+//! references after a deliberate change, run with `OSSOS_BLESS=1`: every
+//! reference that is missing or differs is written anew, and the run still
+//! fails, naming them ("blessed N references ...; rerun without
+//! OSSOS_BLESS"), so a blessing never passes for a comparison. Look at every
+//! image it wrote, then rerun without it. Blessing is refused where the `CI`
+//! variable is set (to anything but the empty string).
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
 use engine::animate::Figure;
@@ -121,43 +126,126 @@ fn compare(a: &[u8], b: &[u8]) -> (usize, Vec<u8>) {
     (bad, diff)
 }
 
-fn golden(name: &str, actual: &[u8]) {
-    golden_check(name, actual, std::env::var_os("OSSOS_BLESS").is_some());
+/// Whether blessing is asked for (`OSSOS_BLESS` set) and allowed: never
+/// where `CI` is set to anything but the empty string, for there nobody looks
+/// at the images written.
+fn blessing(bless: Option<&OsStr>, ci: Option<&OsStr>) -> Result<bool, String> {
+    match (bless, ci) {
+        (None, _) => Ok(false),
+        (Some(_), Some(ci)) if !ci.is_empty() => Err(format!(
+            "OSSOS_BLESS is refused under CI (CI={}): bless references on a machine where \
+             someone looks at every image, and commit them",
+            ci.display()
+        )),
+        (Some(_), _) => Ok(true),
+    }
 }
 
-fn golden_check(name: &str, actual: &[u8], bless: bool) {
-    let reference = root().join("tests/golden").join(format!("{name}.png"));
-    let out = root().join("target/golden");
-    std::fs::create_dir_all(&out).unwrap();
-    if bless {
-        engine::render::write_png(&reference, SIZE.0, SIZE.1, actual).unwrap();
-        return;
+/// The golden images of one test: each [`check`](Self::check) compares an
+/// image with its reference (a missing one fails) or, when blessing, writes
+/// the references that are missing or differ. Dropped after a blessing, it
+/// fails the test, naming what it wrote: a blessed run never passes.
+struct Golden {
+    /// The references, `NAME.png`.
+    references: PathBuf,
+    /// Where actual and difference images go on a mismatch.
+    out: PathBuf,
+    bless: bool,
+    /// What a blessing wrote, and how many references it found matching.
+    blessed: Vec<String>,
+    matched: usize,
+}
+
+impl Golden {
+    /// The repository's references (`tests/golden/`), blessing as
+    /// [`blessing`] says from the environment. Panics where blessing is
+    /// refused.
+    fn from_env() -> Golden {
+        let bless = blessing(
+            std::env::var_os("OSSOS_BLESS").as_deref(),
+            std::env::var_os("CI").as_deref(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        Golden::new(root().join("tests/golden"), root().join("target/golden"), bless)
     }
-    let Some((w, h, expected)) = read_png(&reference) else {
-        engine::render::write_png(&out.join(format!("{name}.actual.png")), SIZE.0, SIZE.1, actual).unwrap();
-        panic!(
-            "missing reference {} (actual image in target/golden/; OSSOS_BLESS=1 to accept)",
-            reference.display()
-        );
-    };
-    assert_eq!((w, h), SIZE, "{name}: reference of another size");
-    let (bad, diff) = compare(&expected, actual);
-    let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
-    if bad > limit {
-        engine::render::write_png(&out.join(format!("{name}.actual.png")), SIZE.0, SIZE.1, actual).unwrap();
-        engine::render::write_png(&out.join(format!("{name}.diff.png")), SIZE.0, SIZE.1, &diff).unwrap();
-        panic!("{name}: {bad} pixels differ (at most {limit}); see target/golden/");
+
+    fn new(references: PathBuf, out: PathBuf, bless: bool) -> Golden {
+        Golden {
+            references,
+            out,
+            bless,
+            blessed: Vec::new(),
+            matched: 0,
+        }
+    }
+
+    fn check(&mut self, name: &str, actual: &[u8]) {
+        let reference = self.references.join(format!("{name}.png"));
+        std::fs::create_dir_all(&self.out).unwrap();
+        let write =
+            |path: &Path, pixels: &[u8]| engine::render::write_png(path, SIZE.0, SIZE.1, pixels).unwrap();
+        let expected = read_png(&reference).filter(|&(w, h, _)| (w, h) == SIZE || !self.bless);
+        let Some((w, h, expected)) = expected else {
+            if self.bless {
+                write(&reference, actual);
+                self.blessed.push(name.to_owned());
+                return;
+            }
+            write(&self.out.join(format!("{name}.actual.png")), actual);
+            panic!(
+                "missing reference {} (actual image in {}; OSSOS_BLESS=1 to accept)",
+                reference.display(),
+                self.out.display()
+            );
+        };
+        assert_eq!((w, h), SIZE, "{name}: reference of another size");
+        let (bad, diff) = compare(&expected, actual);
+        let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
+        if bad <= limit {
+            self.matched += 1;
+        } else if self.bless {
+            write(&reference, actual);
+            self.blessed.push(name.to_owned());
+        } else {
+            write(&self.out.join(format!("{name}.actual.png")), actual);
+            write(&self.out.join(format!("{name}.diff.png")), &diff);
+            panic!(
+                "{name}: {bad} pixels differ (at most {limit}); see {}",
+                self.out.display()
+            );
+        }
+    }
+}
+
+impl Drop for Golden {
+    fn drop(&mut self) {
+        // A failure already on its way stands; a second panic would abort.
+        if self.bless && !std::thread::panicking() {
+            let names = if self.blessed.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", self.blessed.join(", "))
+            };
+            panic!(
+                "blessed {} references{names} in {}, {} already matched; look at them, then \
+                 rerun without OSSOS_BLESS",
+                self.blessed.len(),
+                self.references.display(),
+                self.matched
+            );
+        }
     }
 }
 
 #[test]
 fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay() {
+    let mut golden = Golden::from_env();
     let mut rig = rig();
     for body in ["knight", "giant", "dwarf", "robot"] {
         let rest = render(&mut rig, body, ("rest", "idle_a"), 0.0, false, false);
-        golden(&format!("{body}_rest"), &rest);
+        golden.check(&format!("{body}_rest"), &rest);
         let mid = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
-        golden(&format!("{body}_windup_half"), &mid);
+        golden.check(&format!("{body}_windup_half"), &mid);
         // The two are different pictures: the test can tell poses apart.
         let (bad, _) = compare(&rest, &mid);
         assert!(
@@ -173,7 +261,7 @@ fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay()
         true,
         false,
     );
-    golden("knight_walk_overlay", &overlay);
+    golden.check("knight_walk_overlay", &overlay);
 }
 
 #[test]
@@ -191,16 +279,88 @@ fn gpu_skinning_matches_the_cpu_fast_path() {
     }
 }
 
+/// A fresh folder under the system's temporary one for a test's references.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ossos-golden-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The message of a panic.
+fn message(panic: Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+        .unwrap_or_default()
+}
+
+fn blank() -> Vec<u8> {
+    vec![0u8; (SIZE.0 * SIZE.1 * 4) as usize]
+}
+
 #[test]
 fn a_missing_reference_fails() {
+    let dir = scratch("missing");
     let result = std::panic::catch_unwind(|| {
-        golden_check(
-            "no_such_reference",
-            &vec![0u8; (SIZE.0 * SIZE.1 * 4) as usize],
-            false,
-        )
+        Golden::new(dir.join("refs"), dir.join("out"), false).check("no_such_reference", &blank());
     });
-    assert!(result.is_err());
+    assert!(message(result.unwrap_err()).contains("missing reference"));
+    assert!(dir.join("out/no_such_reference.actual.png").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A blessing writes what is missing or differs, leaves what matches, and
+/// fails the run; the references it wrote then pass a comparison.
+#[test]
+fn blessing_writes_the_references_and_still_fails() {
+    let dir = scratch("bless");
+    let (refs, out) = (dir.join("refs"), dir.join("out"));
+    std::fs::create_dir(&refs).unwrap();
+    let mut white = blank();
+    white.iter_mut().for_each(|b| *b = 255);
+    engine::render::write_png(&refs.join("same.png"), SIZE.0, SIZE.1, &blank()).unwrap();
+    engine::render::write_png(&refs.join("changed.png"), SIZE.0, SIZE.1, &blank()).unwrap();
+    let same_before = std::fs::metadata(refs.join("same.png"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let result = std::panic::catch_unwind(|| {
+        let mut golden = Golden::new(refs.clone(), out.clone(), true);
+        golden.check("new", &white);
+        golden.check("same", &blank());
+        golden.check("changed", &white);
+    });
+    let message = message(result.expect_err("a blessing passed"));
+    assert!(
+        message.contains("blessed 2 references (new, changed)")
+            && message.contains("1 already matched")
+            && message.contains("rerun without OSSOS_BLESS"),
+        "{message}"
+    );
+    let same_after = std::fs::metadata(refs.join("same.png"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(same_before, same_after, "a matching reference was rewritten");
+    let mut golden = Golden::new(refs, out, false);
+    for name in ["new", "changed"] {
+        golden.check(name, &white);
+    }
+    golden.check("same", &blank());
+    drop(golden);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn blessing_is_refused_under_ci() {
+    let one = Some(OsStr::new("1"));
+    let e = blessing(one, Some(OsStr::new("true"))).unwrap_err();
+    assert!(e.contains("OSSOS_BLESS is refused under CI (CI=true)"), "{e}");
+    assert_eq!(blessing(one, None), Ok(true));
+    assert_eq!(blessing(one, Some(OsStr::new(""))), Ok(true));
+    assert_eq!(blessing(None, Some(OsStr::new("true"))), Ok(false));
 }
 
 #[test]
