@@ -1,14 +1,21 @@
 //! The windowed smoke test (its own target, `harness = false`: winit wants
 //! the main thread, and this runs the game as a separate process under a
 //! virtual X server). It opens the window, presents frames for 240 ticks,
-//! resizes it half-way (`OSSOS_SMOKE`), and must close cleanly with status 0.
-//! Needs `xvfb-run` (package xvfb) and a Vulkan or GL driver.
+//! resizes it half-way (`OSSOS_SMOKE`) from 1280x720 to 800x500, and must
+//! close cleanly with status 0, its log saying that the surface took the
+//! new size and that frames were presented at it. Needs `xvfb-run`
+//! (package xvfb) and a Vulkan or GL driver.
 
-use std::process::Command;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+/// The size the game asks for half-way through a smoke run.
+const RESIZED: &str = "800x500";
 
 fn main() {
     let started = Instant::now();
+    let log_path = std::env::temp_dir().join(format!("ossos-window-{}.log", std::process::id()));
+    let log = std::fs::File::create(&log_path).expect("a log file in the temporary folder");
     let mut child = Command::new("xvfb-run")
         .args([
             "-a",
@@ -20,6 +27,13 @@ fn main() {
             "240",
         ])
         .env("OSSOS_SMOKE", "1")
+        // The binary's default filter, and the window's own lines.
+        .env(
+            "RUST_LOG",
+            "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info",
+        )
+        .stdout(Stdio::null())
+        .stderr(log)
         .spawn()
         .expect("xvfb-run (apt-get install xvfb) runs the window");
     let status = loop {
@@ -32,9 +46,26 @@ fn main() {
         }
         std::thread::sleep(Duration::from_millis(100));
     };
-    assert!(status.success(), "the window exited with {status}");
+    let log = std::fs::read_to_string(&log_path).expect("the window's log");
+    let _ = std::fs::remove_file(&log_path);
+    assert!(status.success(), "the window exited with {status}:\n{log}");
+    assert!(
+        log.contains(&format!("surface resized to {RESIZED}")),
+        "the surface never took {RESIZED}:\n{log}"
+    );
+    let closed = log
+        .lines()
+        .find_map(|l| l.split_once("window closed: surface ").map(|(_, rest)| rest))
+        .unwrap_or_else(|| panic!("no closing line:\n{log}"));
+    let presented: u64 = closed
+        .strip_prefix(&format!("{RESIZED}, "))
+        .and_then(|rest| rest.strip_suffix(" frames presented at that size"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("the window closed at another size: {closed}"));
+    assert!(presented > 0, "no frame was presented at {RESIZED}");
     println!(
-        "window smoke test: opened, presented 240 ticks, resized, closed in {:.1} s",
+        "window smoke test: opened, presented 240 ticks, resized to {RESIZED} ({presented} frames \
+         presented at it), closed in {:.1} s",
         started.elapsed().as_secs_f32()
     );
     println!("1 passed, 0 failed");

@@ -31,6 +31,8 @@ struct Gpu {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     renderer: Renderer,
+    /// Frames presented since the surface last took a new size.
+    presented: u64,
 }
 
 struct App {
@@ -202,6 +204,7 @@ impl App {
         g.renderer.render(&desc, &view);
         g.window.pre_present_notify();
         g.renderer.queue().present(frame);
+        g.presented += 1;
     }
 }
 
@@ -240,9 +243,11 @@ impl ApplicationHandler for App {
                 if let Some(g) = &mut self.gpu {
                     g.config.width = size.width;
                     g.config.height = size.height;
+                    g.presented = 0;
                     if size.width > 0 && size.height > 0 {
                         g.surface.configure(g.renderer.device(), &g.config);
                         g.renderer.resize(size.width, size.height);
+                        log::info!("surface resized to {}x{}", size.width, size.height);
                     }
                 }
             }
@@ -343,6 +348,7 @@ fn make_gpu(window: Arc<Window>, loaded: &Loaded) -> Result<Gpu, RenderError> {
         surface,
         config,
         renderer,
+        presented: 0,
     })
 }
 
@@ -422,6 +428,16 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     event_loop
         .run_app(&mut app)
         .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
+    // The smoke test reads this line: the size the window ended at and that
+    // frames reached the screen at that size.
+    if let Some(g) = &app.gpu {
+        log::info!(
+            "window closed: surface {}x{}, {} frames presented at that size",
+            g.config.width,
+            g.config.height,
+            g.presented
+        );
+    }
     if let (Some(path), Some(r)) = (&run.record, &app.recorder) {
         std::fs::write(path, r.replay().to_text())
             .map_err(|e| vec![format!("{}:0: cannot write: {e}", path.display())])?;
