@@ -206,8 +206,8 @@ fn dual_quaternion(fig: &Figure, joints: [u16; 4], weights: [f32; 4], p: Vec3) -
         } else {
             weights[k]
         };
-        real = real + r * w;
-        dual = dual + Quat::from_xyzw(t.x, t.y, t.z, 0.0) * r * (0.5 * w);
+        real += r * w;
+        dual += Quat::from_xyzw(t.x, t.y, t.z, 0.0) * r * (0.5 * w);
     }
     let len = real.length();
     let (real, dual) = (real * (1.0 / len), dual * (1.0 / len));
