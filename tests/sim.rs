@@ -1,7 +1,7 @@
 //! The simulation: every state machine reaches every one of its states,
 //! runs are deterministic, headless play prints its hash, check refuses a
-//! machine asking for a pair the table lacks, and (ignored by default, run
-//! in release) a simulated hour keeps every bone length.
+//! machine asking for a pair the table lacks, and a simulated hour keeps
+//! every bone length (its memory: `tests/soak.rs`).
 
 use std::collections::BTreeSet;
 use std::path::Path;

@@ -59,6 +59,11 @@ pub fn read_obj(path: &Path) -> Result<Vec<ObjObject>, FileError> {
     })
 }
 
+/// Where [`parse_obj`] finds a material library: for the name an `mtllib`
+/// line gives, its path as shown in errors and its text, or why it cannot
+/// be read.
+pub type Library<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
+
 /// Parses OBJ text; `shown` only names it in errors, and `library` gives
 /// the shown path and text of the material library an `mtllib` line names
 /// (or why it cannot be read). Never panics, on any text: tobj's panics
@@ -69,11 +74,7 @@ pub fn read_obj(path: &Path) -> Result<Vec<ObjObject>, FileError> {
 /// fewer than 3 vertices, faces before any `o`/`g`, an object with no
 /// faces, an unknown material, a malformed MTL statement, and anything
 /// tobj itself refuses or panics on.
-pub fn parse_obj(
-    shown: &str,
-    text: &str,
-    library: &dyn Fn(&str) -> Result<(String, String), String>,
-) -> Result<Vec<ObjObject>, FileError> {
+pub fn parse_obj(shown: &str, text: &str, library: Library<'_>) -> Result<Vec<ObjObject>, FileError> {
     let scan = scan_obj(shown, text)?;
     let mut mtl_texts: BTreeMap<std::path::PathBuf, String> = BTreeMap::new();
     let mut known = BTreeMap::new();
