@@ -287,7 +287,9 @@ fn check_warns_about_what_loads_but_is_likely_not_meant() {
             "{m}:6: warning: the exit of 'idle' to 'cheer' has weight 0 and never fires (only the player's machine takes exits in order)\n\
              {m}:13: warning: state 'wave' can never be left: no exit of it can fire but back to itself\n\
              {m}:18: warning: state 'cheer' is never entered: no exit leads to it from the start\n\
-             {m}:23: warning: state 'lonely' is never entered: no exit leads to it from the start\n"
+             {m}:23: warning: state 'rest' can never be left: no exit of it can fire but back to itself\n\
+             {m}:23: warning: the exit of 'rest' to 'idle' has weight 0 and never fires (only the player's machine takes exits in order)\n\
+             {m}:29: warning: state 'lonely' is never entered: no exit leads to it from the start\n"
         )
     );
     // The demo's own content draws no warning.

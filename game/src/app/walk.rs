@@ -25,7 +25,13 @@ const BODY: &str = "knight";
 pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages> {
     let loaded = Loaded::load(assets)?;
     let content = &loaded.content;
-    let missing = |what: &str| vec![format!("ossos: the content lacks {what}")];
+    let file = content.root.join(format!("machines/{MACHINE}.toml"));
+    let missing = |what: &str| {
+        vec![format!(
+            "{}:0: the walk cycle needs {what}, which is missing",
+            file.display()
+        )]
+    };
     let m = content
         .machines
         .iter()
