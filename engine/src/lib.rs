@@ -17,6 +17,7 @@
 //!   (*RenderizaModelo*, *PropagaRotação*), the oracle of every fast path (D8).
 //! - [`model`]: models of rigid parts on joints (D5), their own proportions
 //!   (D6) and optional soft skins, read from OBJ + MTL + point files.
+//! - [`ik`]: analytic two-bone inverse kinematics for planted feet (D10).
 //! - [`text`]: the rules of every file read: regular files only, a size
 //!   cap per format, UTF-8 with any line ending, hidden characters escaped.
 //! - [`bvh`]: BVH motion capture read into rest and frame skeletons.
@@ -34,6 +35,7 @@
 pub mod animate;
 pub mod bvh;
 pub mod error;
+pub mod ik;
 pub mod model;
 pub mod pose;
 pub mod reference;

@@ -451,3 +451,46 @@ proptest! {
         }
     }
 }
+
+/// A random leg: hip, knee and ankle of 5 cm to 1 m bones, bent either
+/// way, and a target within 2.5 m of the hip.
+fn leg() -> impl Strategy<Value = [DVec3; 5]> {
+    let v = |r: f64| (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| DVec3::new(x, y, z));
+    (v(3.0), v(1.0), v(1.0), v(2.5), v(1.0))
+        .prop_filter("bones of 5 cm to 1 m", |(_, u, l, _, _)| {
+            (0.05..=1.0).contains(&u.length()) && (0.05..=1.0).contains(&l.length())
+        })
+        .prop_map(|(hip, upper, lower, to, pole)| [hip, hip + upper, hip + upper + lower, hip + to, pole])
+}
+
+proptest! {
+    #![proptest_config(config(2000))]
+
+    /// D10's two-bone IK: a reachable target is met within 1e-6 m, the bone
+    /// lengths are exact, the rotations carry the bones onto the solution,
+    /// the knee stays in the plane of hip, target and old knee; an
+    /// unreachable target clamps without NaN.
+    #[test]
+    fn two_bone_ik_meets_reachable_targets_exactly([hip, knee, ankle, target, pole] in leg()) {
+        let (a, b) = ((knee - hip).length(), (ankle - knee).length());
+        let s = engine::ik::solve_two_bone(hip, knee, ankle, target, pole);
+        prop_assert!(s.mid.is_finite() && s.end.is_finite());
+        prop_assert!(((s.mid - hip).length() - a).abs() <= 1e-9 * a.max(1.0));
+        prop_assert!(((s.end - s.mid).length() - b).abs() <= 1e-9 * b.max(1.0));
+        prop_assert!((hip + s.upper * (knee - hip) - s.mid).length() <= 1e-9);
+        prop_assert!((s.mid + s.lower * (ankle - knee) - s.end).length() <= 1e-9);
+        let d = (target - hip).length();
+        let reachable = d >= (a - b).abs() && d <= a + b;
+        prop_assert_eq!(s.reached, reachable);
+        if reachable {
+            prop_assert!((s.end - target).length() <= 1e-6, "missed by {}", (s.end - target).length());
+        } else {
+            // Straight at it (or folded back along it), as near as the bones go.
+            let dir = (target - hip).normalize();
+            prop_assert!(((s.end - hip).normalize() - dir).length() <= 1e-6);
+        }
+        if let Some(n) = (target - hip).cross(knee - hip).try_normalize().filter(|_| (knee - hip).cross(target - hip).length() > 1e-6) {
+            prop_assert!((s.mid - hip).dot(n).abs() <= 1e-9, "the knee left its plane");
+        }
+    }
+}

@@ -1,0 +1,200 @@
+//! Two-bone inverse kinematics, analytic (D10): a hip, a knee and an ankle
+//! moved so that the ankle reaches a target, the bone lengths exact and the
+//! knee kept in the leg's plane.
+//!
+//! The chain is given by world positions (`root`, `mid`, `end`: hip, knee,
+//! ankle); the solution is two world-space rotations, one per bone, that
+//! the caller composes onto the bones' world rotations (`W' = R · W`), so
+//! the twist of every bone is kept (each correction is the shortest swing).
+//! Pure and allocation-free: a few dozen flops and square roots, no
+//! trigonometry.
+
+use glam::{DQuat, DVec3};
+
+use crate::rotation::{perpendicular, swing};
+
+/// A solved two-bone chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoBone {
+    /// The rotation to put before the upper bone's world rotation (root to
+    /// mid): `W'(upper) = upper · W(upper)`.
+    pub upper: DQuat,
+    /// The rotation to put before the lower bone's world rotation (mid to
+    /// end), the upper one's included: `W'(lower) = lower · W(lower)`.
+    pub lower: DQuat,
+    /// The new mid joint (knee).
+    pub mid: DVec3,
+    /// The new end joint (ankle): the target when it is reachable.
+    pub end: DVec3,
+    /// Whether the target was reached. When it is farther than the two
+    /// bones reach (or nearer than their difference) the chain points at it
+    /// straight (or folded) and `end` stops short: the caller lowers the
+    /// root (D10's hip) by the rest.
+    pub reached: bool,
+}
+
+/// How close to 0 a length may come before a direction is taken from
+/// elsewhere (metres).
+const TINY: f64 = 1e-12;
+
+/// Solves the chain `root`, `mid`, `end` for `target`.
+///
+/// The knee stays in the plane through the root, the target and the
+/// current knee; when those are in line (a straight leg pointing at the
+/// target), the knee bends toward `pole` (say, the character's forward), or
+/// if that is in line too, toward [`perpendicular`] of the leg. The bone
+/// lengths are those of the given chain, kept to rounding (1e-12 relative).
+/// Never NaN for finite inputs: a zero-length bone or a target on the root
+/// gives the chain back unchanged (`reached` says whether the end is
+/// already there).
+#[must_use]
+pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: DVec3) -> TwoBone {
+    let (upper, lower) = (mid - root, end - mid);
+    let (a, b) = (upper.length(), lower.length());
+    let unchanged = TwoBone {
+        upper: DQuat::IDENTITY,
+        lower: DQuat::IDENTITY,
+        mid,
+        end,
+        reached: (end - target).length() <= 1e-9,
+    };
+    let to_target = target - root;
+    let distance = to_target.length();
+    if a <= TINY || b <= TINY || distance <= TINY {
+        return unchanged;
+    }
+    let u = to_target / distance;
+    // The bend direction: the knee's side of the root-target line.
+    let side = |v: DVec3| (v - v.dot(u) * u).try_normalize().filter(|s| s.is_finite());
+    let v = side(upper)
+        .or_else(|| side(pole))
+        .unwrap_or_else(|| perpendicular(u));
+    let (shortest, longest) = ((a - b).abs(), a + b);
+    let d = distance.clamp(shortest, longest);
+    let reached = d == distance;
+    // Law of cosines for the angle at the root between the leg and the knee.
+    let cos = ((a * a + d * d - b * b) / (2.0 * a * d)).clamp(-1.0, 1.0);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let new_mid = root + a * (cos * u + sin * v);
+    let new_end = if reached { target } else { root + d * u };
+    let upper_fix = arc(upper, new_mid - root);
+    let lower_fix = arc(upper_fix * lower, new_end - new_mid) * upper_fix;
+    TwoBone {
+        upper: upper_fix,
+        lower: lower_fix,
+        mid: new_mid,
+        end: new_end,
+        reached,
+    }
+}
+
+/// The shortest rotation turning `from` onto `to` (both nonzero), as
+/// [`swing`] gives it but without trigonometry: the quaternion
+/// `(|f||t| + f·t, f × t)` normalised is the rotation by the angle between
+/// them about their normal. Opposite directions fall back to [`swing`]'s
+/// half turn.
+fn arc(from: DVec3, to: DVec3) -> DQuat {
+    let w = (from.length_squared() * to.length_squared()).sqrt() + from.dot(to);
+    let v = from.cross(to);
+    let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
+    let n = q.length();
+    if w <= 1e-12 * n.max(TINY) || n <= TINY {
+        return swing(from, to);
+    }
+    q / n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EPS: f64 = 1e-9;
+
+    fn close(a: DVec3, b: DVec3) -> bool {
+        (a - b).length() <= EPS
+    }
+
+    #[test]
+    fn the_arc_is_the_swing() {
+        for (f, t) in [
+            (DVec3::X, DVec3::Y),
+            (DVec3::new(0.3, -1.0, 0.2), DVec3::new(0.0, -0.9, 0.5)),
+            (DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.0, 2.0, 3.0000001)),
+            (DVec3::Z, DVec3::NEG_Z),
+        ] {
+            let (a, b) = (arc(f, t), swing(f, t));
+            assert!(a.dot(b).abs() >= 1.0 - 1e-12, "{f} -> {t}: {a} vs {b}");
+            assert!(((a * f).normalize() - t.normalize()).length() <= 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_hand_worked_knee() {
+        // Hip at 1 m, thigh and shin of 0.5 m, straight down; the ankle
+        // asked to come up 0.2 m. Then d = 0.8, cos = 0.8 / 1 = 0.8,
+        // sin = 0.6: the knee 0.3 m forward (the pole) and 0.4 m below.
+        let (hip, knee, ankle) = (DVec3::new(0.0, 1.0, 0.0), DVec3::new(0.0, 0.5, 0.0), DVec3::ZERO);
+        let s = solve_two_bone(hip, knee, ankle, DVec3::new(0.0, 0.2, 0.0), DVec3::Z);
+        assert!(s.reached);
+        assert!(close(s.mid, DVec3::new(0.0, 0.6, 0.3)), "{}", s.mid);
+        assert!(close(s.end, DVec3::new(0.0, 0.2, 0.0)));
+        // The rotations carry the bones there.
+        assert!(close(hip + s.upper * (knee - hip), s.mid));
+        assert!(close(s.mid + s.lower * (ankle - knee), s.end));
+    }
+
+    #[test]
+    fn a_bent_knee_keeps_its_side() {
+        // Knee bent backwards (-Z): it stays on that side whatever the pole.
+        let (hip, knee, ankle) = (
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.0, 0.55, -0.2),
+            DVec3::ZERO,
+        );
+        let s = solve_two_bone(hip, knee, ankle, DVec3::new(0.05, 0.1, 0.1), DVec3::Z);
+        assert!(s.reached);
+        let n = (s.end - hip).cross(knee - hip);
+        assert!((s.mid - hip).dot(n).abs() <= EPS);
+        assert!((s.mid - hip).dot(DVec3::Z) < 0.0);
+    }
+
+    #[test]
+    fn out_of_reach_points_straight_and_stops_short() {
+        let (hip, knee, ankle) = (
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.0, 0.6, 0.1),
+            DVec3::new(0.0, 0.4, 0.0),
+        );
+        let (a, b) = ((knee - hip).length(), (ankle - knee).length());
+        let target = DVec3::new(0.0, -3.0, 0.0);
+        let s = solve_two_bone(hip, knee, ankle, target, DVec3::Z);
+        assert!(!s.reached);
+        assert!(close(s.end, hip + (a + b) * DVec3::NEG_Y));
+        assert!(((s.mid - hip).length() - a).abs() <= EPS);
+        // Nearer than the bones' difference: folded, still no NaN.
+        let s = solve_two_bone(hip, knee, ankle, hip + DVec3::new(0.0, -1e-3, 0.0), DVec3::Z);
+        assert!(!s.reached && s.mid.is_finite() && s.end.is_finite());
+        assert!(((s.end - hip).length() - (a - b).abs()).abs() <= EPS);
+    }
+
+    #[test]
+    fn degenerate_chains_come_back_unchanged() {
+        let p = DVec3::new(0.0, 1.0, 0.0);
+        let s = solve_two_bone(p, p, DVec3::ZERO, DVec3::X, DVec3::Z);
+        assert_eq!(
+            (s.upper, s.lower, s.mid, s.end),
+            (DQuat::IDENTITY, DQuat::IDENTITY, p, DVec3::ZERO)
+        );
+        let s = solve_two_bone(p, DVec3::ZERO, DVec3::X, p, DVec3::Z);
+        assert_eq!((s.mid, s.end), (DVec3::ZERO, DVec3::X));
+        // A straight leg pointing at the target, pole in line too.
+        let s = solve_two_bone(
+            p,
+            DVec3::new(0.0, 0.5, 0.0),
+            DVec3::ZERO,
+            DVec3::new(0.0, 0.2, 0.0),
+            DVec3::Y,
+        );
+        assert!(s.reached && s.mid.is_finite());
+    }
+}
