@@ -362,3 +362,89 @@ fn set_mode(path: &Path, mode: u32) {
 
 #[cfg(not(unix))]
 fn set_mode(_: &Path, _: u32) {}
+
+/// The foot report of a minute of the arena (autopilot, seed `seed`) as
+/// (body, joint, key, value) for its numeric fields.
+fn minute_report(dir: &Path, seed: &str, extra: &[&str]) -> Vec<(String, String, String, Option<f64>)> {
+    let path = dir.join(format!("minute{seed}{}.csv", extra.len()));
+    let shown = path.display().to_string();
+    let mut args = vec![
+        "play",
+        "--headless",
+        "--ticks",
+        "3600",
+        "--seed",
+        seed,
+        "--autopilot",
+        "--trace",
+        &shown,
+    ];
+    args.extend_from_slice(extra);
+    let out = ossos(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let out = ossos(&["feet", &shown]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    std::fs::remove_file(&path).unwrap();
+    let mut v = Vec::new();
+    for line in text(&out.stdout).lines() {
+        let f: Vec<&str> = line.split(' ').collect();
+        for field in &f[2..] {
+            let (key, value) = field.split_once('=').unwrap();
+            v.push((
+                f[0].to_owned(),
+                f[1].to_owned(),
+                key.to_owned(),
+                value.parse().ok(),
+            ));
+        }
+    }
+    v
+}
+
+/// D10 on flat ground: over a simulated minute of every body walking,
+/// running, turning, starting, stopping, sparring and being hit, planted
+/// ankles and toes slide at most 0.5 mm a planted tick in the mean and
+/// 5 mm a plant in the mean, nothing sinks more than 5 mm below its rest
+/// height, and a swinging toe keeps 5 mm off the ground. With the feet
+/// switched off (the same minute), the slides and sinks that motivated it
+/// are there, so the test can tell the two apart.
+#[test]
+fn planted_feet_stay_planted_for_a_simulated_minute() {
+    let dir = folder("planted");
+    for seed in ["1", "2"] {
+        let on = minute_report(&dir, seed, &[]);
+        let get = |r: &[(String, String, String, Option<f64>)], key: &str| -> Vec<(String, f64)> {
+            r.iter()
+                .filter(|(_, _, k, _)| k == key)
+                .filter_map(|(b, j, _, v)| v.map(|v| (format!("{b} {j}"), v)))
+                .collect()
+        };
+        for (what, v) in get(&on, "slide_tick") {
+            assert!(v <= 0.0005, "seed {seed} {what}: slides {v} m a planted tick");
+        }
+        for (what, v) in get(&on, "slide_plant") {
+            assert!(v <= 0.005, "seed {seed} {what}: slides {v} m a plant");
+        }
+        for (what, v) in get(&on, "sink_max") {
+            assert!(v <= 0.005, "seed {seed} {what}: sinks {v} m");
+        }
+        let lifts = get(&on, "lift_min");
+        assert_eq!(lifts.len(), 16, "every foot joint swings");
+        for (what, v) in lifts.iter().filter(|(w, _)| w.ends_with("foot")) {
+            assert!(
+                *v >= 0.005,
+                "seed {seed} {what}: the swinging toe comes {v} m near the ground"
+            );
+        }
+        let off = minute_report(&dir, seed, &["--feet", "off"]);
+        let worst = |r, key| get(r, key).iter().map(|(_, v)| *v).fold(0.0, f64::max);
+        assert!(
+            worst(&off, "slide_tick") > 0.002,
+            "without planted feet the toes slide"
+        );
+        assert!(
+            worst(&off, "sink_max") > 0.02,
+            "without planted feet the toes sink"
+        );
+    }
+}

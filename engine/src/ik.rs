@@ -11,7 +11,7 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::rotation::{perpendicular, swing};
+use crate::rotation::{arc, perpendicular};
 
 /// A solved two-bone chain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,22 +88,6 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
     }
 }
 
-/// The shortest rotation turning `from` onto `to` (both nonzero), as
-/// [`swing`] gives it but without trigonometry: the quaternion
-/// `(|f||t| + f·t, f × t)` normalised is the rotation by the angle between
-/// them about their normal. Opposite directions fall back to [`swing`]'s
-/// half turn.
-fn arc(from: DVec3, to: DVec3) -> DQuat {
-    let w = (from.length_squared() * to.length_squared()).sqrt() + from.dot(to);
-    let v = from.cross(to);
-    let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
-    let n = q.length();
-    if w <= 1e-12 * n.max(TINY) || n <= TINY {
-        return swing(from, to);
-    }
-    q / n
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,20 +96,6 @@ mod tests {
 
     fn close(a: DVec3, b: DVec3) -> bool {
         (a - b).length() <= EPS
-    }
-
-    #[test]
-    fn the_arc_is_the_swing() {
-        for (f, t) in [
-            (DVec3::X, DVec3::Y),
-            (DVec3::new(0.3, -1.0, 0.2), DVec3::new(0.0, -0.9, 0.5)),
-            (DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.0, 2.0, 3.0000001)),
-            (DVec3::Z, DVec3::NEG_Z),
-        ] {
-            let (a, b) = (arc(f, t), swing(f, t));
-            assert!(a.dot(b).abs() >= 1.0 - 1e-12, "{f} -> {t}: {a} vs {b}");
-            assert!(((a * f).normalize() - t.normalize()).length() <= 1e-12);
-        }
     }
 
     #[test]

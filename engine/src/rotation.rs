@@ -84,6 +84,24 @@ pub fn swing(from: DVec3, to: DVec3) -> DQuat {
     DQuat::from_axis_angle(cross / s, libm::atan2(s, c))
 }
 
+/// The shortest rotation turning `from` onto `to` (both nonzero), as
+/// [`swing`] gives it but without trigonometry: the quaternion
+/// `(|f||t| + f·t, f × t)` normalised is the rotation by the angle between
+/// them about their normal. Opposite directions fall back to [`swing`]'s
+/// half turn, zero ones to the identity. Used where a swing is needed per
+/// tick (planted feet, D10): a few flops and two square roots.
+#[must_use]
+pub fn arc(from: DVec3, to: DVec3) -> DQuat {
+    let w = (from.length_squared() * to.length_squared()).sqrt() + from.dot(to);
+    let v = from.cross(to);
+    let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
+    let n = q.length();
+    if n <= 0.0 || w <= 1e-12 * n {
+        return swing(from, to);
+    }
+    q / n
+}
+
 /// A unit vector perpendicular to `v` (nonzero), chosen deterministically:
 /// `v × e` normalised, where `e` is the coordinate axis least aligned with
 /// `v` (the first of X, Y, Z on ties).
@@ -189,6 +207,20 @@ fn inverse_closed(t2: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_arc_is_the_swing() {
+        for (f, t) in [
+            (DVec3::X, DVec3::Y),
+            (DVec3::new(0.3, -1.0, 0.2), DVec3::new(0.0, -0.9, 0.5)),
+            (DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.0, 2.0, 3.0000001)),
+            (DVec3::Z, DVec3::NEG_Z),
+        ] {
+            let (a, b) = (arc(f, t), swing(f, t));
+            assert!(a.dot(b).abs() >= 1.0 - 1e-12, "{f} -> {t}: {a} vs {b}");
+            assert!(((a * f).normalize() - t.normalize()).length() <= 1e-12);
+        }
+    }
 
     const EPS: f64 = 1e-12;
 

@@ -102,6 +102,11 @@ pub enum Command {
         /// tick, to this CSV file (headless only).
         #[arg(long, requires = "headless")]
         trace: Option<PathBuf>,
+        /// Planted feet (D10): `off` presses the toggle on the first tick, as
+        /// the player's key does, so that a recording replays it (headless
+        /// only).
+        #[arg(long, value_enum, default_value_t = Switch::On, requires = "headless")]
+        feet: Switch,
     },
     /// Replay a recorded run headless as fast as possible, verifying every
     /// stored hash; prints `replay ok: T ticks, hash HEX`. On a mismatch:
@@ -203,6 +208,15 @@ fn parse_number(text: &str) -> Result<f64, String> {
     }
 }
 
+/// On or off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Switch {
+    /// On.
+    On,
+    /// Off.
+    Off,
+}
+
 /// Which in-betweens `ossos import` keys for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ImportInterp {
@@ -235,6 +249,7 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             record,
             autopilot,
             trace: _,
+            feet: _,
         }) => app::run_window(
             &assets_dir(),
             app::WindowRun {
@@ -253,6 +268,7 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             record,
             autopilot,
             trace,
+            feet,
         }) => headless::play_headless(
             &assets_dir(),
             headless::Headless {
@@ -261,6 +277,7 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
                 record: record.as_deref(),
                 trace: trace.as_deref(),
                 autopilot,
+                feet_off: feet == Switch::Off,
             },
             out,
         )

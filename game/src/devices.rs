@@ -32,6 +32,7 @@ pub fn gamepad_button(b: gilrs::Button) -> Option<Button> {
         G::Select => Button::Overlay,
         G::Mode => Button::Help,
         G::DPadUp => Button::Interp,
+        G::DPadDown => Button::Feet,
         _ => return None,
     })
 }
@@ -75,6 +76,7 @@ pub fn key_button(key: winit::keyboard::KeyCode) -> Option<Button> {
         K::Tab | K::F3 => Button::Overlay,
         K::F1 => Button::Help,
         K::KeyI => Button::Interp,
+        K::KeyF => Button::Feet,
         _ => return None,
     })
 }
@@ -89,6 +91,7 @@ E              wave
 Q              next weapon
 R              next armour
 I              linear (the paper's) / smooth in-betweens
+F              planted feet on / off
 Tab / F3       debug overlay (over, instead of meshes, off)
 P / Esc        pause
 Ctrl+Q         quit
@@ -110,7 +113,8 @@ mod tests {
         assert_eq!(gamepad_button(G::Start), Some(Button::Pause));
         assert_eq!(gamepad_button(G::Select), Some(Button::Overlay));
         assert_eq!(gamepad_button(G::DPadUp), Some(Button::Interp));
-        assert_eq!(gamepad_button(G::DPadDown), None);
+        assert_eq!(gamepad_button(G::DPadDown), Some(Button::Feet));
+        assert_eq!(gamepad_button(G::DPadLeft), None);
         assert_eq!(from_gilrs(&EventType::Connected), Some(Action::Gamepad(true)));
         assert_eq!(from_gilrs(&EventType::Disconnected), Some(Action::Gamepad(false)));
     }

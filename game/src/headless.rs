@@ -25,6 +25,8 @@ pub struct Headless<'a> {
     pub trace: Option<&'a Path>,
     /// Let the autopilot play.
     pub autopilot: bool,
+    /// Switch planted feet off with the first tick's input.
+    pub feet_off: bool,
 }
 
 /// `ossos play --headless`: `ticks` ticks of the arena for `seed` (the
@@ -37,6 +39,7 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
         record,
         trace,
         autopilot,
+        feet_off,
     } = run;
     let io = |e: std::io::Error| vec![e.to_string()];
     let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
@@ -54,12 +57,15 @@ pub fn play_headless(assets: &Path, run: Headless<'_>, out: &mut dyn Write) -> R
         None => None,
     };
     let mut pilot = Autopilot::default();
-    for _ in 0..ticks {
-        let input = if autopilot {
+    for tick in 0..ticks {
+        let mut input = if autopilot {
             pilot.input(&world)
         } else {
             TickInput::default()
         };
+        if feet_off && tick == 0 {
+            input.buttons |= sim::input::bits::FEET;
+        }
         world.step(&content, input);
         if let Some(r) = &mut recorder {
             r.tick(&world, input).map_err(|e| vec![e.to_string()])?;

@@ -43,7 +43,7 @@ impl Trace {
     pub fn create(path: &Path, content: &Content) -> Result<Trace, String> {
         let shown = path.display().to_string();
         let err = |why: &dyn std::fmt::Display| format!("{shown}:0: cannot write: {why}");
-        let placer = Placer::new(content).map_err(|e| e.to_string())?;
+        let placer = Placer::new(content);
         let (file, target, temp) = match std::fs::metadata(path) {
             Ok(m) if m.is_dir() => return Err(err(&"it is a folder")),
             Ok(m) if !m.is_file() => {

@@ -18,6 +18,7 @@ use toml::Spanned;
 use crate::error::{FileError, line_of, named_by, parse_toml, read_text};
 use crate::machine::{Interp, Machine};
 use crate::table::IndexTable;
+use crate::world::feet::Leg;
 
 /// The index table's file under the content's folder.
 pub const TABLE: &str = "skeleton/table.toml";
@@ -70,6 +71,11 @@ pub struct BodyDef {
     pub lines: [usize; 3],
     /// How the skeleton's rotations pass to the body's joints (D6).
     pub retarget: Retarget,
+    /// The body's own skeleton (its point file, [`points`](Self::points)).
+    pub own: Skeleton,
+    /// Its legs, for planted feet (D10); `None` when it has not the
+    /// biped's leg joints.
+    pub legs: Option<[Leg; 2]>,
     /// Labels worn by default.
     pub wears: Vec<Worn>,
 }
@@ -103,6 +109,7 @@ impl BodyDef {
         let own = load(&points).map_err(named("points", &file.points))?;
         let driver = load(&skeleton).map_err(named("skeleton", &file.skeleton))?;
         let retarget = Retarget::new(&own, &driver)?;
+        let legs = Leg::of(&own, &retarget.map);
         let wears = file
             .wears
             .iter()
@@ -122,6 +129,8 @@ impl BodyDef {
             points,
             skeleton,
             retarget,
+            own,
+            legs,
             wears,
         })
     }

@@ -4,10 +4,10 @@
 //! between Rust releases, and stored hashes must not.
 //!
 //! Order: the tick; the player's input of the last tick (move x, move y,
-//! buttons, then yaw); whether motion is smooth; then per character, in
-//! index order, its body and kind, then the field groups of [`FIELDS`] in
-//! that order, each fed by [`feed`] (the same feeders give the replays'
-//! per-group fingerprints, so the two cannot drift apart):
+//! buttons, then yaw); whether motion is smooth and feet are planted; then
+//! per character, in index order, its body and kind, then the field groups
+//! of [`FIELDS`] in that order, each fed by [`feed`] (the same feeders give
+//! the replays' per-group fingerprints, so the two cannot drift apart):
 //!
 //! - `position`: x, y, z;
 //! - `heading`;
@@ -17,7 +17,9 @@
 //! - `motion`: per layer its motion (from and to pose names, the curve's
 //!   kind and index; for a transition of its own, its start and end
 //!   rotations and root offsets and its cubics; step, divisor, arrived);
-//!   the upper layer's fade (a presence byte, its step);
+//!   the upper layer's fade (a presence byte, its step); per foot (left,
+//!   right) the ankle's and the toe's locks (point, weight, held), the
+//!   last animated ankle and toe, whether they are set; the hip's drop;
 //! - `rotations`: each composed local rotation (x, y, z, w), the root
 //!   offset; the body layer's rotations and root offset; the upper
 //!   layer's rotations; the fade's starting rotations;
@@ -49,7 +51,7 @@ pub fn state_hash(world: &World) -> u64 {
     let i = world.input;
     h.bytes(&[i.move_x as u8, i.move_y as u8, i.buttons]);
     h.bytes(&i.yaw.to_le_bytes());
-    h.bytes(&[u8::from(world.smooth)]);
+    h.bytes(&[u8::from(world.smooth), u8::from(world.plant)]);
     for c in &world.characters {
         character(&mut h, c);
     }
@@ -98,6 +100,17 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
             if let Some(f) = &c.fade {
                 h.u64(u64::from(f.step));
             }
+            for foot in &c.feet {
+                for lock in [&foot.ankle, &foot.toe] {
+                    vec3(h, lock.point);
+                    h.f64(lock.weight);
+                    h.bytes(&[u8::from(lock.held)]);
+                }
+                vec3(h, foot.last[0]);
+                vec3(h, foot.last[1]);
+                h.bytes(&[u8::from(foot.seen)]);
+            }
+            h.f64(c.drop);
         }
         4 => {
             quats(h, &c.locals);

@@ -19,6 +19,8 @@ pub enum Button {
     /// Switch every character between the paper's linear in-betweens and
     /// smooth ones (D4, D9).
     Interp,
+    /// Switch planted feet (D10) on or off for every character.
+    Feet,
     /// Pause the simulation.
     Pause,
     /// Toggle the debug overlay (skeletons, labels).
@@ -95,6 +97,8 @@ pub mod bits {
     /// Toggle between the paper's linear in-betweens and smooth ones,
     /// pressed this tick.
     pub const INTERP: u8 = 32;
+    /// Switches planted feet (D10) on or off for everyone.
+    pub const FEET: u8 = 64;
 }
 
 impl Controls {
@@ -109,6 +113,7 @@ impl Controls {
                 Button::CycleWeapon if down => self.pressed |= bits::WEAPON,
                 Button::CycleArmour if down => self.pressed |= bits::ARMOUR,
                 Button::Interp if down => self.pressed |= bits::INTERP,
+                Button::Feet if down => self.pressed |= bits::FEET,
                 Button::Pause | Button::Overlay | Button::Help if down => return Some(action),
                 _ => {}
             },

@@ -14,6 +14,8 @@ pub struct Hud<'a, N: Iterator<Item = &'a str>> {
     pub tick: u64,
     /// Whether the in-betweens are smooth (else the paper's linear ones).
     pub smooth: bool,
+    /// Whether feet are planted (D10).
+    pub feet: bool,
     /// Whether the simulation is paused.
     pub paused: bool,
     /// Notices to show (gamepad connected...), oldest first.
@@ -29,10 +31,11 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
         y: 10.0,
         size: 18.0,
         text: format!(
-            "{:.0} fps  tick {}  in-betweens: {} (I)  F1 help",
+            "{:.0} fps  tick {}  in-betweens: {} (I)  feet: {} (F)  F1 help",
             h.fps,
             h.tick,
-            if h.smooth { "smooth" } else { "linear, the paper's" }
+            if h.smooth { "smooth" } else { "linear, the paper's" },
+            if h.feet { "planted" } else { "as animated" }
         ),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
@@ -76,22 +79,28 @@ mod tests {
             fps: 59.6,
             tick: 42,
             smooth: true,
+            feet: true,
             paused: false,
             notices: std::iter::empty(),
             help: false,
         });
         assert_eq!(plain.len(), 1);
-        assert_eq!(plain[0].text, "60 fps  tick 42  in-betweens: smooth (I)  F1 help");
+        assert_eq!(
+            plain[0].text,
+            "60 fps  tick 42  in-betweens: smooth (I)  feet: planted (F)  F1 help"
+        );
         let all = hud(Hud {
             fps: 30.0,
             tick: 1,
             smooth: false,
+            feet: false,
             paused: true,
             notices: ["gamepad connected", "gamepad disconnected"].into_iter(),
             help: true,
         });
         let texts: Vec<&str> = all.iter().map(|t| t.text.as_str()).collect();
         assert!(texts[0].contains("linear, the paper's"));
+        assert!(texts[0].contains("feet: as animated"));
         assert_eq!(texts[1], "paused");
         assert_eq!(&texts[2..4], ["gamepad connected", "gamepad disconnected"]);
         assert!(texts[4].starts_with(KEY_HELP));

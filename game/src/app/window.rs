@@ -170,6 +170,7 @@ impl App {
             fps: self.fps,
             tick: self.world.tick,
             smooth: self.world.smooth,
+            feet: self.world.plant,
             paused: self.paused,
             notices: self.notices.iter().map(|(n, _)| n.as_str()),
             help: self.help,

@@ -11,6 +11,7 @@
 //! in the world, on its body's own skeleton, and the ground under them, is
 //! `placed.rs`.
 
+pub mod feet;
 mod locomotion;
 mod motion;
 mod placed;
@@ -142,6 +143,10 @@ pub struct Character {
     pub since_hit: u32,
     /// Player presses not yet consumed by a decision.
     pub pending: u8,
+    /// Its feet's contacts (D10), left then right.
+    pub feet: [feet::Foot; 2],
+    /// How far its hip is lowered for a held foot to be in reach, metres.
+    pub drop: f64,
 }
 
 impl Character {
@@ -177,6 +182,9 @@ pub struct World {
     /// every change of state carries the velocity; else every motion is
     /// the paper's linear form (D4, D7). The player toggles it.
     pub smooth: bool,
+    /// Planted feet (D10): held feet and legs solved to them. The player
+    /// toggles it.
+    pub plant: bool,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
 }

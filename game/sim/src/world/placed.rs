@@ -11,7 +11,6 @@
 //! is f64 and the same bits in every build, like the tick itself.
 
 use engine::Skeleton;
-use engine::error::FileError;
 use glam::{DQuat, DVec3};
 
 use super::Character;
@@ -36,21 +35,18 @@ pub struct Placer {
 }
 
 impl Placer {
-    /// Loads the point file of every body of `content` (its proportions,
-    /// [`crate::content::BodyDef::points`]).
-    pub fn new(content: &Content) -> Result<Placer, FileError> {
-        let skeletons = content
-            .bodies
-            .iter()
-            .map(|b| Skeleton::load(&b.points).map_err(FileError::from))
-            .collect::<Result<Vec<_>, _>>()?;
+    /// Scratch for the bodies of `content`, each with its own skeleton
+    /// ([`crate::content::BodyDef::own`]).
+    #[must_use]
+    pub fn new(content: &Content) -> Placer {
+        let skeletons: Vec<Skeleton> = content.bodies.iter().map(|b| b.own.clone()).collect();
         let most = skeletons.iter().map(Skeleton::len).max().unwrap_or(0);
-        Ok(Placer {
+        Placer {
             skeletons,
             locals: vec![DQuat::IDENTITY; most],
             worlds: vec![DQuat::IDENTITY; most],
             positions: vec![DVec3::ZERO; most],
-        })
+        }
     }
 
     /// The skeleton of body `body` (an index into `content.bodies`): its
@@ -111,7 +107,7 @@ mod tests {
     #[test]
     fn a_character_at_rest_stands_its_body_where_it_is() {
         let content = content();
-        let mut placer = Placer::new(&content).unwrap();
+        let mut placer = Placer::new(&content);
         let world = World::new(&content, 1).unwrap();
         let mut c = world.characters[1].clone();
         c.locals.iter_mut().for_each(|q| *q = DQuat::IDENTITY);

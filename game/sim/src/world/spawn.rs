@@ -144,6 +144,8 @@ impl World {
                 waypoint: 0,
                 since_hit: u32::MAX,
                 pending: 0,
+                feet: Default::default(),
+                drop: 0.0,
             });
         }
         Ok(World {
@@ -152,6 +154,7 @@ impl World {
             characters,
             input: TickInput::default(),
             smooth: true,
+            plant: true,
             speeds,
         })
     }

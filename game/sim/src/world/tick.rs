@@ -15,7 +15,10 @@ impl World {
         if input.has(bits::INTERP) {
             self.smooth = !self.smooth;
         }
-        self.characters[0].pending |= input.buttons & !(bits::BLOCK | bits::INTERP);
+        if input.has(bits::FEET) {
+            self.plant = !self.plant;
+        }
+        self.characters[0].pending |= input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET);
         let smooth = self.smooth;
         let mut strikes = Vec::new();
         for i in 0..self.characters.len() {
@@ -47,6 +50,13 @@ impl World {
             self.apply_effect(i, effect, content);
         }
         self.separate(content);
+        for c in &mut self.characters {
+            if self.plant {
+                super::feet::plant(c, content);
+            } else {
+                super::feet::release(c);
+            }
+        }
         self.tick += 1;
     }
 
@@ -252,7 +262,10 @@ mod tests {
                 assert_eq!(world.upper_state_name(0, &content), Some("attack"));
                 assert_eq!(world.state_name(0, &content), "walk", "the legs keep walking");
                 let mask = &content.uppers[c.kind];
-                for (j, l) in c.locals.iter().enumerate() {
+                // The legs' thighs, shins and feet are the feet pass's (D10).
+                let legs = content.bodies[c.body].legs.as_ref().unwrap();
+                let planted = |j: usize| legs.iter().any(|l| l.driven.contains(&j));
+                for (j, l) in c.locals.iter().enumerate().filter(|(j, _)| !planted(*j)) {
                     let from = if mask[j] { u.locals[j] } else { c.base.locals[j] };
                     assert_eq!(*l, from, "joint {j} comes from its layer");
                 }

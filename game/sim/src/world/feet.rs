@@ -1,0 +1,491 @@
+//! Planted feet (D10): after the layers have composed a character's pose,
+//! each foot that touches the ground is held where it landed, and the leg
+//! is solved analytically to reach it ([`engine::ik::solve_two_bone`]).
+//!
+//! Each foot has two contact points, the ankle (heel) and the toe, with a
+//! lock each. A point *engages* when its animated position comes within
+//! [`ENTER`] of its rest height above the ground while moving slowly over
+//! it ([`SPEED`] a tick), and is then held where it touched (on the ground
+//! at its rest height); it is *released* when the animation lifts it past
+//! [`EXIT`] (the heel past [`HEEL_OFF`] while the toe holds: the foot then
+//! turns about the toe), or when the body has moved [`STRETCH`] away from
+//! it. A lock's weight steps from 0 to 1 over [`IN_TICKS`] and back over
+//! [`OUT_TICKS`]; its horizontal part leads going in and lags coming out,
+//! so a point at the ground does not slide while it blends. When a point
+//! engages while the other holds, it is placed at the foot's exact length
+//! from it. The hip lowers when a held point is out of the leg's reach
+//! (at once, rising back [`RISE`] a tick). Thresholds scale with the body
+//! (its root scale), but for [`CLEAR`]. Nothing sinks: ankle and toe targets never go below
+//! their rest height above the ground.
+//!
+//! The pass runs last in the tick, on the body's own skeleton (D6), and
+//! writes the solved thigh, shin and foot rotations back into the
+//! character's local rotations (by the skeleton joints that drive them), so
+//! the state hash, the trace and the renderer all see the planted feet.
+//! Every number is f64 with the same bits on every machine. It allocates
+//! nothing, and walks forward kinematics down the legs alone.
+
+use engine::ik::solve_two_bone;
+use engine::rotation::arc;
+use engine::{JointId, Skeleton};
+use glam::{DQuat, DVec3};
+
+use super::Character;
+use super::placed::ground_height;
+use crate::content::Content;
+use crate::machine::Gait;
+
+/// The joints of each leg by name: the hip joint (where the thigh starts),
+/// knee, ankle and toe. A joint's rotation is that of the bone ending at it.
+pub const LEG_JOINTS: [[&str; 4]; 2] = [
+    ["lpelvis", "lthigh", "lshin", "lfoot"],
+    ["rpelvis", "rthigh", "rshin", "rfoot"],
+];
+
+/// A point engages within this height above its rest height (metres at
+/// the skeleton's scale).
+pub const ENTER: f64 = 0.02;
+/// ... and moving at most this far over the ground in a tick.
+pub const SPEED: f64 = 0.012;
+/// A held point is released when the animation lifts it past this height.
+pub const EXIT: f64 = 0.025;
+/// A held foot steps when the animation moves it this fast over the ground
+/// (metres a tick): a foot the animation drags is not standing.
+pub const FAST: f64 = 0.04;
+/// A held heel is released past this height when the toe holds (heel-off).
+pub const HEEL_OFF: f64 = 0.008;
+/// A held foot is let go when the animation has moved its ankle this far
+/// from where the locks hold it (a shuffle, a push), when holding it would
+/// lower the hip more than [`MAX_DROP`], when the animation drags it
+/// faster than [`FAST`], or when the body has turned
+/// [`MAX_TURN`] from the held foot: the foot then takes a step to where
+/// the animation has it.
+pub const STRETCH: f64 = 0.25;
+/// The most a held foot may lower the hip before it steps instead.
+pub const MAX_DROP: f64 = 0.05;
+/// The most the body may turn from a held foot before it steps (radians).
+pub const MAX_TURN: f64 = 0.6;
+/// Ticks a step takes.
+pub const STEP_TICKS: u32 = 8;
+/// How high a step lifts the ankle at its middle.
+pub const STEP_LIFT: f64 = 0.05;
+/// How far above its rest height a free ankle or toe is kept, metres
+/// whatever the body (what "off the ground" means does not scale).
+pub const CLEAR: f64 = 0.01;
+/// Ticks for a lock to blend in.
+pub const IN_TICKS: f64 = 3.0;
+/// Ticks for a lock to blend out.
+pub const OUT_TICKS: f64 = 4.0;
+/// How fast a lowered hip rises back, metres a tick at the skeleton's scale.
+pub const RISE: f64 = 0.004;
+/// The share of the leg's full length a held point may need: a straight
+/// knee is never asked for.
+const REACH: f64 = 0.999;
+
+/// A body's leg: its joints, the skeleton joints driving it, its measures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leg {
+    /// Body joints: hip, knee, ankle, toe.
+    pub joints: [JointId; 4],
+    /// The body joints from the root down to the hip joint, with the
+    /// skeleton joints driving them: the chain forward kinematics walks.
+    pub chain: Vec<(JointId, JointId)>,
+    /// The skeleton joints whose rotations turn the thigh, shin and foot.
+    pub driven: [JointId; 3],
+    /// Rest heights of the ankle and the toe above the ground (a body's
+    /// point file stands on y = 0).
+    pub rest: [f64; 2],
+    /// Lengths of the thigh, shin and foot.
+    pub lengths: [f64; 3],
+}
+
+impl Leg {
+    /// The two legs of a body whose own skeleton is `own`, driven through
+    /// `map` (body joint to skeleton joint); `None` when a joint of
+    /// [`LEG_JOINTS`] is missing or the four are not a chain.
+    #[must_use]
+    pub fn of(own: &Skeleton, map: &[JointId]) -> Option<[Leg; 2]> {
+        let leg = |names: &[&str; 4]| -> Option<Leg> {
+            let mut joints = [0; 4];
+            for (slot, name) in joints.iter_mut().zip(names) {
+                *slot = own.find(name)?;
+            }
+            if (1..4).any(|k| own.parent(joints[k]) != Some(joints[k - 1])) {
+                return None;
+            }
+            let rest = |j: JointId| own.joints()[j].rest.y;
+            let mut chain = vec![(joints[0], map[joints[0]])];
+            while let Some(p) = own.parent(chain[chain.len() - 1].0) {
+                chain.push((p, map[p]));
+            }
+            chain.reverse();
+            Some(Leg {
+                joints,
+                chain,
+                driven: [map[joints[1]], map[joints[2]], map[joints[3]]],
+                rest: [rest(joints[2]), rest(joints[3])],
+                lengths: [1, 2, 3].map(|k| own.bone(joints[k]).length()),
+            })
+        };
+        Some([leg(&LEG_JOINTS[0])?, leg(&LEG_JOINTS[1])?])
+    }
+}
+
+/// One contact point's lock.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Lock {
+    /// Where it is held, world metres (meaningful while `weight > 0`).
+    pub point: DVec3,
+    /// 0 (free) to 1 (held).
+    pub weight: f64,
+    /// Whether it is in contact (its weight rising or full).
+    pub held: bool,
+}
+
+impl Lock {
+    /// Steps the weight toward `held`.
+    fn step(&mut self) {
+        self.weight = if self.held {
+            (self.weight + 1.0 / IN_TICKS).min(1.0)
+        } else {
+            (self.weight - 1.0 / OUT_TICKS).max(0.0)
+        };
+    }
+
+    /// The vertical and horizontal blend factors: the horizontal one leads
+    /// (full at half the weight), so a point locks in place before it is
+    /// pulled down, and stays in place until it has been lifted.
+    fn factors(&self) -> (f64, f64) {
+        (smoothstep(self.weight), smoothstep((2.0 * self.weight).min(1.0)))
+    }
+
+    /// `free` pulled toward the held point.
+    fn pull(&self, free: DVec3) -> DVec3 {
+        if self.weight <= 0.0 {
+            return free;
+        }
+        let (v, h) = self.factors();
+        DVec3::new(
+            free.x + (self.point.x - free.x) * h,
+            free.y + (self.point.y - free.y) * v,
+            free.z + (self.point.z - free.z) * h,
+        )
+    }
+}
+
+/// A foot's contacts: heel (ankle) and toe.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Foot {
+    /// The ankle's lock.
+    pub ankle: Lock,
+    /// The toe's lock.
+    pub toe: Lock,
+    /// The animated (before this pass) ankle and toe of the last tick.
+    pub last: [DVec3; 2],
+    /// The character's position at the last pass.
+    pub last_body: DVec3,
+    /// Whether `last` holds a tick (false until the first pass).
+    pub seen: bool,
+    /// Ticks into a step (0: not stepping).
+    pub step: u32,
+    /// Where the step started (the ankle, world).
+    pub step_from: DVec3,
+}
+
+fn smoothstep(t: f64) -> f64 {
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn horizontal(v: DVec3) -> f64 {
+    (v.x * v.x + v.z * v.z).sqrt()
+}
+
+/// `from` + a point at `length` from it toward `toward` horizontally, at
+/// height `y` (on the sphere of that radius; straight above or below when
+/// the heights differ by more).
+fn at_length(from: DVec3, toward: DVec3, length: f64, y: f64, fallback: DVec3) -> DVec3 {
+    let d = DVec3::new(toward.x - from.x, 0.0, toward.z - from.z)
+        .try_normalize()
+        .unwrap_or(fallback);
+    let dy = (y - from.y).clamp(-length, length);
+    from + d * (length * length - dy * dy).max(0.0).sqrt() + DVec3::Y * dy
+}
+
+/// Where the ankle goes with the foot's locks: where the animation has it
+/// (`ankle`, `toe`), or while the toe holds, where the animated foot puts
+/// it from the held toe, then pulled toward the held heel.
+fn held_ankle(foot: &Foot, ankle: DVec3, toe: DVec3, len: f64, forward: DVec3) -> DVec3 {
+    let mut free = ankle;
+    if foot.toe.weight > 0.0 {
+        // The heel turns about the held toe, as near the animated ankle as
+        // the foot's length allows.
+        let dir = (ankle - foot.toe.point)
+            .try_normalize()
+            .or_else(|| (ankle - toe).try_normalize())
+            .unwrap_or(-forward);
+        let pivot = foot.toe.point + dir * len;
+        free += (pivot - free) * smoothstep(foot.toe.weight);
+    }
+    let pulled = foot.ankle.pull(free);
+    if foot.toe.weight <= 0.0 {
+        return pulled;
+    }
+    // Between the pivot and the held heel, stay at the foot's length from
+    // the held toe, so the toe does not move while the heel comes down.
+    let Some(dir) = (pulled - foot.toe.point).try_normalize() else {
+        return pulled;
+    };
+    pulled + (foot.toe.point + dir * len - pulled) * smoothstep(foot.toe.weight)
+}
+
+/// The lowest a joint may go: its rest height above the ground when held,
+/// [`CLEAR`] above that when free (a swinging foot never skims the ground),
+/// in between while its lock blends.
+fn floor(lock: &Lock, ground: f64, rest: f64) -> f64 {
+    ground + rest + CLEAR * (1.0 - lock.factors().0)
+}
+
+/// How far the hip at `hip` must come down for `target` to lie within
+/// `reach` of it (0 when it does; as far as lowering can help when the
+/// target is too far to the side).
+fn drop_for(hip: DVec3, target: DVec3, reach: f64) -> f64 {
+    let (dx, dy) = (horizontal(target - hip), hip.y - target.y);
+    if (target - hip).length() <= reach || dx >= reach {
+        return 0.0;
+    }
+    (dy - (reach * reach - dx * dx).sqrt()).max(0.0)
+}
+
+/// Whether the body's `forward` has turned more than [`MAX_TURN`] from the
+/// held foot's heading (the line from held heel to held toe, over the
+/// ground); false unless both hold.
+fn turned(foot: &Foot, forward: DVec3) -> bool {
+    if foot.ankle.weight <= 0.0 || foot.toe.weight <= 0.0 {
+        return false;
+    }
+    let d = foot.toe.point - foot.ankle.point;
+    let (held, facing) = (DVec3::new(d.x, 0.0, d.z), DVec3::new(forward.x, 0.0, forward.z));
+    let n = (held.length_squared() * facing.length_squared()).sqrt();
+    n > 0.0 && held.dot(facing) < n * libm::cos(MAX_TURN)
+}
+
+/// The toe at the foot's length from `ankle`, as near `target` as that
+/// allows, but never below `floor`.
+fn place_toe(ankle: DVec3, target: DVec3, len: f64, floor: f64, forward: DVec3) -> DVec3 {
+    let toe = ankle + (target - ankle).try_normalize().unwrap_or(forward) * len;
+    if toe.y >= floor {
+        toe
+    } else {
+        at_length(ankle, target, len, floor, forward)
+    }
+}
+
+/// Holds `c`'s planted feet and solves its legs (see the module's doc).
+pub(super) fn plant(c: &mut Character, content: &Content) {
+    let def = &content.bodies[c.body];
+    let Some(legs) = &def.legs else {
+        return;
+    };
+    let own = &def.own;
+    let scale = def.retarget.root_scale;
+    let root_offset = def.retarget.root_offset(c.root_offset);
+    let turn = DQuat::from_rotation_y(c.heading);
+    let forward = turn * DVec3::Z;
+    let position = c.position;
+    let world = |p: DVec3| turn * p + position;
+    let standing = content.machines[c.kind].states[c.base.state].gait == Gait::None;
+    // Per leg: animated hip, knee, ankle, toe, and the ankle target.
+    let mut chain = [[DVec3::ZERO; 4]; 2];
+    let mut targets = [DVec3::ZERO; 2];
+    let mut need = 0.0f64;
+    // Forward kinematics of each leg alone (body space): the world
+    // rotations and positions of hip, knee, ankle and toe.
+    let mut rotations = [[DQuat::IDENTITY; 4]; 2];
+    for (k, leg) in legs.iter().enumerate() {
+        let (mut w, mut at) = (DQuat::IDENTITY, DVec3::ZERO);
+        for &(j, driver) in &leg.chain {
+            (w, at) = match own.parent(j) {
+                None => (c.locals[driver], own.joints()[j].rest + root_offset),
+                Some(_) => {
+                    let w = w * c.locals[driver];
+                    (w, at + w * own.bone(j))
+                }
+            };
+        }
+        rotations[k][0] = w;
+        chain[k][0] = at;
+        for (m, &driver) in leg.driven.iter().enumerate() {
+            w *= c.locals[driver];
+            at += w * own.bone(leg.joints[m + 1]);
+            rotations[k][m + 1] = w;
+            chain[k][m + 1] = at;
+        }
+    }
+    for (k, leg) in legs.iter().enumerate() {
+        let p = chain[k].map(world);
+        chain[k] = p;
+        let (ankle, toe) = (p[2], p[3]);
+        let foot = &mut c.feet[k];
+        let ground = [ground_height(ankle.x, ankle.z), ground_height(toe.x, toe.z)];
+        let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
+        // A point is slow over the ground, or, while the body stands (no
+        // gait), slow against it: a foot standing still while the body is
+        // pushed. (A swinging foot passes the body's speed mid-swing.)
+        let speed = if foot.seen {
+            let moved = if standing {
+                position - foot.last_body
+            } else {
+                DVec3::ZERO
+            };
+            let slow = |now: DVec3, was: DVec3| horizontal(now - was).min(horizontal(now - was - moved));
+            [slow(ankle, foot.last[0]), slow(toe, foot.last[1])]
+        } else {
+            [0.0; 2]
+        };
+        foot.last = [ankle, toe];
+        foot.last_body = position;
+        foot.seen = true;
+        let len = leg.lengths[2];
+        let other_steps = c.feet[1 - k].step > 0;
+        let foot = &mut c.feet[k];
+        if foot.step == 0 {
+            // The toe first: a heel that lifts while the toe holds turns about it.
+            let toe_enters = above[1] <= ENTER * scale && speed[1] <= SPEED * scale;
+            if !foot.toe.held && toe_enters {
+                // A lock still blending out is taken up where it holds.
+                if foot.toe.weight <= 0.0 {
+                    // At the foot's length from the heel, where the foot
+                    // is drawn (not where the animation sinks the toe).
+                    let heel = if foot.ankle.weight > 0.0 {
+                        foot.ankle.point
+                    } else {
+                        ankle
+                    };
+                    foot.toe.point = at_length(heel, toe, len, ground[1] + leg.rest[1], forward);
+                }
+                foot.toe.held = true;
+            } else if foot.toe.held && (above[1] > EXIT * scale) {
+                foot.toe.held = false;
+            }
+            let heel_exit = if foot.toe.held { HEEL_OFF } else { EXIT };
+            let ankle_enters = above[0] <= ENTER * scale && speed[0] <= SPEED * scale;
+            if !foot.ankle.held && ankle_enters && !(foot.toe.held && above[0] > HEEL_OFF * scale) {
+                if foot.ankle.weight <= 0.0 {
+                    foot.ankle.point = if foot.toe.weight > 0.0 {
+                        at_length(foot.toe.point, ankle, len, ground[0] + leg.rest[0], -forward)
+                    } else {
+                        DVec3::new(ankle.x, ground[0] + leg.rest[0], ankle.z)
+                    };
+                }
+                foot.ankle.held = true;
+            } else if foot.ankle.held && (above[0] > heel_exit * scale) {
+                foot.ankle.held = false;
+            }
+            foot.toe.step();
+            foot.ankle.step();
+        }
+        let (hip, reach) = (p[0], REACH * (leg.lengths[0] + leg.lengths[1]));
+        if foot.step == 0 && !other_steps && (foot.ankle.weight > 0.0 || foot.toe.weight > 0.0) {
+            let held = held_ankle(foot, ankle, toe, len, forward);
+            let dragged =
+                (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
+            let strays = dragged
+                || horizontal(held - ankle) > STRETCH * scale
+                || drop_for(hip, held, reach) > MAX_DROP * scale
+                || turned(foot, forward);
+            if strays {
+                // Step from where the foot stands to where the animation has it.
+                foot.step_from = held;
+                foot.ankle = Lock::default();
+                foot.toe = Lock::default();
+                foot.step = 1;
+            }
+        }
+        let mut target = if foot.step > 0 {
+            let t = f64::from(foot.step) / f64::from(STEP_TICKS);
+            let lift = DVec3::Y * (4.0 * t * (1.0 - t) * STEP_LIFT * scale);
+            foot.step = if foot.step >= STEP_TICKS { 0 } else { foot.step + 1 };
+            foot.step_from + (ankle - foot.step_from) * smoothstep(t) + lift
+        } else {
+            held_ankle(foot, ankle, toe, len, forward)
+        };
+        target.y = target
+            .y
+            .max(floor(&foot.ankle, ground_height(target.x, target.z), leg.rest[0]));
+        targets[k] = target;
+        need = need.max(drop_for(hip, target, reach));
+    }
+    c.drop = if need >= c.drop {
+        need
+    } else {
+        need.max(c.drop - RISE * scale)
+    };
+    let down = DVec3::Y * c.drop;
+    c.root_offset.y -= c.drop / scale;
+    for (k, leg) in legs.iter().enumerate() {
+        let [hip, knee, ankle, _] = chain[k].map(|p| p - down);
+        let ik = solve_two_bone(hip, knee, ankle, targets[k], forward);
+        let w = |j: usize| turn * rotations[k][j];
+        let thigh = (ik.upper * w(1)).normalize();
+        let shin = (ik.lower * w(2)).normalize();
+        let carried = (ik.lower * w(3)).normalize();
+        let bone = carried * own.bone(leg.joints[3]);
+        let wanted = c.feet[k].toe.pull(ik.end + bone);
+        let lowest = floor(&c.feet[k].toe, ground_height(wanted.x, wanted.z), leg.rest[1]);
+        let toe = place_toe(ik.end, wanted, leg.lengths[2], lowest, forward);
+        let sole = (arc(bone, toe - ik.end) * carried).normalize();
+        c.locals[leg.driven[0]] = (w(0).inverse() * thigh).normalize();
+        c.locals[leg.driven[1]] = (thigh.inverse() * shin).normalize();
+        c.locals[leg.driven[2]] = (shin.inverse() * sole).normalize();
+    }
+}
+
+/// Lets go of every lock of `c` (the pass is switched off): its next pass
+/// starts afresh.
+pub(super) fn release(c: &mut Character) {
+    c.feet = [Foot::default(); 2];
+    c.drop = 0.0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lock_blends_its_horizontal_part_first() {
+        let mut l = Lock {
+            point: DVec3::new(1.0, 0.0, 0.0),
+            weight: 0.0,
+            held: true,
+        };
+        let free = DVec3::new(0.0, 0.3, 0.0);
+        assert_eq!(l.pull(free), free);
+        l.step();
+        let p = l.pull(free);
+        // A third in: the horizontal factor smoothstep(2/3), the vertical one smoothstep(1/3).
+        assert!((p.x - smoothstep(2.0 / 3.0)).abs() < 1e-12);
+        assert!((p.y - 0.3 * (1.0 - smoothstep(1.0 / 3.0))).abs() < 1e-12);
+        l.step();
+        l.step();
+        assert_eq!(l.pull(free), l.point);
+        // Going out, it stays in place until lifted halfway.
+        l.held = false;
+        l.step();
+        l.step();
+        let p = l.pull(free);
+        assert_eq!((p.x, p.z), (1.0, 0.0));
+        assert!(p.y > 0.1);
+    }
+
+    #[test]
+    fn a_point_placed_from_another_is_at_the_foot_length() {
+        let heel = DVec3::new(0.0, 0.09, 0.0);
+        let toe = at_length(heel, DVec3::new(0.5, 0.5, 0.5), 0.17, 0.03, DVec3::Z);
+        assert!(((toe - heel).length() - 0.17).abs() < 1e-12);
+        assert!((toe.y - 0.03).abs() < 1e-12);
+        assert!((toe.x - toe.z).abs() < 1e-12 && toe.x > 0.0);
+        // Heights farther apart than the foot: straight below.
+        let toe = at_length(heel, DVec3::X, 0.05, -1.0, DVec3::Z);
+        assert!((toe - DVec3::new(0.0, 0.04, 0.0)).length() < 1e-12);
+    }
+}
