@@ -448,3 +448,65 @@ fn planted_feet_stay_planted_for_a_simulated_minute() {
         );
     }
 }
+
+/// D10 on the ramp and the steps (`sim::world::terrain`): over a simulated
+/// minute in which the robot's patrol and the player cross them, every
+/// foot joint over a raised piece stays within 1 cm of the surface (no
+/// sink) and slides at most 1 mm a planted tick in the mean.
+#[test]
+fn feet_follow_the_ramp_and_the_steps() {
+    let content = content();
+    let dir = folder("terrain");
+    let path = dir.join("t.csv");
+    let (_, csv) = traced(&path, 3600, &["--autopilot"]);
+    let rests: std::collections::BTreeMap<(String, String), f64> = content
+        .bodies
+        .iter()
+        .flat_map(|b| {
+            let s = Skeleton::load(&b.points).unwrap();
+            ["lshin", "lfoot", "rshin", "rfoot"].map(|j| {
+                (
+                    (b.name.clone(), j.to_owned()),
+                    s.joints()[s.find(j).unwrap()].rest.y,
+                )
+            })
+        })
+        .collect();
+    let over = |x: f64, z: f64| {
+        sim::world::terrain::PIECES
+            .iter()
+            .any(|p| p.height(x, z).is_some())
+    };
+    // Per (character, joint): the last row, and the planted slides and ticks.
+    let mut last: std::collections::BTreeMap<(String, String), (f64, f64, bool)> = Default::default();
+    let (mut slide, mut planted, mut deepest, mut rows) = (0.0, 0u64, 0.0f64, 0u64);
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let Some(rest) = rests.get(&(f[2].to_owned(), f[3].to_owned())) else {
+            continue;
+        };
+        let [x, y, z, ground] = [4, 5, 6, 7].map(|k| f[k].parse::<f64>().unwrap());
+        let key = (f[1].to_owned(), f[3].to_owned());
+        let low = (y - ground - rest).abs() <= 0.005;
+        if over(x, z) {
+            rows += 1;
+            deepest = deepest.max(ground + rest - y);
+            if let Some(&(px, pz, was_low)) = last.get(&key)
+                && low
+                && was_low
+            {
+                slide += ((x - px).powi(2) + (z - pz).powi(2)).sqrt();
+                planted += 1;
+            }
+        }
+        last.insert(key, (x, z, low));
+    }
+    assert!(
+        rows > 1000 && planted > 500,
+        "the terrain was crossed: {rows} rows, {planted} planted"
+    );
+    assert!(deepest <= 0.01, "a foot joint sank {deepest} m into the terrain");
+    let mean = slide / planted as f64;
+    assert!(mean <= 0.001, "feet slid {mean} m a planted tick on the terrain");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

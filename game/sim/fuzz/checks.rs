@@ -5,6 +5,7 @@
 //! failure, which is how both report one.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use engine::Skeleton;
 use sim::content::BodyDef;
@@ -61,8 +62,10 @@ pub fn machine(data: &[u8]) {
     let Ok(text) = engine::text::decode("fuzz.toml", data) else {
         return;
     };
-    let table = IndexTable::parse("table.toml", TABLE, &|_| true).expect("the demo's table parses");
-    let Ok(m) = Machine::parse("fuzz.toml", "fuzz", &text, &table) else {
+    static DEMO: OnceLock<IndexTable> = OnceLock::new();
+    let table = DEMO
+        .get_or_init(|| IndexTable::parse("table.toml", TABLE, &|_| true).expect("the demo's table parses"));
+    let Ok(m) = Machine::parse("fuzz.toml", "fuzz", &text, table) else {
         return;
     };
     let lines = text.lines().count().max(1);
@@ -85,7 +88,9 @@ pub fn body(data: &[u8]) {
     let Ok(text) = engine::text::decode("body.toml", data) else {
         return;
     };
-    let rest = Skeleton::parse("rest.pts", REST.as_bytes()).expect("the demo's skeleton parses");
+    static REST_SKELETON: OnceLock<Skeleton> = OnceLock::new();
+    let rest = REST_SKELETON
+        .get_or_init(|| Skeleton::parse("rest.pts", REST.as_bytes()).expect("the demo's skeleton parses"));
     let load = |_: &Path| Ok(rest.clone());
     if let Ok(def) = BodyDef::parse(Path::new("fuzz/body.toml"), &text, &load) {
         assert!(def.lines.iter().all(|&l| l >= 1));

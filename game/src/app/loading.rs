@@ -18,6 +18,8 @@ pub struct Loaded {
     pub content: Content,
     /// The bodies' meshes, in the content's body order.
     pub bodies: Vec<Body>,
+    /// The terrain's mesh (drawn as the body after the last one).
+    pub terrain: Model,
 }
 
 impl Loaded {
@@ -37,7 +39,11 @@ impl Loaded {
             bodies.iter().map(|b| b.model.triangle_count()).sum::<usize>(),
             start.elapsed().as_secs_f64() * 1e3
         );
-        Ok(Loaded { content, bodies })
+        Ok(Loaded {
+            content,
+            bodies,
+            terrain: super::terrain::model(),
+        })
     }
 
     /// The arena at tick 0 for `seed`.
@@ -45,10 +51,15 @@ impl Loaded {
         World::new(&self.content, seed).map_err(|e| vec![e.to_string()])
     }
 
-    /// The bodies' models, for the renderer.
+    /// The bodies' models, for the renderer, and the terrain's last (its
+    /// body index is the number of bodies).
     #[must_use]
     pub fn models(&self) -> Vec<&Model> {
-        self.bodies.iter().map(|b| &b.model).collect()
+        self.bodies
+            .iter()
+            .map(|b| &b.model)
+            .chain([&self.terrain])
+            .collect()
     }
 }
 

@@ -9,6 +9,7 @@ mod loading;
 mod presenter;
 mod shot;
 mod snapshot;
+mod terrain;
 mod walk;
 mod window;
 

@@ -20,7 +20,14 @@ pub struct Presenter {
     pub(super) joints: Vec<Vec<Vec3>>,
     parents: Vec<Vec<u16>>,
     labels: Vec<Label>,
+    /// The terrain's body index ([`super::Loaded::models`] puts it last).
+    terrain: usize,
 }
+
+/// The terrain's palette: its one joint never moves.
+const STILL: [Affine3A; 1] = [Affine3A::IDENTITY];
+/// The terrain's one part shows.
+const SHOWN: [bool; 1] = [true];
 
 impl Presenter {
     /// Buffers for the characters of `snapshot`.
@@ -40,6 +47,7 @@ impl Presenter {
                 .map(|c| bodies[c.body].rig.parents().to_vec())
                 .collect(),
             labels: Vec::new(),
+            terrain: bodies.len(),
             figures,
         }
     }
@@ -120,6 +128,14 @@ impl Presenter {
                 });
             }
         }
+        // The terrain last, so a character's draw is at its index.
+        draws.push(DrawCharacter {
+            body: self.terrain,
+            palette: &STILL,
+            visible: &SHOWN,
+            highlight: false,
+            cpu_skinned: None,
+        });
         let focus = cur.characters.first().map_or(Vec3::ZERO, |c| c.position);
         FrameDesc {
             camera,

@@ -31,7 +31,7 @@ use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
 
 use super::Character;
-use super::placed::ground_height;
+use super::terrain::ground_height;
 use crate::content::Content;
 use crate::machine::Gait;
 
@@ -431,8 +431,20 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         let carried = (ik.lower * w(3)).normalize();
         let bone = carried * own.bone(leg.joints[3]);
         let wanted = c.feet[k].toe.pull(ik.end + bone);
-        let lowest = floor(&c.feet[k].toe, ground_height(wanted.x, wanted.z), leg.rest[1]);
-        let toe = place_toe(ik.end, wanted, leg.lengths[2], lowest, forward);
+        let lowest = |at: DVec3| floor(&c.feet[k].toe, ground_height(at.x, at.z), leg.rest[1]);
+        let mut toe = place_toe(ik.end, wanted, leg.lengths[2], lowest(wanted), forward);
+        // Placed, the toe may stand over higher ground (a ramp, a step):
+        // placed again against the ground it is over.
+        let under = lowest(toe);
+        if toe.y < under {
+            toe = place_toe(
+                ik.end,
+                DVec3::new(toe.x, under, toe.z),
+                leg.lengths[2],
+                under,
+                forward,
+            );
+        }
         let sole = (arc(bone, toe - ik.end) * carried).normalize();
         c.locals[leg.driven[0]] = (w(0).inverse() * thigh).normalize();
         c.locals[leg.driven[1]] = (thigh.inverse() * shin).normalize();

@@ -5,7 +5,8 @@ use std::f64::consts::{PI, TAU};
 
 use glam::{DQuat, DVec3};
 
-use super::{MissingContent, NEAR, TICK_HZ, World};
+use super::terrain::ground_height;
+use super::{CLIMB, MissingContent, NEAR, TICK_HZ, World};
 use crate::content::{Content, TABLE};
 use crate::input::TickInput;
 use crate::machine::Gait;
@@ -47,10 +48,12 @@ impl World {
         if speed > 0.0 {
             c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;
         }
+        let ground = ground_height(c.position.x, c.position.z);
+        c.position.y += (ground - c.position.y).clamp(-CLIMB, CLIMB);
         // Patrols turn at their corners.
         if content.machines[c.kind].name == "patrol" {
             let corner = patrol_corner(c.home, c.waypoint);
-            if (corner - c.position).length() < 0.6 {
+            if flat(corner - c.position).length() < 0.6 {
                 c.waypoint = (c.waypoint + 1) % 4;
             }
         }
@@ -68,7 +71,7 @@ impl World {
             return Some(patrol_corner(c.home, c.waypoint));
         }
         let player = self.characters[0].position;
-        if i != 0 && (player - c.position).length() < NEAR {
+        if i != 0 && flat(player - c.position).length() < NEAR {
             return Some(player);
         }
         None
@@ -121,6 +124,11 @@ fn patrol_corner(home: DVec3, k: u32) -> DVec3 {
     let offsets = [(-3.0, -3.0), (3.0, -3.0), (3.0, 3.0), (-3.0, 3.0)];
     let (x, z) = offsets[(k % 4) as usize];
     home + DVec3::new(x, 0.0, z)
+}
+
+/// `v` over the ground (its y dropped).
+pub(super) fn flat(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, 0.0, v.z)
 }
 
 fn wrap_pi(a: f64) -> f64 {

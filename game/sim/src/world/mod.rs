@@ -16,9 +16,11 @@ mod locomotion;
 mod motion;
 mod placed;
 mod spawn;
+pub mod terrain;
 mod tick;
 
-pub use placed::{Placer, ground_height};
+pub use placed::Placer;
+pub use terrain::ground_height;
 
 use engine::Transition;
 use glam::{DQuat, DVec3};
@@ -35,6 +37,9 @@ pub const WEAPONS: [&str; 3] = ["sword", "axe", "mace"];
 pub const ARMOURS: [&str; 3] = ["plate", "tunic", "none"];
 /// Distance under which the player counts as near, metres.
 pub const NEAR: f64 = 4.0;
+/// How fast a character's height follows the terrain under it, metres a
+/// tick (a step of 8 cm in four ticks; the feet pass holds the soles).
+pub const CLIMB: f64 = 0.02;
 
 /// Where the current transition's curve comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,7 +114,8 @@ pub struct Character {
     pub body: usize,
     /// Index of its machine in the content.
     pub kind: usize,
-    /// Position on the ground (y = 0).
+    /// Position: on the ground, its height following the terrain under
+    /// it ([`terrain::ground_height`], at most [`CLIMB`] a tick).
     pub position: DVec3,
     /// Facing, radians about +Y; 0 faces +Z.
     pub heading: f64,

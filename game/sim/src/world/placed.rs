@@ -16,14 +16,6 @@ use glam::{DQuat, DVec3};
 use super::Character;
 use crate::content::Content;
 
-/// The height of the terrain at `(x, z)`, metres. The arena is flat today;
-/// ramps and steps change this one function.
-#[must_use]
-pub fn ground_height(x: f64, z: f64) -> f64 {
-    let _ = (x, z);
-    0.0
-}
-
 /// Places characters' joints in the world: each body's own skeleton,
 /// loaded once, and scratch buffers reused for every character.
 #[derive(Debug, Clone)]
@@ -96,12 +88,6 @@ mod tests {
 
     fn content() -> Content {
         Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap()
-    }
-
-    #[test]
-    fn the_ground_is_flat() {
-        assert_eq!(ground_height(0.0, 0.0), 0.0);
-        assert_eq!(ground_height(-12.5, 40.0), 0.0);
     }
 
     #[test]

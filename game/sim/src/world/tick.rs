@@ -77,9 +77,11 @@ impl World {
             player_distance: if i == 0 {
                 f64::INFINITY
             } else {
-                (player.position - c.position).length()
+                super::locomotion::flat(player.position - c.position).length()
             },
-            partner_distance: partner.map_or(f64::INFINITY, |p| (p.position - c.position).length()),
+            partner_distance: partner.map_or(f64::INFINITY, |p| {
+                super::locomotion::flat(p.position - c.position).length()
+            }),
             partner_attacks,
             input: if i == 0 { Some(self.input) } else { None },
         }
@@ -99,7 +101,12 @@ impl World {
                 let facing = DVec3::new(libm::sin(me.heading), 0.0, libm::cos(me.heading));
                 let target = (0..self.characters.len())
                     .filter(|&j| j != i)
-                    .map(|j| (j, self.characters[j].position - me.position))
+                    .map(|j| {
+                        (
+                            j,
+                            super::locomotion::flat(self.characters[j].position - me.position),
+                        )
+                    })
                     .filter(|(_, d)| d.length() < reach && d.normalize_or_zero().dot(facing) > 0.4)
                     .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
                     .map(|(j, _)| j);
@@ -131,7 +138,7 @@ impl World {
                 let min = 0.45
                     * (content.bodies[a.body].retarget.root_scale
                         + content.bodies[b.body].retarget.root_scale);
-                let d = b.position - a.position;
+                let d = super::locomotion::flat(b.position - a.position);
                 let len = d.length();
                 if len < min && len > 1e-9 {
                     let push = d / len * ((min - len) * 0.5);

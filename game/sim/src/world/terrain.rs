@@ -1,0 +1,89 @@
+//! The arena's terrain (D10's uneven ground): flat ground at y = 0 and a
+//! few raised pieces, a ramp up to a low platform and a flight of steps
+//! down from it, laid across the path of the robot's patrol. The one place
+//! that knows the ground's height ([`ground_height`]); the game builds the
+//! pieces' meshes from [`PIECES`].
+
+/// A raised piece: a box over `x` × `z` (metres) whose top rises linearly
+/// along x from `top.0` (at `x.0`) to `top.1` (at `x.1`): a platform or
+/// a step when both are equal, a ramp when not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    /// The piece's extent along x, min then max.
+    pub x: (f64, f64),
+    /// Its extent along z, min then max.
+    pub z: (f64, f64),
+    /// The top's height at `x.0` and at `x.1`.
+    pub top: (f64, f64),
+}
+
+impl Piece {
+    /// The top's height at `(x, z)`, when the point is over the piece.
+    #[must_use]
+    pub fn height(&self, x: f64, z: f64) -> Option<f64> {
+        let inside = (self.x.0..=self.x.1).contains(&x) && (self.z.0..=self.z.1).contains(&z);
+        inside.then(|| {
+            let t = (x - self.x.0) / (self.x.1 - self.x.0);
+            self.top.0 + (self.top.1 - self.top.0) * t
+        })
+    }
+}
+
+/// Across the robot patrol's first side (z = 11, x from -3 to 3): a ramp
+/// up 24 cm over 1.4 m (about 10 degrees), a platform, and three steps of
+/// 8 cm down to the ground.
+pub const PIECES: [Piece; 4] = [
+    Piece {
+        x: (-2.4, -1.0),
+        z: (10.0, 12.0),
+        top: (0.0, 0.24),
+    },
+    Piece {
+        x: (-1.0, 0.6),
+        z: (10.0, 12.0),
+        top: (0.24, 0.24),
+    },
+    Piece {
+        x: (0.6, 1.0),
+        z: (10.0, 12.0),
+        top: (0.16, 0.16),
+    },
+    Piece {
+        x: (1.0, 1.4),
+        z: (10.0, 12.0),
+        top: (0.08, 0.08),
+    },
+];
+
+/// The height of the terrain at `(x, z)`, metres: the highest piece over
+/// the point, else the flat ground at 0. Piece edges belong to the higher
+/// side (a step's riser is a jump in height).
+#[must_use]
+pub fn ground_height(x: f64, z: f64) -> f64 {
+    PIECES.iter().filter_map(|p| p.height(x, z)).fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ground_is_flat_away_from_the_pieces() {
+        assert_eq!(ground_height(0.0, 0.0), 0.0);
+        assert_eq!(ground_height(-12.5, 40.0), 0.0);
+        assert_eq!(ground_height(0.0, 9.99), 0.0);
+    }
+
+    #[test]
+    fn the_ramp_rises_to_the_platform_and_the_steps_come_down() {
+        assert_eq!(ground_height(-2.4, 11.0), 0.0);
+        assert!((ground_height(-1.7, 11.0) - 0.12).abs() < 1e-12);
+        assert_eq!(ground_height(-1.0, 11.0), 0.24);
+        assert_eq!(ground_height(0.0, 11.0), 0.24);
+        assert_eq!(ground_height(0.8, 11.0), 0.16);
+        assert_eq!(ground_height(1.2, 11.0), 0.08);
+        assert_eq!(ground_height(1.6, 11.0), 0.0);
+        // A riser belongs to the upper step.
+        assert_eq!(ground_height(1.0, 11.0), 0.16);
+    }
+}
