@@ -425,3 +425,37 @@ fn large_shots_render_and_too_large_ones_are_refused() {
     assert!(!err.contains("panicked"), "{err}");
     let _ = std::fs::remove_file(&png);
 }
+
+/// `ossos shot --climb`: an animated PNG of the patrol crossing the ramp and
+/// the steps, one frame every third tick of the crossing and its margins.
+#[test]
+fn the_climb_is_an_animated_png_of_the_crossing() {
+    let png = std::env::temp_dir().join(format!("ossos-climb-{}.png", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ossos"))
+        .args([
+            "shot",
+            "--climb",
+            "--size",
+            "96x54",
+            "--out",
+            &png.display().to_string(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    std::fs::remove_file(&png).unwrap();
+    // The animation control chunk (acTL) and its frame count.
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"acTL")
+        .expect("an animated PNG");
+    let frames = u32::from_be_bytes(bytes[at + 4..at + 8].try_into().unwrap());
+    // At least the crossing (120 ticks) and its margins (2 x 40), a frame every 3.
+    assert!(frames >= 66, "{frames} frames");
+}

@@ -150,6 +150,10 @@ pub enum Command {
         /// beside the smooth ones, as an animated PNG of --size.
         #[arg(long, conflicts_with = "contact_sheet")]
         walk_cycle: bool,
+        /// Instead, the robot's patrol climbing the ramp and coming down the
+        /// steps with its held feet marked (D10), as an animated PNG of --size.
+        #[arg(long, conflicts_with_all = ["contact_sheet", "walk_cycle"])]
+        climb: bool,
     },
     /// Turn a BVH motion capture into a pose library: rest.pts, the fewest
     /// key poses kNNNN.pts such that every frame lies within the tolerance of
@@ -301,12 +305,19 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         }) => app::walk_cycle(&assets_dir(), &file, size).map(|()| 0),
         Some(Command::Shot {
             out: file,
+            size,
+            climb: true,
+            ..
+        }) => app::climb(&assets_dir(), &file, size).map(|()| 0),
+        Some(Command::Shot {
+            out: file,
             tick,
             seed,
             size,
             overlay,
             contact_sheet: None,
             walk_cycle: false,
+            climb: false,
         }) => app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0),
         Some(Command::Check { paths }) => check::run(&paths, out, err).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => poses::transition(&rest, &from, &to, out).map(|()| 0),

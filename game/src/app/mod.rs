@@ -4,6 +4,7 @@
 //! (`window`) and headless pictures (`shot`, and the walk cycle, linear
 //! beside smooth, `walk`).
 
+mod climb;
 mod hud;
 mod loading;
 mod presenter;
@@ -13,6 +14,7 @@ mod terrain;
 mod walk;
 mod window;
 
+pub use climb::climb;
 pub use loading::Loaded;
 pub use presenter::{Presenter, follow_camera};
 pub use shot::{contact_sheet, shot};

@@ -22,7 +22,14 @@ pub struct Presenter {
     labels: Vec<Label>,
     /// The terrain's body index ([`super::Loaded::models`] puts it last).
     terrain: usize,
+    /// The overlay's marks of held feet (D10): a small cross per held
+    /// point, as lines from its centre.
+    contacts: Vec<Vec3>,
+    contact_parents: Vec<u16>,
 }
+
+/// Half the span of a held foot's cross, metres.
+const CROSS: f32 = 0.06;
 
 /// The terrain's palette: its one joint never moves.
 const STILL: [Affine3A; 1] = [Affine3A::IDENTITY];
@@ -48,6 +55,8 @@ impl Presenter {
                 .collect(),
             labels: Vec::new(),
             terrain: bodies.len(),
+            contacts: Vec::new(),
+            contact_parents: Vec::new(),
             figures,
         }
     }
@@ -56,6 +65,20 @@ impl Presenter {
     /// `prev` to `cur`).
     pub fn update(&mut self, bodies: &[Body], prev: &Snapshot, cur: &Snapshot, alpha: f32, labels: bool) {
         self.labels.clear();
+        self.contacts.clear();
+        self.contact_parents.clear();
+        if labels {
+            for point in cur.characters.iter().flat_map(|c| c.contacts.iter().flatten()) {
+                let centre = *point + Vec3::Y * 0.005;
+                let base = self.contacts.len() as u16;
+                self.contacts.push(centre);
+                self.contact_parents.push(u16::MAX);
+                for arm in [Vec3::X, Vec3::NEG_X, Vec3::Z, Vec3::NEG_Z] {
+                    self.contacts.push(centre + arm * CROSS);
+                    self.contact_parents.push(base);
+                }
+            }
+        }
         for (i, (a, b)) in prev.characters.iter().zip(&cur.characters).enumerate() {
             let body = &bodies[b.body];
             let f = &mut self.figures[i];
@@ -127,6 +150,12 @@ impl Presenter {
                     parents: &self.parents[i],
                 });
             }
+        }
+        if overlay && !self.contacts.is_empty() {
+            skeletons.push(SkeletonLines {
+                positions: &self.contacts,
+                parents: &self.contact_parents,
+            });
         }
         // The terrain last, so a character's draw is at its index.
         draws.push(DrawCharacter {

@@ -16,6 +16,9 @@ pub(super) struct CharacterShot {
     pub(super) wears: Vec<&'static str>,
     pub(super) label: String,
     pub(super) player: bool,
+    /// The points its feet are held at (D10): each ankle's and toe's lock,
+    /// while it holds more than half.
+    pub(super) contacts: [Option<Vec3>; 4],
 }
 
 /// A snapshot of the simulation at one tick: copied out of the world, read
@@ -63,6 +66,10 @@ impl Snapshot {
                 ));
             }
             s.player = i == 0;
+            let locks = c.feet.iter().flat_map(|f| [&f.ankle, &f.toe]);
+            for (slot, lock) in s.contacts.iter_mut().zip(locks) {
+                *slot = (lock.weight > 0.5).then(|| lock.point.as_vec3());
+            }
         }
     }
 }

@@ -167,7 +167,11 @@ fn text(x: f32, size: (u32, u32), s: &str) -> ScreenText {
 }
 
 /// Writes RGB `frames` of `size` as an APNG that loops, 30 frames a second.
-fn write_apng(path: &Path, size: (u32, u32), frames: &[Vec<u8>]) -> Result<(), png::EncodingError> {
+pub(super) fn write_apng(
+    path: &Path,
+    size: (u32, u32),
+    frames: &[Vec<u8>],
+) -> Result<(), png::EncodingError> {
     let file = std::fs::File::create(path)?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
     enc.set_color(png::ColorType::Rgb);
