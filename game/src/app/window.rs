@@ -150,6 +150,8 @@ impl App {
         self.frames += 1;
         if self.fps_since.elapsed() >= Duration::from_millis(500) {
             self.fps = self.frames as f32 / self.fps_since.elapsed().as_secs_f32();
+            // Soak runs read this: frame rate and the tick, twice a second.
+            log::debug!("fps {:.1} at tick {}", self.fps, self.world.tick);
             self.frames = 0;
             self.fps_since = Instant::now();
         }
