@@ -11,7 +11,7 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::rotation::{arc, perpendicular};
+use crate::rotation::{arc_of_lengths, perpendicular};
 
 /// A solved two-bone chain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,19 +51,18 @@ const TINY: f64 = 1e-12;
 pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: DVec3) -> TwoBone {
     let (upper, lower) = (mid - root, end - mid);
     let (a, b) = (upper.length(), lower.length());
-    let unchanged = TwoBone {
-        upper: DQuat::IDENTITY,
-        lower: DQuat::IDENTITY,
-        mid,
-        end,
-        reached: (end - target).length() <= 1e-9,
-    };
     let to_target = target - root;
     let distance = to_target.length();
     if a <= TINY || b <= TINY || distance <= TINY {
-        return unchanged;
+        return TwoBone {
+            upper: DQuat::IDENTITY,
+            lower: DQuat::IDENTITY,
+            mid,
+            end,
+            reached: (end - target).length() <= 1e-9,
+        };
     }
-    let u = to_target / distance;
+    let u = to_target * distance.recip();
     // The bend direction: the knee's side of the root-target line.
     let side = |v: DVec3| (v - v.dot(u) * u).try_normalize().filter(|s| s.is_finite());
     let v = side(upper)
@@ -77,8 +76,9 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
     let new_mid = root + a * (cos * u + sin * v);
     let new_end = if reached { target } else { root + d * u };
-    let upper_fix = arc(upper, new_mid - root);
-    let lower_fix = arc(upper_fix * lower, new_end - new_mid) * upper_fix;
+    // Each bone keeps its length, so the product of the lengths is known.
+    let upper_fix = arc_of_lengths(upper, new_mid - root, a * a);
+    let lower_fix = arc_of_lengths(upper_fix * lower, new_end - new_mid, b * b) * upper_fix;
     TwoBone {
         upper: upper_fix,
         lower: lower_fix,

@@ -92,14 +92,20 @@ pub fn swing(from: DVec3, to: DVec3) -> DQuat {
 /// tick (planted feet, D10): a few flops and two square roots.
 #[must_use]
 pub fn arc(from: DVec3, to: DVec3) -> DQuat {
-    let w = (from.length_squared() * to.length_squared()).sqrt() + from.dot(to);
+    arc_of_lengths(from, to, (from.length_squared() * to.length_squared()).sqrt())
+}
+
+/// [`arc`] for a caller who knows `|from| · |to|` (say, both are the same
+/// bone): one square root fewer.
+pub(crate) fn arc_of_lengths(from: DVec3, to: DVec3, lengths: f64) -> DQuat {
+    let w = lengths + from.dot(to);
     let v = from.cross(to);
     let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
     let n = q.length();
     if n <= 0.0 || w <= 1e-12 * n {
         return swing(from, to);
     }
-    q / n
+    q * n.recip()
 }
 
 /// A unit vector perpendicular to `v` (nonzero), chosen deterministically:

@@ -33,6 +33,8 @@ pub fn gamepad_button(b: gilrs::Button) -> Option<Button> {
         G::Mode => Button::Help,
         G::DPadUp => Button::Interp,
         G::DPadDown => Button::Feet,
+        G::DPadLeft => Button::ZoomIn,
+        G::DPadRight => Button::ZoomOut,
         _ => return None,
     })
 }
@@ -45,6 +47,7 @@ pub fn gamepad_axis(axis: gilrs::Axis, value: f32) -> Option<Action> {
         Axis::LeftStickX => Some(Action::MoveX(dead_zone(value))),
         Axis::LeftStickY => Some(Action::MoveY(dead_zone(value))),
         Axis::RightStickX => Some(Action::Orbit(dead_zone(value))),
+        Axis::RightStickY => Some(Action::Tilt(dead_zone(value))),
         _ => None,
     }
 }
@@ -84,7 +87,8 @@ pub fn key_button(key: winit::keyboard::KeyCode) -> Option<Button> {
 /// The keys as the help overlay and README list them.
 pub const KEY_HELP: &str = "\
 WASD / arrows  move (hold Ctrl to run)
-mouse drag     orbit the camera
+mouse drag     orbit the camera (up and down: tilt)
+mouse wheel    zoom
 Space / J      attack
 Shift / K      block (hold)
 E              wave
@@ -114,7 +118,9 @@ mod tests {
         assert_eq!(gamepad_button(G::Select), Some(Button::Overlay));
         assert_eq!(gamepad_button(G::DPadUp), Some(Button::Interp));
         assert_eq!(gamepad_button(G::DPadDown), Some(Button::Feet));
-        assert_eq!(gamepad_button(G::DPadLeft), None);
+        assert_eq!(gamepad_button(G::DPadLeft), Some(Button::ZoomIn));
+        assert_eq!(gamepad_button(G::DPadRight), Some(Button::ZoomOut));
+        assert_eq!(gamepad_button(G::LeftThumb), None);
         assert_eq!(from_gilrs(&EventType::Connected), Some(Action::Gamepad(true)));
         assert_eq!(from_gilrs(&EventType::Disconnected), Some(Action::Gamepad(false)));
     }

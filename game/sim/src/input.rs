@@ -27,6 +27,10 @@ pub enum Button {
     Overlay,
     /// Toggle the help overlay.
     Help,
+    /// Bring the camera nearer (the window's own).
+    ZoomIn,
+    /// Take the camera farther (the window's own).
+    ZoomOut,
 }
 
 /// One input event, already in the game's terms.
@@ -44,6 +48,9 @@ pub enum Action {
     Orbit(f32),
     /// Camera orbit by a mouse drag, radians.
     OrbitBy(f32),
+    /// Camera tilt rate from the right stick, in [-1, 1] (the window's
+    /// own: it changes no tick).
+    Tilt(f32),
     /// A gamepad was connected (`true`) or disconnected.
     Gamepad(bool),
 }
@@ -103,7 +110,8 @@ pub mod bits {
 
 impl Controls {
     /// Applies an action. Returns the toggles the app handles itself
-    /// (pause, overlay, help, gamepad connection) as the action back.
+    /// (pause, overlay, help, the camera's tilt and zoom, gamepad
+    /// connection) as the action back.
     pub fn apply(&mut self, action: Action) -> Option<Action> {
         match action {
             Action::Button(b, down) => match b {
@@ -114,7 +122,9 @@ impl Controls {
                 Button::CycleArmour if down => self.pressed |= bits::ARMOUR,
                 Button::Interp if down => self.pressed |= bits::INTERP,
                 Button::Feet if down => self.pressed |= bits::FEET,
-                Button::Pause | Button::Overlay | Button::Help if down => return Some(action),
+                Button::Pause | Button::Overlay | Button::Help | Button::ZoomIn | Button::ZoomOut if down => {
+                    return Some(action);
+                }
                 _ => {}
             },
             Action::Move(x, y) => self.stick = (x, y),
@@ -122,7 +132,7 @@ impl Controls {
             Action::MoveY(y) => self.stick.1 = y,
             Action::Orbit(r) => self.orbit_rate = r,
             Action::OrbitBy(d) => self.yaw = wrap(self.yaw + d),
-            Action::Gamepad(_) => return Some(action),
+            Action::Gamepad(_) | Action::Tilt(_) => return Some(action),
         }
         None
     }

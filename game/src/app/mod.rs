@@ -4,6 +4,7 @@
 //! (`window`) and headless pictures (`shot`, and the walk cycle, linear
 //! beside smooth, `walk`).
 
+mod camera;
 mod climb;
 mod hud;
 mod loading;

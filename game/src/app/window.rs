@@ -14,14 +14,15 @@ use sim::input::{Action, Button, Controls, TickInput};
 use sim::replay::{InputRecord, RecordFile, Recorder};
 use sim::world::TICK_HZ;
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, MouseButton, WindowEvent};
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
+use super::camera::Orbit;
 use super::hud::{Hud, hud};
 use super::loading::{Loaded, render_error};
-use super::presenter::{Presenter, follow_camera};
+use super::presenter::Presenter;
 use super::snapshot::Snapshot;
 use crate::devices::{from_gilrs, key_button, key_direction};
 use crate::output::Messages;
@@ -56,7 +57,9 @@ struct App {
     frames: u32,
     fps: f32,
     fps_since: Instant,
-    dragging: Option<f64>,
+    dragging: Option<(f64, f64)>,
+    /// The camera's pitch and distance (the yaw is the controls').
+    orbit: Orbit,
     max_ticks: Option<u64>,
     smoke: bool,
     resized_once: bool,
@@ -107,6 +110,9 @@ impl App {
                 Action::Button(Button::Pause, _) => self.paused = !self.paused,
                 Action::Button(Button::Overlay, _) => self.overlay = (self.overlay + 1) % 3,
                 Action::Button(Button::Help, _) => self.help = !self.help,
+                Action::Button(Button::ZoomIn, _) => self.orbit.zoom_by(1.0),
+                Action::Button(Button::ZoomOut, _) => self.orbit.zoom_by(-1.0),
+                Action::Tilt(rate) => self.orbit.rate = rate,
                 Action::Gamepad(on) => self.notices.push((
                     if on {
                         "gamepad connected"
@@ -125,6 +131,7 @@ impl App {
         let now = Instant::now();
         let dt = (now - self.last).as_secs_f64().min(0.25);
         self.last = now;
+        self.orbit.update(dt as f32);
         if !self.paused {
             self.accumulator += dt;
             let step = 1.0 / f64::from(TICK_HZ);
@@ -198,8 +205,10 @@ impl App {
             _ => return,
         };
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let player = self.presenter.joints[0][0] - Vec3::Y * self.presenter.joints[0][0].y;
-        let camera = follow_camera(player, self.controls.yaw, 7.5);
+        let hip = self.presenter.joints[0][0];
+        let ground = |x: f32, z: f32| sim::world::ground_height(f64::from(x), f64::from(z)) as f32;
+        let player = Vec3::new(hip.x, ground(hip.x, hip.z), hip.z);
+        let camera = self.orbit.camera(player, self.controls.yaw, ground);
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let mut desc = self.presenter.frame(
             &self.cur,
@@ -292,16 +301,24 @@ impl ApplicationHandler for App {
                 if state == ElementState::Released {
                     self.dragging = None;
                 } else {
-                    self.dragging = Some(f64::NAN);
+                    self.dragging = Some((f64::NAN, f64::NAN));
                 }
             }
             WindowEvent::CursorMoved { position, .. } => {
-                if let Some(last) = self.dragging {
-                    if last.is_finite() {
-                        self.handle(Action::OrbitBy(((position.x - last) * -0.008) as f32));
+                if let Some((x, y)) = self.dragging {
+                    if x.is_finite() {
+                        self.handle(Action::OrbitBy(((position.x - x) * -0.008) as f32));
+                        self.orbit.tilt_by(((position.y - y) * 0.006) as f32);
                     }
-                    self.dragging = Some(position.x);
+                    self.dragging = Some((position.x, position.y));
                 }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, lines) => lines,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+                };
+                self.orbit.zoom_by(steps);
             }
             WindowEvent::RedrawRequested => {
                 self.redraw(event_loop);
@@ -425,6 +442,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         fps: 0.0,
         fps_since: Instant::now(),
         dragging: None,
+        orbit: Orbit::default(),
         max_ticks,
         smoke: std::env::var_os("OSSOS_SMOKE").is_some(),
         resized_once: false,
