@@ -6,8 +6,8 @@
 //! ankle); the solution is two world-space rotations, one per bone, that
 //! the caller composes onto the bones' world rotations (`W' = R · W`), so
 //! the twist of every bone is kept (each correction is the shortest swing).
-//! Pure and allocation-free: a few dozen flops and square roots, no
-//! trigonometry.
+//! Pure and allocation-free: a few dozen flops and square roots (no
+//! trigonometry but for a half turn, [`crate::rotation::arc`]'s fallback).
 
 use glam::{DQuat, DVec3};
 

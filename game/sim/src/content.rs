@@ -109,7 +109,7 @@ impl BodyDef {
         let own = load(&points).map_err(named("points", &file.points))?;
         let driver = load(&skeleton).map_err(named("skeleton", &file.skeleton))?;
         let retarget = Retarget::new(&own, &driver)?;
-        let legs = Leg::of(&own, &retarget.map);
+        let legs = Leg::of(&own, &retarget.map, retarget.root_scale);
         let wears = file
             .wears
             .iter()

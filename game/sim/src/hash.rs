@@ -19,7 +19,8 @@
 //!   rotations and root offsets and its cubics; step, divisor, arrived);
 //!   the upper layer's fade (a presence byte, its step); per foot (left,
 //!   right) the ankle's and the toe's locks (point, weight, held), the
-//!   last animated ankle and toe, whether they are set; the hip's drop;
+//!   last animated ankle and toe and the body's position with them,
+//!   whether they are set, the step's tick and start; the hip's drop;
 //! - `rotations`: each composed local rotation (x, y, z, w), the root
 //!   offset; the body layer's rotations and root offset; the upper
 //!   layer's rotations; the fade's starting rotations;
@@ -108,7 +109,10 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
                 }
                 vec3(h, foot.last[0]);
                 vec3(h, foot.last[1]);
+                vec3(h, foot.last_body);
                 h.bytes(&[u8::from(foot.seen)]);
+                h.u64(u64::from(foot.step));
+                vec3(h, foot.step_from);
             }
             h.f64(c.drop);
         }

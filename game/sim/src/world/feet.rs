@@ -5,18 +5,25 @@
 //! Each foot has two contact points, the ankle (heel) and the toe, with a
 //! lock each. A point *engages* when its animated position comes within
 //! [`ENTER`] of its rest height above the ground while moving slowly over
-//! it ([`SPEED`] a tick), and is then held where it touched (on the ground
-//! at its rest height); it is *released* when the animation lifts it past
+//! it, or, while the body stands, against the body ([`SPEED`] a tick), and
+//! is then held on the ground at its rest height, where the foot is drawn;
+//! a point engaging while the other holds is placed at the foot's exact
+//! length from it. It is *released* when the animation lifts it past
 //! [`EXIT`] (the heel past [`HEEL_OFF`] while the toe holds: the foot then
-//! turns about the toe), or when the body has moved [`STRETCH`] away from
-//! it. A lock's weight steps from 0 to 1 over [`IN_TICKS`] and back over
+//! turns about the toe). A held foot *steps* instead (both locks let go,
+//! the ankle carried over [`STEP_TICKS`] on an arc [`STEP_LIFT`] high to
+//! where the animation has it) when the animation drags it faster than
+//! [`FAST`], when the animated ankle is [`STRETCH`] from where the locks
+//! hold it, when holding it would lower the hip more than [`MAX_DROP`], or
+//! when the body has turned [`MAX_TURN`] from it; one foot steps at a time.
+//! A lock's weight steps from 0 to 1 over [`IN_TICKS`] and back over
 //! [`OUT_TICKS`]; its horizontal part leads going in and lags coming out,
-//! so a point at the ground does not slide while it blends. When a point
-//! engages while the other holds, it is placed at the foot's exact length
-//! from it. The hip lowers when a held point is out of the leg's reach
-//! (at once, rising back [`RISE`] a tick). Thresholds scale with the body
-//! (its root scale), but for [`CLEAR`]. Nothing sinks: ankle and toe targets never go below
-//! their rest height above the ground.
+//! so a point at the ground does not slide while it blends. The hip lowers
+//! when a held point is out of the leg's reach (at once, rising back
+//! [`RISE`] a tick). Thresholds scale with the body (its root scale), but
+//! for [`CLEAR`]. Nothing sinks: a held ankle or toe never goes below its
+//! rest height above the ground under it, a free one never below [`CLEAR`]
+//! above it.
 //!
 //! The pass runs last in the tick, on the body's own skeleton (D6), and
 //! writes the solved thigh, shin and foot rotations back into the
@@ -101,10 +108,16 @@ pub struct Leg {
 
 impl Leg {
     /// The two legs of a body whose own skeleton is `own`, driven through
-    /// `map` (body joint to skeleton joint); `None` when a joint of
-    /// [`LEG_JOINTS`] is missing or the four are not a chain.
+    /// `map` (body joint to skeleton joint), of root scale `root_scale`;
+    /// `None` when a joint of [`LEG_JOINTS`] is missing, the four are not a
+    /// chain, or the scale is not positive.
     #[must_use]
-    pub fn of(own: &Skeleton, map: &[JointId]) -> Option<[Leg; 2]> {
+    pub fn of(own: &Skeleton, map: &[JointId], root_scale: f64) -> Option<[Leg; 2]> {
+        // The thresholds scale with the body: a body standing on its root
+        // (no hip height) has no measure to plant by.
+        if !(root_scale > 1e-9 && root_scale.is_finite()) {
+            return None;
+        }
         let leg = |names: &[&str; 4]| -> Option<Leg> {
             let mut joints = [0; 4];
             for (slot, name) in joints.iter_mut().zip(names) {
@@ -371,7 +384,8 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             let ankle_enters = above[0] <= ENTER * scale && speed[0] <= SPEED * scale;
             if !foot.ankle.held && ankle_enters && !(foot.toe.held && above[0] > HEEL_OFF * scale) {
                 if foot.ankle.weight <= 0.0 {
-                    foot.ankle.point = if foot.toe.weight > 0.0 {
+                    // From the held toe (engaged this tick too) at the foot's length.
+                    foot.ankle.point = if foot.toe.held || foot.toe.weight > 0.0 {
                         at_length(foot.toe.point, ankle, len, ground[0] + leg.rest[0], -forward)
                     } else {
                         DVec3::new(ankle.x, ground[0] + leg.rest[0], ankle.z)
@@ -385,7 +399,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             foot.ankle.step();
         }
         let (hip, reach) = (p[0], REACH * (leg.lengths[0] + leg.lengths[1]));
-        if foot.step == 0 && !other_steps && (foot.ankle.weight > 0.0 || foot.toe.weight > 0.0) {
+        if foot.step == 0 && !other_steps && (foot.ankle.held || foot.toe.held) {
             let held = held_ankle(foot, ankle, toe, len, forward);
             let dragged =
                 (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
@@ -487,6 +501,25 @@ mod tests {
         let p = l.pull(free);
         assert_eq!((p.x, p.z), (1.0, 0.0));
         assert!(p.y > 0.1);
+    }
+
+    #[test]
+    fn every_body_has_its_legs_but_one_without_a_hip_height() {
+        let content =
+            Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+        for b in &content.bodies {
+            let legs = b.legs.as_ref().expect("the biped's legs");
+            for leg in legs {
+                assert_eq!(
+                    leg.chain.first().map(|c| b.own.parent(c.0)),
+                    Some(None),
+                    "from the root"
+                );
+                assert!(leg.lengths.iter().all(|&l| l > 0.0));
+            }
+            assert!(Leg::of(&b.own, &b.retarget.map, 0.0).is_none());
+            assert!(Leg::of(&b.own, &b.retarget.map, f64::NAN).is_none());
+        }
     }
 
     #[test]
