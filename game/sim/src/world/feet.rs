@@ -446,19 +446,22 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         let bone = carried * own.bone(leg.joints[3]);
         let wanted = c.feet[k].toe.pull(ik.end + bone);
         let lowest = |at: DVec3| floor(&c.feet[k].toe, ground_height(at.x, at.z), leg.rest[1]);
-        let mut toe = place_toe(ik.end, wanted, leg.lengths[2], lowest(wanted), forward);
-        // Placed, the toe may stand over higher ground (a ramp, a step):
-        // placed again against the ground it is over.
-        let under = lowest(toe);
-        if toe.y < under {
-            toe = place_toe(
+        let first = place_toe(ik.end, wanted, leg.lengths[2], lowest(wanted), forward);
+        // Placed, the toe may stand over higher ground (a ramp, a step's
+        // riser): placed again against the higher of the two floors, so a
+        // toe over a riser's edge does not flip between them.
+        let higher = lowest(wanted).max(lowest(first));
+        let toe = if first.y < higher {
+            place_toe(
                 ik.end,
-                DVec3::new(toe.x, under, toe.z),
+                DVec3::new(first.x, higher, first.z),
                 leg.lengths[2],
-                under,
+                higher,
                 forward,
-            );
-        }
+            )
+        } else {
+            first
+        };
         let sole = (arc(bone, toe - ik.end) * carried).normalize();
         c.locals[leg.driven[0]] = (w(0).inverse() * thigh).normalize();
         c.locals[leg.driven[1]] = (thigh.inverse() * shin).normalize();
