@@ -1,7 +1,7 @@
-//! Every committed fuzz input (`engine/fuzz/inputs/TARGET/`: seeds made by
-//! hand, the minimised corpus of the last long run, and any crash kept as a
-//! regression) run through its target's own check on stable Rust, so that
-//! what fuzzing once found stays fixed.
+//! Every committed fuzz input (`engine/fuzz/inputs/TARGET/`: seeds made
+//! by hand, about 40 of the last long run's minimised corpus spread over
+//! its sizes, and any crash kept as a regression) run through its target's
+//! own check on stable Rust, so that what fuzzing once found stays fixed.
 
 #[path = "../fuzz/checks.rs"]
 mod checks;
