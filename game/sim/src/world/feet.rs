@@ -76,6 +76,9 @@ pub const MAX_TURN: f64 = 0.6;
 pub const STEP_TICKS: u32 = 8;
 /// How high a step lifts the ankle at its middle.
 pub const STEP_LIFT: f64 = 0.05;
+/// How far from a foot point the ground may hold it up (a sole's
+/// overhang over a step's edge), metres.
+pub const SUPPORT: f64 = 0.04;
 /// How far above its rest height a free ankle or toe is kept, metres
 /// whatever the body (what "off the ground" means does not scale).
 pub const CLEAR: f64 = 0.01;
@@ -293,6 +296,30 @@ fn place_toe(ankle: DVec3, target: DVec3, len: f64, floor: f64, forward: DVec3) 
     }
 }
 
+/// The height a foot point at `p` stands on: the highest ground within
+/// [`SUPPORT`] of it, so a sole over a step's edge stands on the step
+/// rather than flipping between the two heights.
+fn support(p: DVec3) -> f64 {
+    [
+        (0.0, 0.0),
+        (SUPPORT, 0.0),
+        (-SUPPORT, 0.0),
+        (0.0, SUPPORT),
+        (0.0, -SUPPORT),
+    ]
+    .iter()
+    .map(|(dx, dz)| ground_height(p.x + dx, p.z + dz))
+    .fold(f64::MIN, f64::max)
+}
+
+/// A point at `length` from `from` toward `toward`, standing `rest` above
+/// the ground under where it ends (placed once, then again against the
+/// ground it ended over: a step's edge may lie between).
+fn on_ground(from: DVec3, toward: DVec3, length: f64, rest: f64, fallback: DVec3) -> DVec3 {
+    let first = at_length(from, toward, length, support(toward) + rest, fallback);
+    at_length(from, toward, length, support(first) + rest, fallback)
+}
+
 /// Holds `c`'s planted feet and solves its legs (see the module's doc).
 pub(super) fn plant(c: &mut Character, content: &Content) {
     let def = &content.bodies[c.body];
@@ -339,7 +366,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         chain[k] = p;
         let (ankle, toe) = (p[2], p[3]);
         let foot = &mut c.feet[k];
-        let ground = [ground_height(ankle.x, ankle.z), ground_height(toe.x, toe.z)];
+        let ground = [support(ankle), support(toe)];
         let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
         // A point is slow over the ground, or, while the body stands (no
         // gait), slow against it: a foot standing still while the body is
@@ -374,7 +401,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
                     } else {
                         ankle
                     };
-                    foot.toe.point = at_length(heel, toe, len, ground[1] + leg.rest[1], forward);
+                    foot.toe.point = on_ground(heel, toe, len, leg.rest[1], forward);
                 }
                 foot.toe.held = true;
             } else if foot.toe.held && (above[1] > EXIT * scale) {
@@ -386,7 +413,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
                 if foot.ankle.weight <= 0.0 {
                     // From the held toe (engaged this tick too) at the foot's length.
                     foot.ankle.point = if foot.toe.held || foot.toe.weight > 0.0 {
-                        at_length(foot.toe.point, ankle, len, ground[0] + leg.rest[0], -forward)
+                        on_ground(foot.toe.point, ankle, len, leg.rest[0], -forward)
                     } else {
                         DVec3::new(ankle.x, ground[0] + leg.rest[0], ankle.z)
                     };
@@ -423,9 +450,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         } else {
             held_ankle(foot, ankle, toe, len, forward)
         };
-        target.y = target
-            .y
-            .max(floor(&foot.ankle, ground_height(target.x, target.z), leg.rest[0]));
+        target.y = target.y.max(floor(&foot.ankle, support(target), leg.rest[0]));
         targets[k] = target;
         need = need.max(drop_for(hip, target, reach));
     }
@@ -445,7 +470,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         let carried = (ik.lower * w(3)).normalize();
         let bone = carried * own.bone(leg.joints[3]);
         let wanted = c.feet[k].toe.pull(ik.end + bone);
-        let lowest = |at: DVec3| floor(&c.feet[k].toe, ground_height(at.x, at.z), leg.rest[1]);
+        let lowest = |at: DVec3| floor(&c.feet[k].toe, support(at), leg.rest[1]);
         let first = place_toe(ik.end, wanted, leg.lengths[2], lowest(wanted), forward);
         // Placed, the toe may stand over higher ground (a ramp, a step's
         // riser): placed again against the higher of the two floors, so a
