@@ -11,11 +11,11 @@ use glam::Vec3;
 use sim::input::TickInput;
 use sim::world::terrain::PIECES;
 
-use super::loading::{Loaded, render_error};
+use super::loading::Loaded;
 use super::presenter::Presenter;
 use super::shot::headless;
 use super::snapshot::Snapshot;
-use super::walk::write_apng;
+use super::walk::{rgb_frame, write_apng};
 use crate::output::Messages;
 
 /// The character filmed.
@@ -100,14 +100,7 @@ pub fn climb(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages
             ..presenter.frame(&cur, camera, true, &texts, &mut draws, &mut skeletons)
         };
         renderer.render(&frame, &target.view);
-        let rgba = target
-            .read(renderer.device(), renderer.queue())
-            .map_err(render_error)?;
-        frames.push(
-            rgba.chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect::<Vec<u8>>(),
-        );
+        frames.push(rgb_frame(&renderer, &target)?);
     }
     write_apng(out, size, &frames).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
 }

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use engine::animate::Figure;
-use engine::render::{Camera, DrawCharacter, FrameDesc, ScreenText};
+use engine::render::{Camera, DrawCharacter, FrameDesc, Offscreen, Renderer, ScreenText};
 use engine::{Retarget, Transition};
 use glam::{Affine3A, DQuat, Vec3};
 use sim::machine::Interp;
@@ -117,14 +117,7 @@ pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Mes
             texts: &texts,
         };
         renderer.render(&frame, &target.view);
-        let rgba = target
-            .read(renderer.device(), renderer.queue())
-            .map_err(render_error)?;
-        frames.push(
-            rgba.chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect::<Vec<u8>>(),
-        );
+        frames.push(rgb_frame(&renderer, &target)?);
     }
     write_apng(out, size, &frames).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
 }
@@ -164,6 +157,14 @@ fn text(x: f32, size: (u32, u32), s: &str) -> ScreenText {
         text: s.to_owned(),
         color: [0.1, 0.1, 0.15, 1.0],
     }
+}
+
+/// The frame just rendered into `target`, as RGB bytes (an APNG frame).
+pub(super) fn rgb_frame(renderer: &Renderer, target: &Offscreen) -> Result<Vec<u8>, Messages> {
+    let rgba = target
+        .read(renderer.device(), renderer.queue())
+        .map_err(render_error)?;
+    Ok(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect())
 }
 
 /// Writes RGB `frames` of `size` as an APNG that loops, 30 frames a second.
