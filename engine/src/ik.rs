@@ -50,10 +50,11 @@ const TINY: f64 = 1e-12;
 #[must_use]
 pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: DVec3) -> TwoBone {
     let (upper, lower) = (mid - root, end - mid);
-    let (a, b) = (upper.length(), lower.length());
+    let (a2, b2) = (upper.length_squared(), lower.length_squared());
+    let (a, b) = (a2.sqrt(), b2.sqrt());
     let to_target = target - root;
-    let distance = to_target.length();
-    if a <= TINY || b <= TINY || distance <= TINY {
+    let d2 = to_target.length_squared();
+    if a <= TINY || b <= TINY || d2 <= TINY * TINY {
         return TwoBone {
             upper: DQuat::IDENTITY,
             lower: DQuat::IDENTITY,
@@ -62,23 +63,37 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
             reached: (end - target).length() <= 1e-9,
         };
     }
-    let u = to_target * distance.recip();
+    // Reachable when |a - b| <= d <= a + b, compared squared: no square
+    // root of d on the common path.
+    let reached = (a - b) * (a - b) <= d2 && d2 <= (a + b) * (a + b);
+    // The leg's line toward the target, `along` times `to_target`, and
+    // its length squared: the target's when reached, else clamped.
+    let (along, e2) = if reached {
+        (1.0, d2)
+    } else {
+        let d = d2.sqrt();
+        let clamped = d.clamp((a - b).abs(), a + b);
+        (clamped / d, clamped * clamped)
+    };
+    let line = to_target * along;
     // The bend direction: the knee's side of the root-target line.
-    let side = |v: DVec3| (v - v.dot(u) * u).try_normalize().filter(|s| s.is_finite());
+    // (A side of rounding noise alone, the knee in line, counts as none.)
+    let side = |v: DVec3| {
+        let w = v - to_target * (v.dot(to_target) / d2);
+        (w.length_squared() > 1e-20 * v.length_squared()).then(|| w.normalize())
+    };
     let v = side(upper)
         .or_else(|| side(pole))
-        .unwrap_or_else(|| perpendicular(u));
-    let (shortest, longest) = ((a - b).abs(), a + b);
-    let d = distance.clamp(shortest, longest);
-    let reached = d == distance;
-    // Law of cosines for the angle at the root between the leg and the knee.
-    let cos = ((a * a + d * d - b * b) / (2.0 * a * d)).clamp(-1.0, 1.0);
-    let sin = (1.0 - cos * cos).max(0.0).sqrt();
-    let new_mid = root + a * (cos * u + sin * v);
-    let new_end = if reached { target } else { root + d * u };
+        .unwrap_or_else(|| perpendicular(to_target));
+    // Law of cosines: the knee stands k·line from the root along the leg's
+    // line and h off it, k = (a² + e² - b²) / 2e², h = √(a² - k²e²).
+    let k = (a2 + e2 - b2) / (2.0 * e2);
+    let h = (a2 - k * k * e2).max(0.0).sqrt();
+    let new_mid = root + line * k + v * h;
+    let new_end = if reached { target } else { root + line };
     // Each bone keeps its length, so the product of the lengths is known.
-    let upper_fix = arc_of_lengths(upper, new_mid - root, a * a);
-    let lower_fix = arc_of_lengths(upper_fix * lower, new_end - new_mid, b * b) * upper_fix;
+    let upper_fix = arc_of_lengths(upper, new_mid - root, a2);
+    let lower_fix = arc_of_lengths(upper_fix * lower, new_end - new_mid, b2) * upper_fix;
     TwoBone {
         upper: upper_fix,
         lower: lower_fix,
