@@ -384,26 +384,22 @@ fn no_adapter_is_a_clear_error_with_status_1() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
+/// Runs `ossos shot ARGS`.
+fn shot(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ossos"))
+        .arg("shot")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 /// A picture larger than the downlevel default texture size (2048), as a
 /// 1440p screen is, renders; one larger than the adapter draws is a clear
 /// error, never a wgpu panic.
 #[test]
 fn large_shots_render_and_too_large_ones_are_refused() {
     let png = std::env::temp_dir().join(format!("ossos-large-{}.png", std::process::id()));
-    let shot = |size: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_ossos"))
-            .args([
-                "shot",
-                "--tick",
-                "1",
-                "--size",
-                size,
-                "--out",
-                &png.display().to_string(),
-            ])
-            .output()
-            .unwrap()
-    };
+    let shot = |size: &str| shot(&["--tick", "1", "--size", size, "--out", &png.display().to_string()]);
     let out = shot("2560x1440");
     assert_eq!(
         out.status.code(),
@@ -431,17 +427,7 @@ fn large_shots_render_and_too_large_ones_are_refused() {
 #[test]
 fn the_climb_is_an_animated_png_of_the_crossing() {
     let png = std::env::temp_dir().join(format!("ossos-climb-{}.png", std::process::id()));
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ossos"))
-        .args([
-            "shot",
-            "--climb",
-            "--size",
-            "96x54",
-            "--out",
-            &png.display().to_string(),
-        ])
-        .output()
-        .unwrap();
+    let out = shot(&["--climb", "--size", "96x54", "--out", &png.display().to_string()]);
     assert_eq!(
         out.status.code(),
         Some(0),

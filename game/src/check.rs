@@ -78,17 +78,11 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write, warn: &mut dyn Write) -> Resu
                     .map_err(|e| e.to_string()),
             )
         } else if file.extension().is_some_and(|e| e == "replay") {
-            Some(sim::replay::load(file).map_err(|e| e.to_string()).and_then(|r| {
-                if r.complete {
-                    Ok(())
-                } else {
-                    Err(format!(
-                        "{}:0: the recording was cut short (it has no end): it holds {} ticks up to its last checkpoint",
-                        file.display(),
-                        r.ticks
-                    ))
-                }
-            }))
+            Some(
+                sim::replay::load(file)
+                    .and_then(|r| sim::replay::complete(file, &r))
+                    .map_err(|e| e.to_string()),
+            )
         } else if is_machine(file) {
             Some(check_machine(file, &mut warnings))
         } else if file.extension().is_some_and(|e| e == "obj") {

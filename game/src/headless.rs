@@ -99,11 +99,8 @@ pub fn replay(
 ) -> Result<i32, Messages> {
     let recorded = replay::load(file).map_err(|e| vec![e.to_string()])?;
     let shown = file.display();
-    if !recorded.complete && !partial {
-        return Err(vec![format!(
-            "{shown}:0: the recording was cut short (it has no end): it holds {} ticks up to its last checkpoint; `--partial` replays them",
-            recorded.ticks
-        )]);
+    if !partial && let Err(e) = replay::complete(file, &recorded) {
+        return Err(vec![format!("{e}; `--partial` replays them")]);
     }
     if window {
         return crate::app::run_window(

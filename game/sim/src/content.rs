@@ -66,9 +66,10 @@ pub struct BodyDef {
     pub points: PathBuf,
     /// The skeleton whose poses drive it, resolved.
     pub skeleton: PathBuf,
-    /// The lines of `body.toml` naming the model, the points and the
-    /// skeleton (where a failure to read one of them is reported).
-    pub lines: [usize; 3],
+    /// The lines of `body.toml` naming the model and the points, where a
+    /// failure to read either is reported when the game loads the mesh
+    /// (the skeleton's is reported here, by [`BodyDef::load`]).
+    pub lines: [usize; 2],
     /// How the skeleton's rotations pass to the body's joints (D6).
     pub retarget: Retarget,
     /// The body's own skeleton (its point file, [`points`](Self::points)).
@@ -125,7 +126,7 @@ impl BodyDef {
             name,
             path: path.to_path_buf(),
             model: dir.join(file.model.get_ref()),
-            lines: [line(&file.model), line(&file.points), line(&file.skeleton)],
+            lines: [line(&file.model), line(&file.points)],
             points,
             skeleton,
             retarget,

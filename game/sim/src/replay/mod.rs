@@ -123,6 +123,23 @@ impl Recorder {
     }
 }
 
+/// `replay`, read from `path`, if it holds its end; a recording cut short
+/// (killed before its end, [`Replay::complete`] false) is an error at line 0
+/// saying how many ticks it holds up to its last checkpoint.
+pub fn complete(path: &Path, replay: &Replay) -> Result<(), FileError> {
+    if replay.complete {
+        return Ok(());
+    }
+    Err(FileError::new(
+        path.display().to_string(),
+        0,
+        format!(
+            "the recording was cut short (it has no end): it holds {} ticks up to its last checkpoint",
+            replay.ticks
+        ),
+    ))
+}
+
 /// A recording written to its file as it runs: the header at once, each
 /// block of [`HASH_EVERY`] ticks written and flushed as its checkpoint is
 /// taken, the end and the checksum by [`finish`](Self::finish). A run
