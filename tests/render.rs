@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use engine::animate::Figure;
 use engine::render::{
-    Camera, DrawCharacter, FrameDesc, Offscreen, Renderer, SkeletonLines, device, instance,
+    Camera, DrawCharacter, FrameDesc, Look, Offscreen, Renderer, SkeletonLines, device, instance,
 };
 use game::app::Loaded;
 use glam::Vec3;
@@ -79,7 +79,7 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
         body: b,
         palette: &fig.matrices,
         visible: &fig.visible,
-        highlight: false,
+        look: Look::default(),
         cpu_skinned: cpu.then_some(&fig.skinned),
     }];
     let skeletons = [SkeletonLines {
@@ -95,6 +95,7 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
         skeletons: if overlay { &skeletons } else { &[] },
         labels: &[],
         texts: &[],
+        marker: None,
     };
     rig.renderer.render(&frame, &rig.target.view);
     rig.target

@@ -3,8 +3,13 @@
 //! virtual X server). It opens the window, presents frames for 240 ticks,
 //! resizes it half-way (`OSSOS_SMOKE`) from 1280x720 to 800x500, and must
 //! close cleanly with status 0, its log saying that the surface took the
-//! new size and that frames were presented at it. Needs `xvfb-run`
-//! (package xvfb) and a Vulkan or GL driver.
+//! new size and that frames were presented at it. Then, as a player would
+//! (`tests/window_menu.sh`, keys sent by xdotool): Esc opens the pause menu
+//! and Esc closes it; another window covering the game makes it stop
+//! drawing and sleep (under 5 % of a core); uncovered it draws again; Esc,
+//! Down, Enter takes the menu's Quit (status 0); and in a second run Ctrl+Q
+//! quits (status 0). Needs `xvfb-run` (package xvfb), `xdotool` and a
+//! Vulkan or GL driver.
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -68,5 +73,68 @@ fn main() {
          presented at it), closed in {:.1} s",
         started.elapsed().as_secs_f32()
     );
-    println!("1 passed, 0 failed");
+    menu_cover_and_quit();
+    println!("2 passed, 0 failed");
+}
+
+/// The second part: `tests/window_menu.sh` under its own virtual X server.
+fn menu_cover_and_quit() {
+    let started = Instant::now();
+    let log_path = std::env::temp_dir().join(format!("ossos-menu-{}.log", std::process::id()));
+    std::fs::write(&log_path, "").expect("a log file in the temporary folder");
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/window_menu.sh");
+    let mut child = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24", "bash", script])
+        .env("OSSOS", env!("CARGO_BIN_EXE_ossos"))
+        .env("LOG", &log_path)
+        .env(
+            "RUST_LOG",
+            "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info",
+        )
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("xvfb-run runs the menu script");
+    let deadline = Instant::now() + Duration::from_secs(180);
+    while child.try_wait().expect("waiting for the script").is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("the menu script did not end within 180 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let mut out = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().expect("piped"), &mut out)
+        .expect("the script's output");
+    let log = std::fs::read_to_string(&log_path).expect("the game's log");
+    let _ = std::fs::remove_file(&log_path);
+    let context = format!("script said:\n{out}\ngame's log:\n{log}");
+    let statuses: Vec<&str> = out.lines().filter(|l| l.starts_with("status ")).collect();
+    assert_eq!(statuses, ["status 0", "status 0"], "{context}");
+    for line in [
+        "pause menu opened",
+        "pause menu closed: resume",
+        "window hidden (Covered): drawing and ticks stop",
+        "window shown (Covered no more): drawing again",
+        "quit from the pause menu",
+        "quit by Ctrl+Q",
+    ] {
+        assert!(log.contains(line), "no '{line}' in the log; {context}");
+    }
+    let cpu: u32 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("cpu covered "))
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no cpu line; {context}"));
+    // Clock ticks (1/100 s) in 3 s: under 5 % of a core is under 15.
+    assert!(
+        cpu < 15,
+        "covered, the game used {cpu} of 300 clock ticks; {context}"
+    );
+    println!(
+        "window menu test: menu opened and closed, covered it slept ({cpu} of 300 clock ticks in 3 s), \
+         quit from the menu and by Ctrl+Q, in {:.1} s",
+        started.elapsed().as_secs_f32()
+    );
 }

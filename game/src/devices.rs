@@ -97,7 +97,7 @@ R              next armour
 I              linear (the paper's) / smooth in-betweens
 F              planted feet on / off
 Tab / F3       debug overlay (over, instead of meshes, off)
-P / Esc        pause
+P / Esc        pause menu (resume, quit)
 Ctrl+Q         quit
 F1             this help";
 

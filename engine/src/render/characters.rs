@@ -43,6 +43,7 @@ pub(super) fn pipeline(layouts: &Layouts, pipelines: &Pipelines) -> wgpu::Render
         buffers: &vertex_buffer(),
         topology: wgpu::PrimitiveTopology::TriangleList,
         depth: depth::state(true, wgpu::CompareFunction::Less),
+        blend: false,
     })
 }
 

@@ -36,11 +36,36 @@ pub struct DrawCharacter<'a> {
     pub palette: &'a [Affine3A],
     /// Which of the body's parts show.
     pub visible: &'a [bool],
-    /// Tint it (the player).
-    pub highlight: bool,
+    /// How it looks beyond its colours: tinted, faded, flashing.
+    pub look: Look,
     /// Already skinned on the CPU: draw these vertices (the body's rigid
     /// vertices, posed) instead of skinning on the GPU.
     pub cpu_skinned: Option<&'a Skinned>,
+}
+
+/// How a drawn character looks beyond its own colours.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Look {
+    /// Tinted gold (the player).
+    pub highlight: bool,
+    /// Dithered to half its pixels (a character between the camera and the
+    /// player, which the player shows through).
+    pub faded: bool,
+    /// A flash over its colours, fading: what struck it and how much of the
+    /// flash is left, 0 to 1.
+    pub flash: Option<(Flash, f32)>,
+    /// It is floor (the terrain): the ground ring around
+    /// [`FrameDesc::marker`] shows on it as on the ground.
+    pub floor: bool,
+}
+
+/// What a flash says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flash {
+    /// A blow landed on it: red.
+    Hit,
+    /// It blocked a blow: white.
+    Block,
 }
 
 /// A skeleton for the overlay: joint positions and parents.
@@ -69,8 +94,10 @@ pub struct FrameDesc<'a> {
     pub skeletons: &'a [SkeletonLines<'a>],
     /// Text placed over world points (above characters).
     pub labels: &'a [Label],
-    /// Text at screen positions.
+    /// Text at screen positions, each on a dark backing.
     pub texts: &'a [ScreenText],
+    /// A ring on the ground around this point (under the player's feet).
+    pub marker: Option<Vec3>,
 }
 
 /// What a frame cost, for the benchmark.

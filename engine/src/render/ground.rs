@@ -19,6 +19,7 @@ impl Ground {
                 buffers: &[],
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 depth: depth::state(true, wgpu::CompareFunction::Less),
+                blend: false,
             }),
         }
     }

@@ -28,6 +28,7 @@ mod frame;
 mod gpu;
 mod ground;
 mod overlay;
+mod panel;
 mod pipeline;
 mod record;
 mod scene;
@@ -36,11 +37,11 @@ mod text;
 
 use crate::model::Model;
 
-pub use frame::{Camera, DrawCharacter, FrameDesc, FrameStats, SkeletonLines};
+pub use frame::{Camera, DrawCharacter, Flash, FrameDesc, FrameStats, Look, SkeletonLines};
 pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, device, instance, write_png};
 pub use overlay::LineVertex;
 pub use shadow::SHADOW_SIZE;
-pub use text::{Label, ScreenText};
+pub use text::{Label, LabelBox, ScreenText, place_labels, text_size};
 /// The wgpu this renderer is built on, for windows the game creates.
 pub use wgpu;
 
@@ -58,6 +59,7 @@ pub struct Renderer {
     body_pipeline: wgpu::RenderPipeline,
     ground: ground::Ground,
     overlay: overlay::Overlay,
+    panels: panel::Panels,
     text: text::Text,
 }
 
@@ -85,6 +87,7 @@ impl Renderer {
         let body_pipeline = characters::pipeline(&layouts, &pipelines);
         let ground = ground::Ground::new(&layouts, &pipelines);
         let overlay = overlay::Overlay::new(&device, &layouts, &pipelines);
+        let panels = panel::Panels::new(&device, &layouts, &pipelines);
         let depth = depth::DepthTarget::new(&device, width, height);
         let text = text::Text::new(&device, width, height, format);
         Renderer {
@@ -97,6 +100,7 @@ impl Renderer {
             body_pipeline,
             ground,
             overlay,
+            panels,
             text,
         }
     }

@@ -38,6 +38,7 @@ impl Overlay {
                 buffers: &pipeline::vertex_buffer::<LineVertex>(&LINE_ATTRIBUTES),
                 topology: wgpu::PrimitiveTopology::LineList,
                 depth: depth::state(false, wgpu::CompareFunction::Always),
+                blend: false,
             }),
             lines: GrowBuffer::new(
                 device,

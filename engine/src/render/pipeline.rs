@@ -62,14 +62,16 @@ pub(super) struct PipelineDesc<'a> {
     pub(super) buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
     pub(super) topology: wgpu::PrimitiveTopology,
     pub(super) depth: wgpu::DepthStencilState,
+    /// Alpha-blended over what is drawn (else opaque).
+    pub(super) blend: bool,
 }
 
 /// Builds pipelines from `scene.wgsl` drawing into one colour format,
-/// unblended, both faces.
+/// both faces.
 pub(super) struct Pipelines {
     device: wgpu::Device,
     shader: wgpu::ShaderModule,
-    color: [Option<wgpu::ColorTargetState>; 1],
+    format: wgpu::TextureFormat,
 }
 
 impl Pipelines {
@@ -82,15 +84,16 @@ impl Pipelines {
         Pipelines {
             device: device.clone(),
             shader,
-            color: [Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
+            format,
         }
     }
 
     pub(super) fn build(&self, desc: PipelineDesc<'_>) -> wgpu::RenderPipeline {
+        let color = [Some(wgpu::ColorTargetState {
+            format: self.format,
+            blend: desc.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
         self.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(desc.label),
@@ -112,7 +115,7 @@ impl Pipelines {
                     module: &self.shader,
                     entry_point: Some(fs),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &self.color,
+                    targets: &color,
                 }),
                 multiview_mask: None,
                 cache: None,

@@ -1,6 +1,6 @@
 //! Recording a frame: the uploads (globals, palettes, instances, lines,
-//! text), then the shadow pass and the main pass (ground, characters,
-//! overlay, text).
+//! text and its backings), then the shadow pass and the main pass (ground,
+//! characters, overlay, backings, text).
 
 use super::Renderer;
 use super::characters::{self, DrawPlan};
@@ -32,17 +32,27 @@ impl Renderer {
                 .upload(&self.device, &self.queue, frame, view_proj, &order, max_joints);
         let plan = DrawPlan::new(&self.device, &self.bodies, frame, &order);
         stats.upload_bytes += self.overlay.upload(&self.device, &self.queue, frame.skeletons);
-        self.text
-            .queue(&self.device, &self.queue, frame, view_proj, (width, height));
+        self.text.queue(
+            &self.device,
+            &self.queue,
+            frame,
+            view_proj,
+            (width, height),
+            &mut self.panels.rects,
+        );
+        stats.upload_bytes += self.panels.upload(&self.device, &self.queue, (width, height));
 
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        if frame.meshes {
-            stats.draw_calls += self
-                .shadow
-                .record(&mut enc, &self.scene.group, &plan, &self.bodies);
-        }
+        // Without meshes the shadow map is only cleared: no shadow of a
+        // mesh that is not drawn.
+        stats.draw_calls += self.shadow.record(
+            &mut enc,
+            &self.scene.group,
+            frame.meshes.then_some(&plan),
+            &self.bodies,
+        );
         stats.draw_calls += self.main_pass(&mut enc, frame, target, &plan);
         self.queue.submit([enc.finish()]);
         stats
@@ -82,6 +92,7 @@ impl Renderer {
             draw_calls += plan.draw(&mut pass, &self.bodies);
         }
         draw_calls += self.overlay.draw(&mut pass);
+        draw_calls += self.panels.draw(&mut pass);
         draw_calls + self.text.draw(&mut pass)
     }
 }

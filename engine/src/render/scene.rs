@@ -7,7 +7,7 @@ use glam::{Affine3A, Mat4, Vec4};
 
 use super::MAX_PARTS;
 use super::buffers::{self, GrowBuffer};
-use super::frame::{DrawCharacter, FrameDesc};
+use super::frame::{DrawCharacter, Flash, FrameDesc, Look};
 use super::shadow;
 
 #[repr(C)]
@@ -17,6 +17,8 @@ struct Globals {
     light_view_proj: [[f32; 4]; 4],
     light_dir: [f32; 4],
     eye: [f32; 4],
+    /// xyz: the ground ring's centre; w: 1 to draw it, 0 not.
+    marker: [f32; 4],
 }
 
 #[repr(C)]
@@ -25,7 +27,8 @@ struct Instance {
     palette_base: u32,
     mask_lo: u32,
     mask_hi: u32,
-    highlight: u32,
+    /// [`look_flags`].
+    flags: u32,
 }
 
 type Matrix = [[f32; 4]; 4];
@@ -39,6 +42,7 @@ impl Globals {
             light_view_proj: shadow::light_view_proj(light, focus, half).to_cols_array_2d(),
             light_dir: Vec4::from((light, 0.32)).to_array(),
             eye: Vec4::from((frame.camera.eye, 1.0)).to_array(),
+            marker: frame.marker.map_or([0.0; 4], |m| Vec4::from((m, 1.0)).to_array()),
         }
     }
 }
@@ -67,9 +71,21 @@ impl Instance {
             palette_base,
             mask_lo: lo,
             mask_hi: hi,
-            highlight: u32::from(c.highlight),
+            flags: look_flags(&c.look),
         }
     }
+}
+
+/// A look as the shader reads it: bit 0 the tint, bit 1 faded, bit 2 a
+/// block's flash (else a hit's), bit 3 floor, bits 8 to 15 how much flash
+/// is left (0 to 255).
+fn look_flags(look: &Look) -> u32 {
+    let mut flags = u32::from(look.highlight) | u32::from(look.faded) << 1 | u32::from(look.floor) << 3;
+    if let Some((kind, left)) = look.flash {
+        flags |= u32::from(kind == Flash::Block) << 2;
+        flags |= ((left.clamp(0.0, 1.0) * 255.0).round() as u32) << 8;
+    }
+    flags
 }
 
 fn mat(m: &Affine3A) -> Matrix {
@@ -223,4 +239,36 @@ fn bind_group(
             },
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn looks_pack_into_the_shaders_bits() {
+        assert_eq!(look_flags(&Look::default()), 0);
+        let tinted = Look {
+            highlight: true,
+            faded: true,
+            flash: None,
+            floor: true,
+        };
+        assert_eq!(look_flags(&tinted), 0b1011);
+        let hit = Look {
+            flash: Some((Flash::Hit, 1.0)),
+            ..Look::default()
+        };
+        assert_eq!(look_flags(&hit), 255 << 8);
+        let block = Look {
+            flash: Some((Flash::Block, 0.5)),
+            ..Look::default()
+        };
+        assert_eq!(look_flags(&block), 0b100 | 128 << 8);
+        let over = Look {
+            flash: Some((Flash::Hit, 7.0)),
+            ..Look::default()
+        };
+        assert_eq!(look_flags(&over) >> 8, 255, "clamped");
+    }
 }

@@ -8,6 +8,8 @@ struct Globals {
     // xyz: direction the light travels (unit); w: ambient.
     light_dir: vec4<f32>,
     eye: vec4<f32>,
+    // xyz: the ground ring's centre (the player's feet); w: 1 shown, 0 not.
+    marker: vec4<f32>,
 };
 
 // One drawn character: where its palette starts, which parts show.
@@ -15,7 +17,9 @@ struct Instance {
     palette_base: u32,
     mask_lo: u32,
     mask_hi: u32,
-    highlight: u32,
+    // Bit 0 tinted, 1 faded, 2 a block's flash (else a hit's), 3 floor (the
+    // ground ring shows on it); bits 8-15 how much flash is left, of 255.
+    flags: u32,
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
@@ -38,6 +42,7 @@ struct VertexOut {
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) color: vec3<f32>,
+    @location(3) @interpolate(flat) flags: u32,
 };
 
 fn visible(inst: Instance, part: u32) -> bool {
@@ -73,6 +78,7 @@ fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
         out.world = vec3<f32>(0.0);
         out.normal = vec3<f32>(0.0, 1.0, 0.0);
         out.color = vec3<f32>(0.0);
+        out.flags = 0u;
         return out;
     }
     let m = skin_matrix(inst, v);
@@ -81,10 +87,16 @@ fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
     out.world = world;
     out.normal = normalize((m * vec4<f32>(v.normal, 0.0)).xyz);
     var color = v.color;
-    if inst.highlight == 1u {
-        color = mix(color, vec3<f32>(1.0, 0.85, 0.3), 0.25);
+    if (inst.flags & 1u) == 1u {
+        color = mix(color, vec3<f32>(1.0, 0.78, 0.2), 0.5);
+    }
+    let flash = f32((inst.flags >> 8u) & 255u) / 255.0;
+    if flash > 0.0 {
+        let hue = select(vec3<f32>(1.0, 0.12, 0.08), vec3<f32>(0.92, 0.96, 1.0), (inst.flags & 4u) == 4u);
+        color = mix(color, hue, 0.75 * flash);
     }
     out.color = color;
+    out.flags = inst.flags;
     return out;
 }
 
@@ -137,9 +149,28 @@ fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     return shade_lit(color, normal, lit(world, normal));
 }
 
+// The ring around the player's feet: `color` with a gold band 0.55 to
+// 0.68 m from the marker on surfaces near its height.
+fn ring(color: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
+    if g.marker.w == 0.0 || abs(world.y - g.marker.y) > 0.2 {
+        return color;
+    }
+    let d = length(world.xz - g.marker.xz);
+    let band = smoothstep(0.5, 0.56, d) * (1.0 - smoothstep(0.64, 0.7, d));
+    return mix(color, vec3<f32>(1.0, 0.8, 0.25), 0.8 * band);
+}
+
 @fragment
 fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(shade(in.color, in.world, normalize(in.normal)), 1.0);
+    // Faded: every other pixel, in a checkerboard, shows what is behind.
+    if (in.flags & 2u) == 2u && ((u32(in.clip.x) + u32(in.clip.y)) & 1u) == 0u {
+        discard;
+    }
+    var color = shade(in.color, in.world, normalize(in.normal));
+    if (in.flags & 8u) == 8u {
+        color = ring(color, in.world);
+    }
+    return vec4<f32>(color, 1.0);
 }
 
 // The ground: a large square at y = 0, tiles of 1 m with darker 5 m lines.
@@ -174,7 +205,15 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let d = length(in.world.xz - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
     let sky = vec3<f32>(0.52, 0.68, 0.86);
-    let shaded = shade_lit(color, vec3<f32>(0.0, 1.0, 0.0), lit_nearest(in.world));
+    // Near the eye the shadow's edge is filtered (no stair steps where a
+    // texel covers several pixels); farther, one texel fetched is enough.
+    var light = 1.0;
+    if d < 14.0 {
+        light = lit(in.world, vec3<f32>(0.0, 1.0, 0.0));
+    } else {
+        light = lit_nearest(in.world);
+    }
+    let shaded = ring(shade_lit(color, vec3<f32>(0.0, 1.0, 0.0), light), in.world);
     return vec4<f32>(mix(shaded, sky, fog), 1.0);
 }
 
@@ -200,4 +239,28 @@ fn vs_line(v: LineIn) -> LineOut {
 @fragment
 fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     return vec4<f32>(in.color, 1.0);
+}
+
+// Backings: translucent rectangles behind the text, given in clip space.
+struct PanelIn {
+    @location(0) position: vec2<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+struct PanelOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+@vertex
+fn vs_panel(v: PanelIn) -> PanelOut {
+    var out: PanelOut;
+    out.clip = vec4<f32>(v.position, 0.0, 1.0);
+    out.color = v.color;
+    return out;
+}
+
+@fragment
+fn fs_panel(in: PanelOut) -> @location(0) vec4<f32> {
+    return in.color;
 }

@@ -90,6 +90,7 @@ impl ShadowMap {
             buffers: &characters::vertex_buffer(),
             topology: wgpu::PrimitiveTopology::TriangleList,
             depth: depth::state(true, wgpu::CompareFunction::Less),
+            blend: false,
         });
         ShadowMap {
             view,
@@ -98,13 +99,14 @@ impl ShadowMap {
         }
     }
 
-    /// Records the shadow pass: the characters' depth seen from the light.
-    /// Returns the draw calls.
+    /// Records the shadow pass: the characters' depth seen from the light
+    /// (without a `plan`, the map is only cleared: nothing casts a
+    /// shadow). Returns the draw calls.
     pub(super) fn record(
         &self,
         enc: &mut wgpu::CommandEncoder,
         scene_group: &wgpu::BindGroup,
-        plan: &DrawPlan,
+        plan: Option<&DrawPlan>,
         bodies: &[GpuBody],
     ) -> usize {
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -115,6 +117,7 @@ impl ShadowMap {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        let Some(plan) = plan else { return 0 };
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, scene_group, &[]);
         plan.draw(&mut pass, bodies)

@@ -7,11 +7,13 @@
 use engine::render::Camera;
 use glam::Vec3;
 
-/// The pitch at start, radians above the horizon (the classic view: the
-/// eye 0.55 of the way up for each metre back).
+/// The pitch at start, radians above the horizon (the eye 0.55 of the way
+/// up for each metre back).
 pub const START_PITCH: f32 = 0.503;
-/// The distance at start, metres from the player's feet.
-pub const START_DISTANCE: f32 = 8.56;
+/// The distance at start, metres from the player's feet: near enough that
+/// the knight stands a quarter of the screen's height (the view of the
+/// first frame; the wheel takes it back out).
+pub const START_DISTANCE: f32 = 6.4;
 /// The lowest and highest pitch, radians.
 pub const PITCH: (f32, f32) = (0.06, 1.35);
 /// The nearest and farthest distance, metres.
@@ -96,11 +98,13 @@ mod tests {
     }
 
     #[test]
-    fn the_start_is_the_classic_view() {
+    fn the_start_looks_down_over_the_players_shoulder() {
         let c = Orbit::default().camera(Vec3::ZERO, 0.0, |_, _| 0.0);
-        assert!((c.eye - Vec3::new(0.0, 4.125, -7.5)).length() < 0.01, "{}", c.eye);
+        let back = START_DISTANCE * START_PITCH.cos();
+        assert!((c.eye - Vec3::new(0.0, START_DISTANCE * START_PITCH.sin(), -back)).length() < 1e-4);
+        assert!((c.eye.y / back - 0.55).abs() < 0.01, "{}", c.eye);
         assert!(
-            (c.target - Vec3::new(0.0, 1.0, 2.0)).length() < 0.01,
+            (c.target - Vec3::new(0.0, 1.0, back * 2.0 / 7.5)).length() < 1e-4,
             "{}",
             c.target
         );

@@ -16,13 +16,18 @@ pub struct Hud<'a, N: Iterator<Item = &'a str>> {
     pub smooth: bool,
     /// Whether feet are planted (D10).
     pub feet: bool,
-    /// Whether the simulation is paused.
-    pub paused: bool,
+    /// The pause menu's text, while it is open.
+    pub menu: Option<String>,
+    /// The screen's size, logical pixels (the menu is centred on it).
+    pub screen: (f32, f32),
     /// Notices to show (gamepad connected...), oldest first.
     pub notices: N,
     /// Whether the help shows.
     pub help: bool,
 }
+
+/// The pause menu's text size, pixels.
+const MENU_SIZE: f32 = 26.0;
 
 /// The texts of `h`.
 pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
@@ -39,13 +44,14 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
         ),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
-    if h.paused {
+    if let Some(menu) = h.menu {
+        let (w, ht) = engine::render::text_size(&menu, MENU_SIZE);
         texts.push(ScreenText {
-            x: 12.0,
-            y: 34.0,
-            size: 22.0,
-            text: "paused".to_owned(),
-            color: [1.0, 0.8, 0.3, 1.0],
+            x: ((h.screen.0 - w) * 0.5).max(12.0),
+            y: ((h.screen.1 - ht) * 0.3).max(40.0),
+            size: MENU_SIZE,
+            text: menu,
+            color: [1.0, 0.85, 0.4, 1.0],
         });
     }
     for (k, n) in h.notices.enumerate() {
@@ -80,7 +86,8 @@ mod tests {
             tick: 42,
             smooth: true,
             feet: true,
-            paused: false,
+            menu: None,
+            screen: (1280.0, 720.0),
             notices: std::iter::empty(),
             help: false,
         });
@@ -94,14 +101,16 @@ mod tests {
             tick: 1,
             smooth: false,
             feet: false,
-            paused: true,
+            menu: Some("PAUSED\n\n> Resume".to_owned()),
+            screen: (1280.0, 720.0),
             notices: ["gamepad connected", "gamepad disconnected"].into_iter(),
             help: true,
         });
         let texts: Vec<&str> = all.iter().map(|t| t.text.as_str()).collect();
         assert!(texts[0].contains("linear, the paper's"));
         assert!(texts[0].contains("feet: as animated"));
-        assert_eq!(texts[1], "paused");
+        assert!(texts[1].starts_with("PAUSED"));
+        assert!(all[1].x > 500.0 && all[1].y > 150.0, "the menu is in the middle");
         assert_eq!(&texts[2..4], ["gamepad connected", "gamepad disconnected"]);
         assert!(texts[4].starts_with(KEY_HELP));
         // Notices stack downwards, one line apart.

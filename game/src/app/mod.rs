@@ -1,13 +1,14 @@
 //! The demo as a player sees it: start-up (`loading`), the snapshot the
 //! renderer reads (`snapshot`), the presenter that poses it on the engine's
-//! fast path (`presenter`), the heads-up texts (`hud`), the window loop
-//! (`window`) and headless pictures (`shot`, and the walk cycle, linear
+//! fast path (`presenter`), the heads-up texts (`hud`), the pause menu
+//! (`menu`), the window loop (`window`) and headless pictures (`shot`, and the walk cycle, linear
 //! beside smooth, `walk`).
 
 mod camera;
 mod climb;
 mod hud;
 mod loading;
+mod menu;
 mod presenter;
 mod shot;
 mod snapshot;

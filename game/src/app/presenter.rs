@@ -7,7 +7,7 @@
 //! [`LocalToModel`]: engine::animate::LocalToModel
 
 use engine::animate::{Body, Figure};
-use engine::render::{Camera, DrawCharacter, FrameDesc, Label, ScreenText, SkeletonLines};
+use engine::render::{Camera, DrawCharacter, FrameDesc, Label, Look, ScreenText, SkeletonLines};
 use glam::{Affine3A, Quat, Vec3};
 use sim::world::{ARMOURS, WEAPONS};
 
@@ -136,12 +136,26 @@ impl Presenter {
     ) -> FrameDesc<'a> {
         draws.clear();
         skeletons.clear();
+        let player = cur
+            .characters
+            .first()
+            .filter(|c| c.player)
+            .map(|_| &self.joints[0]);
         for (i, c) in cur.characters.iter().enumerate() {
+            let faded = match player {
+                Some(p) if i > 0 => occludes(camera.eye, p, &self.joints[i]),
+                _ => false,
+            };
             draws.push(DrawCharacter {
                 body: c.body,
                 palette: &self.palettes[i],
                 visible: &self.figures[i].visible,
-                highlight: c.player,
+                look: Look {
+                    highlight: c.player,
+                    faded,
+                    flash: c.flash,
+                    floor: false,
+                },
                 cpu_skinned: None,
             });
             if overlay {
@@ -162,7 +176,10 @@ impl Presenter {
             body: self.terrain,
             palette: &STILL,
             visible: &SHOWN,
-            highlight: false,
+            look: Look {
+                floor: true,
+                ..Look::default()
+            },
             cpu_skinned: None,
         });
         let focus = cur.characters.first().map_or(Vec3::ZERO, |c| c.position);
@@ -175,8 +192,39 @@ impl Presenter {
             skeletons,
             labels: if overlay { &self.labels } else { &[] },
             texts,
+            marker: cur.characters.first().filter(|c| c.player).map(|c| c.position),
         }
     }
+}
+
+/// How near to the line of sight a joint may come, metres, before its
+/// character counts as in the way.
+const SIGHT_CLEARANCE: f32 = 0.3;
+
+/// Whether a character with these `joints` stands between `eye` and the
+/// player (whose joints are `player`): one of its joints within
+/// [`SIGHT_CLEARANCE`] of the line from the eye to the player's hip (the
+/// first joint) or to the player's highest joint, short of the player.
+/// Such a character is drawn faded, so the player shows through it.
+#[must_use]
+pub fn occludes(eye: Vec3, player: &[Vec3], joints: &[Vec3]) -> bool {
+    let Some(&hip) = player.first() else {
+        return false;
+    };
+    let top = player
+        .iter()
+        .copied()
+        .fold(hip, |a, b| if b.y > a.y { b } else { a });
+    [hip, top].iter().any(|&target| {
+        let line = target - eye;
+        let len2 = line.length_squared();
+        len2 > 1e-6
+            && joints.iter().any(|&j| {
+                let t = (j - eye).dot(line) / len2;
+                (0.0..0.95).contains(&t)
+                    && (eye + line * t).distance_squared(j) < SIGHT_CLEARANCE * SIGHT_CLEARANCE
+            })
+    })
 }
 
 /// The follow camera: behind the player, `yaw` radians about +Y.

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use engine::animate::{Body, Figure};
 use engine::render::{
-    Camera, DrawCharacter, FrameDesc, Offscreen, Renderer, ScreenText, device, instance, write_png,
+    Camera, DrawCharacter, FrameDesc, Look, Offscreen, Renderer, ScreenText, device, instance, write_png,
 };
 use glam::Vec3;
 use sim::input::TickInput;
@@ -117,7 +117,7 @@ pub fn contact_sheet(assets: &Path, out: &Path, cell: u32) -> Result<(), Message
                     body: b,
                     palette: &fig.matrices,
                     visible: &fig.visible,
-                    highlight: false,
+                    look: Look::default(),
                     cpu_skinned: None,
                 }];
                 let frame = FrameDesc {
@@ -129,6 +129,7 @@ pub fn contact_sheet(assets: &Path, out: &Path, cell: u32) -> Result<(), Message
                     skeletons: &[],
                     labels: &[],
                     texts: &[],
+                    marker: None,
                 };
                 renderer.render(&frame, &target.view);
                 let pixels = target

@@ -2,6 +2,7 @@
 //! out of the simulation and never written back. Rotations are already
 //! retargeted to each body's joints (D6) and in f32, the fast path's form.
 
+use engine::render::Flash;
 use glam::{Quat, Vec3};
 use sim::{Content, World};
 
@@ -19,6 +20,8 @@ pub(super) struct CharacterShot {
     /// The points its feet are held at (D10): each ankle's and toe's lock,
     /// while it holds more than half.
     pub(super) contacts: [Option<Vec3>; 4],
+    /// The flash of a blow it took or blocked, and how much is left.
+    pub(super) flash: Option<(Flash, f32)>,
 }
 
 /// A snapshot of the simulation at one tick: copied out of the world, read

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use engine::animate::Figure;
-use engine::render::{Camera, DrawCharacter, FrameDesc, Offscreen, Renderer, ScreenText};
+use engine::render::{Camera, DrawCharacter, FrameDesc, Look, Offscreen, Renderer, ScreenText};
 use engine::{Retarget, Transition};
 use glam::{Affine3A, DQuat, Vec3};
 use sim::machine::Interp;
@@ -102,7 +102,7 @@ pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Mes
                 body: b,
                 palette: &palettes[k],
                 visible: &figures[k].visible,
-                highlight: false,
+                look: Look::default(),
                 cpu_skinned: None,
             })
             .collect();
@@ -115,6 +115,7 @@ pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Mes
             skeletons: &[],
             labels: &[],
             texts: &texts,
+            marker: None,
         };
         renderer.render(&frame, &target.view);
         frames.push(rgb_frame(&renderer, &target)?);

@@ -16,16 +16,28 @@ use sim::world::TICK_HZ;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
 use winit::window::{Window, WindowId};
 
 use super::camera::Orbit;
 use super::hud::{Hud, hud};
 use super::loading::{Loaded, render_error};
+use super::menu::{Choice, Menu, MenuInput};
 use super::presenter::Presenter;
 use super::snapshot::Snapshot;
 use crate::devices::{from_gilrs, key_button, key_direction};
 use crate::output::Messages;
+
+/// Why a window draws nothing (bits of [`App::hidden`]).
+#[derive(Debug, Clone, Copy)]
+enum Hidden {
+    /// Another window covers it entirely.
+    Covered = 1,
+    /// Minimised (iconified).
+    Minimised = 2,
+    /// Its surface has no pixels.
+    ZeroSize = 4,
+}
 
 struct Gpu {
     window: Arc<Window>,
@@ -47,7 +59,23 @@ struct App {
     error: Option<Messages>,
     last: Instant,
     accumulator: f64,
-    paused: bool,
+    /// The pause menu, while it is open (the simulation is paused).
+    menu: Option<Menu>,
+    /// Direction keys held, in the order pressed.
+    held: Vec<KeyCode>,
+    modifiers: ModifiersState,
+    /// The left stick's last menu step (-1, 0, 1): one step per push.
+    stick_step: i8,
+    /// Leave at the next turn of the loop (the menu's Quit).
+    quit: bool,
+    /// Why the window is hidden, if it is: covered, minimised, of zero
+    /// size ([`Hidden`]'s bits). Hidden, nothing is drawn, no tick runs, and
+    /// the loop wakes ten times a second (devices, window events).
+    hidden: u8,
+    /// When the window's minimised state was last asked.
+    hidden_asked: Instant,
+    /// When `run_window` was called; the first frame's time is logged.
+    started: Option<Instant>,
     /// Debug overlay: 0 off, 1 skeletons and labels over the meshes, 2
     /// skeletons and labels instead of the meshes.
     overlay: u8,
@@ -104,10 +132,47 @@ impl App {
         self.cur.capture(&self.world, &self.loaded.content);
     }
 
+    /// One action of a device. While the menu is open, presses choose in
+    /// it and reach nothing else (releases and sticks still reach the
+    /// controls, so nothing stays held).
     fn handle(&mut self, action: Action) {
+        if let Some(menu) = &mut self.menu {
+            let input = match action {
+                Action::Button(Button::Interp, true) => Some(MenuInput::Up),
+                Action::Button(Button::Feet, true) => Some(MenuInput::Down),
+                Action::Button(Button::Attack, true) => Some(MenuInput::Take),
+                Action::Button(Button::Pause | Button::Block, true) => Some(MenuInput::Back),
+                Action::MoveY(y) => {
+                    let step = if y > 0.5 {
+                        1
+                    } else if y < -0.5 {
+                        -1
+                    } else {
+                        0
+                    };
+                    let fresh = step != self.stick_step;
+                    self.stick_step = step;
+                    self.controls.apply(action);
+                    match step {
+                        1 if fresh => Some(MenuInput::Up),
+                        -1 if fresh => Some(MenuInput::Down),
+                        _ => None,
+                    }
+                }
+                Action::Button(_, true) => None,
+                other => {
+                    self.controls.apply(other);
+                    None
+                }
+            };
+            if let Some(choice) = input.and_then(|i| menu.input(i)) {
+                self.take(choice);
+            }
+            return;
+        }
         if let Some(toggle) = self.controls.apply(action) {
             match toggle {
-                Action::Button(Button::Pause, _) => self.paused = !self.paused,
+                Action::Button(Button::Pause, _) => self.open_menu(),
                 Action::Button(Button::Overlay, _) => self.overlay = (self.overlay + 1) % 3,
                 Action::Button(Button::Help, _) => self.help = !self.help,
                 Action::Button(Button::ZoomIn, _) => self.orbit.zoom_by(1.0),
@@ -127,12 +192,111 @@ impl App {
         }
     }
 
+    fn open_menu(&mut self) {
+        log::info!("pause menu opened");
+        self.menu = Some(Menu::default());
+    }
+
+    fn take(&mut self, choice: Choice) {
+        match choice {
+            Choice::Resume => {
+                log::info!("pause menu closed: resume");
+                self.menu = None;
+                self.last = Instant::now();
+            }
+            Choice::Quit => {
+                log::info!("quit from the pause menu");
+                self.quit = true;
+            }
+        }
+    }
+
+    /// Sets or clears one reason the window is hidden (see
+    /// [`App::hidden`]).
+    fn set_hidden(&mut self, why: Hidden, on: bool) {
+        let was = self.hidden;
+        let bit = why as u8;
+        self.hidden = if on { was | bit } else { was & !bit };
+        if (was == 0) == (self.hidden == 0) {
+            return;
+        }
+        if on {
+            log::info!("window hidden ({why:?}): drawing and ticks stop");
+        } else {
+            log::info!("window shown ({why:?} no more): drawing again");
+            // No catching up on the time hidden.
+            self.last = Instant::now();
+            if let Some(g) = &self.gpu {
+                g.window.request_redraw();
+            }
+        }
+    }
+
+    /// The direction keys held, as the controls' sum.
+    fn held_keys(&self) -> (i8, i8) {
+        let (x, y) = self
+            .held
+            .iter()
+            .filter_map(|&k| key_direction(k))
+            .fold((0i8, 0i8), |(x, y), (dx, dy)| (x + dx, y + dy));
+        (x.clamp(-1, 1), y.clamp(-1, 1))
+    }
+
+    fn key(&mut self, code: KeyCode, down: bool, repeat: bool) {
+        let command = self.modifiers.control_key() || self.modifiers.super_key();
+        if code == KeyCode::KeyQ && down && command {
+            // Ctrl+Q (Cmd+Q on a Mac) quits, menu or not.
+            log::info!(
+                "quit by {}+Q",
+                if self.modifiers.super_key() { "Cmd" } else { "Ctrl" }
+            );
+            self.quit = true;
+            return;
+        }
+        if matches!(code, KeyCode::ControlLeft | KeyCode::ControlRight) {
+            self.controls.run = down;
+            return;
+        }
+        if !down {
+            self.held.retain(|&k| k != code);
+            self.controls.keys = self.held_keys();
+            if let Some(b) = key_button(code) {
+                // Releases reach the controls even in the menu.
+                let _ = self.controls.apply(Action::Button(b, false));
+            }
+            return;
+        }
+        if let Some(menu) = &mut self.menu {
+            let input = match code {
+                KeyCode::ArrowUp | KeyCode::KeyW => Some(MenuInput::Up),
+                KeyCode::ArrowDown | KeyCode::KeyS => Some(MenuInput::Down),
+                KeyCode::Enter | KeyCode::NumpadEnter | KeyCode::Space => Some(MenuInput::Take),
+                KeyCode::Escape | KeyCode::KeyP => Some(MenuInput::Back),
+                _ => None,
+            };
+            if let Some(choice) = input.filter(|_| !repeat).and_then(|i| menu.input(i)) {
+                self.take(choice);
+            }
+            return;
+        }
+        if key_direction(code).is_some() {
+            if !self.held.contains(&code) {
+                self.held.push(code);
+            }
+            self.controls.keys = self.held_keys();
+        } else if let Some(b) = key_button(code)
+            && !repeat
+        {
+            self.handle(Action::Button(b, true));
+        }
+    }
+
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         let now = Instant::now();
         let dt = (now - self.last).as_secs_f64().min(0.25);
         self.last = now;
         self.orbit.update(dt as f32);
-        if !self.paused {
+        if self.menu.is_none() {
             self.accumulator += dt;
             let step = 1.0 / f64::from(TICK_HZ);
             while self.accumulator >= step {
@@ -162,7 +326,7 @@ impl App {
             self.frames = 0;
             self.fps_since = Instant::now();
         }
-        let alpha = if self.paused {
+        let alpha = if self.menu.is_some() {
             1.0
         } else {
             (self.accumulator * f64::from(TICK_HZ)) as f32
@@ -175,15 +339,6 @@ impl App {
             self.overlay > 0,
         );
         self.notices.retain(|(_, t)| t.elapsed() < Duration::from_secs(4));
-        let mut texts = hud(Hud {
-            fps: self.fps,
-            tick: self.world.tick,
-            smooth: self.world.smooth,
-            feet: self.world.plant,
-            paused: self.paused,
-            notices: self.notices.iter().map(|(n, _)| n.as_str()),
-            help: self.help,
-        });
         let Some(g) = &mut self.gpu else { return };
         if g.config.width == 0 || g.config.height == 0 {
             // Minimised: nothing to draw into.
@@ -191,6 +346,16 @@ impl App {
         }
         // High-DPI: text keeps its size in logical pixels.
         let scale = g.window.scale_factor() as f32;
+        let mut texts = hud(Hud {
+            fps: self.fps,
+            tick: self.world.tick,
+            smooth: self.world.smooth,
+            feet: self.world.plant,
+            menu: self.menu.map(|m| m.text()),
+            screen: (g.config.width as f32 / scale, g.config.height as f32 / scale),
+            notices: self.notices.iter().map(|(n, _)| n.as_str()),
+            help: self.help,
+        });
         for t in &mut texts {
             t.x *= scale;
             t.y *= scale;
@@ -223,6 +388,12 @@ impl App {
         g.window.pre_present_notify();
         g.renderer.queue().present(frame);
         g.presented += 1;
+        if let Some(started) = self.started.take() {
+            log::info!(
+                "first frame presented {:.2} s after start",
+                started.elapsed().as_secs_f32()
+            );
+        }
     }
 }
 
@@ -257,7 +428,10 @@ impl ApplicationHandler for App {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Occluded(covered) => self.set_hidden(Hidden::Covered, covered),
+            WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::Resized(size) => {
+                self.set_hidden(Hidden::ZeroSize, size.width == 0 || size.height == 0);
                 if let Some(g) = &mut self.gpu {
                     g.config.width = size.width;
                     g.config.height = size.height;
@@ -273,24 +447,9 @@ impl ApplicationHandler for App {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                let down = event.state == ElementState::Pressed;
-                if code == KeyCode::KeyQ && down && self.controls.run {
-                    // Ctrl+Q quits (Ctrl is held: it is the run key too).
+                self.key(code, event.state == ElementState::Pressed, event.repeat);
+                if self.quit {
                     event_loop.exit();
-                    return;
-                }
-                if matches!(code, KeyCode::ControlLeft | KeyCode::ControlRight) {
-                    self.controls.run = down;
-                } else if let Some((dx, dy)) = key_direction(code) {
-                    if !event.repeat {
-                        let s = if down { 1 } else { -1 };
-                        self.controls.keys.0 = (self.controls.keys.0 + dx * s).clamp(-1, 1);
-                        self.controls.keys.1 = (self.controls.keys.1 + dy * s).clamp(-1, 1);
-                    }
-                } else if let Some(b) = key_button(code)
-                    && !event.repeat
-                {
-                    self.handle(Action::Button(b, down));
                 }
             }
             WindowEvent::MouseInput {
@@ -320,7 +479,7 @@ impl ApplicationHandler for App {
                 };
                 self.orbit.zoom_by(steps);
             }
-            WindowEvent::RedrawRequested => {
+            WindowEvent::RedrawRequested if self.hidden == 0 => {
                 self.redraw(event_loop);
                 if let Some(g) = &self.gpu {
                     g.window.request_redraw();
@@ -330,7 +489,7 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         let mut actions = Vec::new();
         if let Some(gilrs) = &mut self.gilrs {
             while let Some(ev) = gilrs.next_event() {
@@ -340,6 +499,22 @@ impl ApplicationHandler for App {
         for a in actions {
             self.handle(a);
         }
+        if self.quit {
+            event_loop.exit();
+            return;
+        }
+        // Minimised is a state some platforms only answer when asked.
+        if self.hidden_asked.elapsed() >= Duration::from_millis(500) {
+            self.hidden_asked = Instant::now();
+            if let Some(minimised) = self.gpu.as_ref().and_then(|g| g.window.is_minimized()) {
+                self.set_hidden(Hidden::Minimised, minimised);
+            }
+        }
+        event_loop.set_control_flow(if self.hidden != 0 {
+            ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(100))
+        } else {
+            ControlFlow::Poll
+        });
     }
 }
 
@@ -408,6 +583,7 @@ impl Default for WindowRun {
 /// Opens the demo window and runs until it is closed (or, with
 /// `max_ticks`, until that many ticks have run: the smoke test).
 pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
+    let started = Instant::now();
     let loaded = Loaded::load(assets)?;
     let world = loaded.world(run.seed)?;
     let recorder = match &run.record {
@@ -433,7 +609,14 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         error: None,
         last: Instant::now(),
         accumulator: 0.0,
-        paused: false,
+        menu: None,
+        held: Vec::new(),
+        modifiers: ModifiersState::empty(),
+        stick_step: 0,
+        quit: false,
+        hidden: 0,
+        hidden_asked: Instant::now(),
+        started: Some(started),
         overlay: 0,
         help: false,
         gilrs: gilrs::Gilrs::new().ok(),
