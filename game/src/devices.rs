@@ -24,7 +24,8 @@ pub fn gamepad_button(b: gilrs::Button) -> Option<Button> {
     use gilrs::Button as G;
     Some(match b {
         G::South => Button::Attack,
-        G::East | G::RightTrigger | G::RightTrigger2 => Button::Block,
+        G::East | G::RightTrigger2 => Button::Block,
+        G::RightTrigger => Button::Challenge,
         G::North => Button::Wave,
         G::West => Button::CycleWeapon,
         G::LeftTrigger | G::LeftTrigger2 => Button::CycleArmour,
@@ -80,8 +81,42 @@ pub fn key_button(key: winit::keyboard::KeyCode) -> Option<Button> {
         K::F1 => Button::Help,
         K::KeyI => Button::Interp,
         K::KeyF => Button::Feet,
+        K::KeyC => Button::Challenge,
         _ => return None,
     })
+}
+
+/// Shakes every gamepad that can (force feedback, where gilrs supports it)
+/// for 150 ms at `strength` (0 to 1): a blow the player took or landed.
+/// The effect plays while the handle returned is kept; none where no
+/// gamepad can rumble.
+pub fn rumble(gilrs: &mut gilrs::Gilrs, strength: f32) -> Option<gilrs::ff::Effect> {
+    use gilrs::ff::{BaseEffect, BaseEffectType, EffectBuilder, Repeat, Replay, Ticks};
+    let pads: Vec<gilrs::GamepadId> = gilrs
+        .gamepads()
+        .filter(|(_, g)| g.is_ff_supported())
+        .map(|(id, _)| id)
+        .collect();
+    if pads.is_empty() {
+        return None;
+    }
+    let length = Ticks::from_ms(150);
+    let magnitude = (strength.clamp(0.0, 1.0) * f32::from(u16::MAX)) as u16;
+    let effect = EffectBuilder::new()
+        .add_effect(BaseEffect {
+            kind: BaseEffectType::Strong { magnitude },
+            scheduling: Replay {
+                play_for: length,
+                ..Replay::default()
+            },
+            envelope: gilrs::ff::Envelope::default(),
+        })
+        .repeat(Repeat::For(length))
+        .gamepads(&pads)
+        .finish(gilrs)
+        .ok()?;
+    effect.play().ok()?;
+    Some(effect)
 }
 
 /// The keys as the help overlay and README list them.
@@ -96,6 +131,7 @@ Q              next weapon
 R              next armour
 I              linear (the paper's) / smooth in-betweens
 F              planted feet on / off
+C              challenge the nearest sparring partner to a bout
 Tab / F3       debug overlay (over, instead of meshes, off)
 P / Esc        pause menu (resume, quit)
 Ctrl+Q         quit

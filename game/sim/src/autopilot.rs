@@ -1,6 +1,7 @@
 //! A scripted player, for tests, golden replays and benchmarks: visits every
 //! other character in turn (running when far, walking when close), then
-//! attacks it, blocks, waves and swaps weapon and armour before moving on;
+//! challenges it to a bout (sparring characters take it up) and attacks it,
+//! blocks, waves and swaps weapon and armour before moving on;
 //! on the way it strikes, blocks and waves on the move, and it switches
 //! between smooth and linear in-betweens once per visit.
 //! Camera yaw stays 0, so forward is +Z.
@@ -53,6 +54,7 @@ impl Autopilot {
         self.near_ticks += 1;
         let t = self.near_ticks;
         let buttons = match t {
+            1 => bits::ATTACK | bits::CHALLENGE,
             _ if t < 180 && t % 45 == 1 => bits::ATTACK,
             200..=240 => bits::BLOCK,
             250 => bits::WAVE,

@@ -4,7 +4,10 @@
 //! between Rust releases, and stored hashes must not.
 //!
 //! Order: the tick; the player's input of the last tick (move x, move y,
-//! buttons, then yaw); whether motion is smooth and feet are planted; then
+//! buttons, then yaw); whether motion is smooth and feet are planted; the
+//! bouts (their count, then each: sides and scores, the number that wins,
+//! a presence byte and the winner and tick, a presence byte and the partner
+//! left), and the last finished challenge (a presence byte, the same); then
 //! per character, in index order, its body and kind, then the field groups
 //! of [`FIELDS`] in that order, each fed by [`feed`] (the same feeders give
 //! the replays' per-group fingerprints, so the two cannot drift apart):
@@ -13,14 +16,16 @@
 //! - `heading`;
 //! - `ai`: per layer (body, then the upper one if it plays: a presence
 //!   byte first) its state, pose index and ticks in state; ticks since hit,
-//!   the patrol corner, pending presses;
+//!   the patrol corner, pending presses; the partner (a presence byte, its
+//!   index); the last blow taken (a presence byte, blocked, tick, striker);
 //! - `motion`: per layer its motion (from and to pose names, the curve's
 //!   kind and index; for a transition of its own, its start and end
 //!   rotations and root offsets and its cubics; step, divisor, arrived);
 //!   the upper layer's fade (a presence byte, its step); per foot (left,
 //!   right) the ankle's and the toe's locks (point, weight, held), the
 //!   last animated ankle and toe and the body's position with them,
-//!   whether they are set, the step's tick and start; the hip's drop;
+//!   whether they are set, the step's tick and start; the hip's drop; the
+//!   push of a blow;
 //! - `rotations`: each composed local rotation (x, y, z, w), the root
 //!   offset; the body layer's rotations and root offset; the upper
 //!   layer's rotations; the fade's starting rotations;
@@ -30,6 +35,7 @@
 use glam::{DQuat, DVec3};
 
 use crate::fnv::Fnv1a;
+use crate::world::combat::{Blow, Bout};
 use crate::world::{Character, Curve, Motion, Track, World};
 
 /// The field groups of a character, in hash order; replays fingerprint
@@ -53,6 +59,14 @@ pub fn state_hash(world: &World) -> u64 {
     h.bytes(&[i.move_x as u8, i.move_y as u8, i.buttons]);
     h.bytes(&i.yaw.to_le_bytes());
     h.bytes(&[u8::from(world.smooth), u8::from(world.plant)]);
+    h.u64(world.bouts.len() as u64);
+    for b in &world.bouts {
+        bout(&mut h, b);
+    }
+    h.bytes(&[u8::from(world.finished.is_some())]);
+    if let Some(b) = &world.finished {
+        bout(&mut h, b);
+    }
     for c in &world.characters {
         character(&mut h, c);
     }
@@ -90,6 +104,14 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
             h.u64(u64::from(c.since_hit));
             h.u64(u64::from(c.waypoint));
             h.bytes(&[c.pending]);
+            h.bytes(&[u8::from(c.partner.is_some())]);
+            h.u64(c.partner.map_or(0, |p| p as u64));
+            h.bytes(&[u8::from(c.struck.is_some())]);
+            if let Some(s) = c.struck {
+                h.bytes(&[u8::from(s.blow == Blow::Blocked)]);
+                h.u64(s.tick);
+                h.u64(s.by as u64);
+            }
         }
         3 => {
             motion(h, &c.base.motion);
@@ -115,6 +137,7 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
                 vec3(h, foot.step_from);
             }
             h.f64(c.drop);
+            vec3(h, c.knock);
         }
         4 => {
             quats(h, &c.locals);
@@ -140,6 +163,21 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
         }
         _ => panic!("no field group {group}"),
     }
+}
+
+fn bout(h: &mut Fnv1a, b: &Bout) {
+    for k in 0..2 {
+        h.u64(b.sides[k] as u64);
+        h.u64(u64::from(b.score[k]));
+    }
+    h.u64(u64::from(b.to));
+    h.bytes(&[u8::from(b.won.is_some())]);
+    if let Some((w, t)) = b.won {
+        h.u64(w as u64);
+        h.u64(t);
+    }
+    h.bytes(&[u8::from(b.left.is_some())]);
+    h.u64(b.left.map_or(0, |l| l as u64));
 }
 
 fn vec3(h: &mut Fnv1a, v: DVec3) {

@@ -21,6 +21,8 @@ pub enum Button {
     Interp,
     /// Switch planted feet (D10) on or off for every character.
     Feet,
+    /// Challenge the nearest sparring character to a bout.
+    Challenge,
     /// Pause the simulation.
     Pause,
     /// Toggle the debug overlay (skeletons, labels).
@@ -106,6 +108,9 @@ pub mod bits {
     pub const INTERP: u8 = 32;
     /// Switches planted feet (D10) on or off for everyone.
     pub const FEET: u8 = 64;
+    /// Challenges the nearest sparring character to a bout, pressed this
+    /// tick.
+    pub const CHALLENGE: u8 = 128;
 }
 
 impl Controls {
@@ -122,6 +127,7 @@ impl Controls {
                 Button::CycleArmour if down => self.pressed |= bits::ARMOUR,
                 Button::Interp if down => self.pressed |= bits::INTERP,
                 Button::Feet if down => self.pressed |= bits::FEET,
+                Button::Challenge if down => self.pressed |= bits::CHALLENGE,
                 Button::Pause | Button::Overlay | Button::Help | Button::ZoomIn | Button::ZoomOut if down => {
                     return Some(action);
                 }

@@ -10,6 +10,8 @@
 //! table = "../skeleton/table.toml"   # the index table it asks
 //! start = "idle"
 //! upper = "utorso"     # where the upper layer starts (default utorso)
+//! bout = 3             # clean hits that win a bout (sparring machines;
+//!                      # 1 to 100; none: its characters fight no bouts)
 //!
 //! [[state]]
 //! name = "idle"
@@ -179,6 +181,8 @@ struct MachineFile {
     start: Spanned<String>,
     #[serde(default)]
     upper: Option<Spanned<String>>,
+    #[serde(default)]
+    bout: Option<Spanned<Int>>,
     state: Vec<StateFile>,
 }
 
@@ -277,6 +281,8 @@ pub const PLAYER: &str = "player";
 
 /// The state a landed strike interrupts a character with.
 pub const HIT: &str = "hit";
+/// The state a character who wins a bout is interrupted by (D7).
+pub const VICTORY: &str = "victory";
 
 /// A state machine: its states; the first to run is `start`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -293,6 +299,9 @@ pub struct Machine {
     /// The joint whose subtree the upper layer drives (D11), and the line
     /// that names it (0 for the default).
     pub upper: (String, usize),
+    /// Clean hits that win a bout against one of its characters (none: its
+    /// characters fight no bouts).
+    pub bout: Option<u32>,
 }
 
 /// The most exits a state may have.
@@ -300,6 +309,9 @@ pub const MAX_EXITS: usize = 32;
 /// The largest weight of an exit or of staying: a state's weights then sum
 /// to at most 33 million, far inside the `u32` the draw adds them in.
 pub const MAX_WEIGHT: u32 = 1_000_000;
+
+/// The most clean hits a bout may need.
+pub const MAX_BOUT: u32 = 100;
 
 /// The joint the upper layer starts at unless a machine says otherwise.
 pub const UPPER_ROOT: &str = "utorso";
@@ -440,6 +452,10 @@ impl Machine {
                 || (UPPER_ROOT.to_owned(), 0),
                 |u| (u.get_ref().clone(), line_of(text, u.span().start)),
             ),
+            bout: match &file.bout {
+                Some(b) => Some(in_range(path, text, "bout", b, (1, MAX_BOUT))?),
+                None => None,
+            },
         };
         if machine.states[machine.start].layer != Layer::Body {
             return Err(at(
@@ -488,7 +504,8 @@ impl Machine {
 
     /// What `ossos check` warns about in a machine that loads and plays,
     /// each with the line of the state concerned: a state nothing enters
-    /// (from the start, or the `hit` state a strike interrupts with), an
+    /// (from the start, the `hit` state a strike interrupts with or the
+    /// `victory` state a bout won interrupts with), an
     /// exit of weight 0 in a machine that draws by weight (it never fires),
     /// and a state that can never be left once entered (a loop with no exit
     /// that can fire, a one-shot whose only exits lead back to itself).
@@ -498,7 +515,10 @@ impl Machine {
     pub fn warnings(&self) -> Vec<(usize, String)> {
         let mut out = Vec::new();
         let mut seen = vec![false; self.states.len()];
-        let mut todo: Vec<usize> = std::iter::once(self.start).chain(self.find(HIT)).collect();
+        let mut todo: Vec<usize> = std::iter::once(self.start)
+            .chain(self.find(HIT))
+            .chain(self.find(VICTORY))
+            .collect();
         while let Some(s) = todo.pop() {
             if !std::mem::replace(&mut seen[s], true) {
                 todo.extend(self.successors(s));

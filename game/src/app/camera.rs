@@ -1,8 +1,10 @@
 //! The player's camera: an orbit about the player in yaw (the simulation's
 //! input, since "forward" is where the camera looks) and in pitch and
 //! distance (presentation only: they change no tick). Limits keep it above
-//! the ground and the terrain and out of the player's head; stick rates are
-//! applied per frame, so nothing lags behind the hand.
+//! the ground and the terrain, inside the arena's fence and in front of its
+//! pillars (the camera moves in rather than look through one), and out of
+//! the player's head; stick rates are applied per frame, so nothing lags
+//! behind the hand.
 
 use engine::render::Camera;
 use glam::Vec3;
@@ -20,6 +22,8 @@ pub const PITCH: (f32, f32) = (0.06, 1.35);
 pub const DISTANCE: (f32, f32) = (2.5, 30.0);
 /// The least height of the eye above the ground or terrain under it.
 pub const ABOVE_GROUND: f32 = 0.4;
+/// The least distance of the eye from the fence and from a pillar.
+pub const CLEAR_OF_WALLS: f32 = 0.3;
 
 /// Pitch and distance, and the right stick's pitch rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,13 +84,57 @@ pub fn orbit_camera(
 ) -> Camera {
     let forward = Vec3::new(yaw.sin(), 0.0, yaw.cos());
     let back = distance * pitch.cos();
-    let mut eye = player - forward * back + Vec3::Y * (distance * pitch.sin());
+    let wanted = player - forward * back + Vec3::Y * (distance * pitch.sin());
+    let mut eye = in_the_arena(player + Vec3::Y, wanted);
     eye.y = eye.y.max(ground(eye.x, eye.z) + ABOVE_GROUND);
     Camera {
         eye,
         target: player + Vec3::Y * 1.0 + forward * (back * (2.0 / 7.5)),
         fov_y: 55f32.to_radians(),
     }
+}
+
+/// The eye wanted at `eye`, brought in along the line from `from` (the
+/// player's chest, inside the fence) until it is [`CLEAR_OF_WALLS`] inside
+/// the fence and short of every pillar that line would pass through below
+/// the pillar's top.
+#[must_use]
+pub fn in_the_arena(from: Vec3, eye: Vec3) -> Vec3 {
+    use sim::world::arena::{FENCE, PILLARS};
+    let d = eye - from;
+    let mut t = 1.0f32;
+    let inset = f64::from(CLEAR_OF_WALLS);
+    for (lo, hi, o, v) in [
+        (FENCE.x.0 + inset, FENCE.x.1 - inset, from.x, d.x),
+        (FENCE.z.0 + inset, FENCE.z.1 - inset, from.z, d.z),
+    ] {
+        let (lo, hi) = (lo as f32, hi as f32);
+        if o + v * t > hi && v > 0.0 {
+            t = t.min(((hi - o) / v).max(0.0));
+        }
+        if o + v * t < lo && v < 0.0 {
+            t = t.min(((lo - o) / v).max(0.0));
+        }
+    }
+    for p in &PILLARS {
+        // Where the line's ground track enters the pillar grown by the
+        // clearance: the smaller root of |o + s v - c|² = r².
+        let (o, v) = (
+            glam::Vec2::new(from.x - p.x as f32, from.z - p.z as f32),
+            glam::Vec2::new(d.x, d.z),
+        );
+        let r = p.radius as f32 + CLEAR_OF_WALLS;
+        let (a, b, c) = (v.length_squared(), 2.0 * o.dot(v), o.length_squared() - r * r);
+        let disc = b * b - 4.0 * a * c;
+        if a < 1e-9 || disc < 0.0 {
+            continue;
+        }
+        let s = (-b - disc.sqrt()) / (2.0 * a);
+        if (0.0..t).contains(&s) && from.y + d.y * s < p.height as f32 {
+            t = s;
+        }
+    }
+    from + d * t
 }
 
 #[cfg(test)]
@@ -108,6 +156,68 @@ mod tests {
             "{}",
             c.target
         );
+    }
+
+    /// Whether `eye` is inside a wall: beyond the fence's inset or inside a
+    /// pillar grown by the clearance (below its top).
+    fn in_a_wall(eye: Vec3) -> bool {
+        use sim::world::arena::{FENCE, PILLARS};
+        let (x, z) = (f64::from(eye.x), f64::from(eye.z));
+        let m = f64::from(CLEAR_OF_WALLS) - 1e-3;
+        let fence = x < FENCE.x.0 + m || x > FENCE.x.1 - m || z < FENCE.z.0 + m || z > FENCE.z.1 - m;
+        fence
+            || PILLARS.iter().any(|p| {
+                f64::from(eye.y) < p.height && ((x - p.x).powi(2) + (z - p.z).powi(2)).sqrt() < p.radius + m
+            })
+    }
+
+    #[test]
+    fn a_scripted_orbit_stays_inside_the_fence_and_out_of_the_pillars() {
+        use sim::world::arena::{FENCE, PILLARS};
+        let mut orbit = Orbit::default();
+        // Players in the corners, along the fence, beside each pillar; every
+        // yaw, pitches and zooms from nearest to farthest.
+        let (x0, x1, z0, z1) = (
+            FENCE.x.0 as f32,
+            FENCE.x.1 as f32,
+            FENCE.z.0 as f32,
+            FENCE.z.1 as f32,
+        );
+        let mut players = vec![
+            Vec3::new(x0 + 0.5, 0.0, z0 + 0.5),
+            Vec3::new(x1 - 0.5, 0.0, z1 - 0.5),
+            Vec3::new(0.0, 0.0, z0 + 0.5),
+            Vec3::new(x1 - 0.5, 0.0, 5.0),
+        ];
+        for p in &PILLARS {
+            for k in 0..8 {
+                let a = k as f32 * 0.785;
+                let r = p.radius as f32 + 0.6;
+                players.push(Vec3::new(p.x as f32 + r * a.cos(), 0.0, p.z as f32 + r * a.sin()));
+            }
+        }
+        let mut checked = 0;
+        for step in 0..120 {
+            orbit.tilt_by(if step % 30 < 15 { -0.09 } else { 0.09 });
+            orbit.zoom_by(if step % 24 < 12 { -1.0 } else { 1.0 });
+            for &player in &players {
+                for k in 0..24 {
+                    let c = orbit.camera(player, k as f32 * 0.2618, terrain);
+                    assert!(
+                        !in_a_wall(c.eye),
+                        "{player} yaw {k}: the eye {} is in a wall",
+                        c.eye
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 50_000);
+        // Looking through a pillar, the camera comes in front of it.
+        let p = PILLARS[0];
+        let player = Vec3::new(p.x as f32, 0.0, p.z as f32 + 2.0);
+        let c = orbit_camera(player, 0.0, 0.2, 10.0, |_, _| 0.0);
+        assert!(c.eye.z > p.z as f32 + p.radius as f32, "{}", c.eye);
     }
 
     #[test]

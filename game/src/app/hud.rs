@@ -20,12 +20,16 @@ pub struct Hud<'a, N: Iterator<Item = &'a str>> {
     pub menu: Option<String>,
     /// The screen's size, logical pixels (the menu is centred on it).
     pub screen: (f32, f32),
+    /// The player's bout, while one is fought.
+    pub bout: Option<&'a str>,
     /// Notices to show (gamepad connected...), oldest first.
     pub notices: N,
     /// Whether the help shows.
     pub help: bool,
 }
 
+/// The bout line's text size, pixels.
+const BOUT_SIZE: f32 = 24.0;
 /// The pause menu's text size, pixels.
 const MENU_SIZE: f32 = 26.0;
 
@@ -44,6 +48,16 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
         ),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
+    if let Some(bout) = h.bout {
+        let (w, _) = engine::render::text_size(bout, BOUT_SIZE);
+        texts.push(ScreenText {
+            x: ((h.screen.0 - w) * 0.5).max(12.0),
+            y: 44.0,
+            size: BOUT_SIZE,
+            text: bout.to_owned(),
+            color: [1.0, 0.85, 0.35, 1.0],
+        });
+    }
     if let Some(menu) = h.menu {
         let (w, ht) = engine::render::text_size(&menu, MENU_SIZE);
         texts.push(ScreenText {
@@ -68,7 +82,7 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
             x: 12.0,
             y: 120.0,
             size: 17.0,
-            text: format!("{KEY_HELP}\n\nGamepad: left stick move, right stick camera, A attack,\nB / RT block, Y wave, X weapon, LB armour, Start pause,\nSelect overlay, D-pad up linear / smooth"),
+            text: format!("{KEY_HELP}\n\nGamepad: left stick move, right stick camera, A attack,\nB / RT block, Y wave, X weapon, LB armour, RB challenge,\nStart pause menu, Select overlay, D-pad up linear / smooth,\nD-pad down feet, D-pad left / right zoom"),
             color: [1.0, 1.0, 0.85, 1.0],
         });
     }
@@ -88,6 +102,7 @@ mod tests {
             feet: true,
             menu: None,
             screen: (1280.0, 720.0),
+            bout: None,
             notices: std::iter::empty(),
             help: false,
         });
@@ -103,17 +118,20 @@ mod tests {
             feet: false,
             menu: Some("PAUSED\n\n> Resume".to_owned()),
             screen: (1280.0, 720.0),
+            bout: Some("Bout with the giant: you 1 - 0 giant, first to 3"),
             notices: ["gamepad connected", "gamepad disconnected"].into_iter(),
             help: true,
         });
         let texts: Vec<&str> = all.iter().map(|t| t.text.as_str()).collect();
         assert!(texts[0].contains("linear, the paper's"));
         assert!(texts[0].contains("feet: as animated"));
-        assert!(texts[1].starts_with("PAUSED"));
-        assert!(all[1].x > 500.0 && all[1].y > 150.0, "the menu is in the middle");
-        assert_eq!(&texts[2..4], ["gamepad connected", "gamepad disconnected"]);
-        assert!(texts[4].starts_with(KEY_HELP));
+        assert!(texts[1].starts_with("Bout with the giant"));
+        assert!(all[1].x > 200.0, "the bout is centred");
+        assert!(texts[2].starts_with("PAUSED"));
+        assert!(all[2].x > 500.0 && all[2].y > 150.0, "the menu is in the middle");
+        assert_eq!(&texts[3..5], ["gamepad connected", "gamepad disconnected"]);
+        assert!(texts[5].starts_with(KEY_HELP));
         // Notices stack downwards, one line apart.
-        assert!(all[3].y > all[2].y);
+        assert!(all[4].y > all[3].y);
     }
 }

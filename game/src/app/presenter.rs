@@ -33,8 +33,8 @@ const CROSS: f32 = 0.06;
 
 /// The terrain's palette: its one joint never moves.
 const STILL: [Affine3A; 1] = [Affine3A::IDENTITY];
-/// The terrain's one part shows.
-const SHOWN: [bool; 1] = [true];
+/// The terrain's parts all show.
+const SHOWN: [bool; super::terrain::PARTS] = [true; super::terrain::PARTS];
 
 impl Presenter {
     /// Buffers for the characters of `snapshot`.

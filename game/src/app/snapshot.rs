@@ -4,6 +4,7 @@
 
 use engine::render::Flash;
 use glam::{Quat, Vec3};
+use sim::world::combat::{Blow, Bout};
 use sim::{Content, World};
 
 /// What the renderer needs of one character at one tick.
@@ -30,12 +31,22 @@ pub(super) struct CharacterShot {
 pub struct Snapshot {
     pub(super) tick: u64,
     pub(super) characters: Vec<CharacterShot>,
+    /// The player's bout, as the HUD says it.
+    pub(super) bout: Option<String>,
+    /// A blow the player took or landed at this tick, and how hard it
+    /// should shake a gamepad (0 to 1).
+    pub(super) jolt: Option<f32>,
 }
+
+/// Ticks a blow's flash lasts.
+pub const FLASH_TICKS: u64 = 12;
 
 impl Snapshot {
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
+        self.bout = world.bout_of(0).map(|b| bout_line(world, b));
+        self.jolt = None;
         self.characters
             .resize_with(world.characters.len(), CharacterShot::default);
         for (i, (s, c)) in self.characters.iter_mut().zip(&world.characters).enumerate() {
@@ -69,10 +80,51 @@ impl Snapshot {
                 ));
             }
             s.player = i == 0;
+            s.flash = c.struck.and_then(|st| {
+                let age = world.tick.saturating_sub(st.tick + 1);
+                (age < FLASH_TICKS).then(|| {
+                    let kind = match st.blow {
+                        Blow::Landed => Flash::Hit,
+                        Blow::Blocked => Flash::Block,
+                    };
+                    (kind, 1.0 - age as f32 / FLASH_TICKS as f32)
+                })
+            });
+            if let Some(st) = c
+                .struck
+                .filter(|st| st.tick + 1 == world.tick && (i == 0 || st.by == 0))
+            {
+                let jolt = match (st.blow, i == 0) {
+                    (Blow::Landed, true) => 1.0,
+                    (Blow::Landed, false) => 0.6,
+                    (Blow::Blocked, _) => 0.3,
+                };
+                self.jolt = Some(self.jolt.map_or(jolt, |j: f32| j.max(jolt)));
+            }
             let locks = c.feet.iter().flat_map(|f| [&f.ankle, &f.toe]);
             for (slot, lock) in s.contacts.iter_mut().zip(locks) {
                 *slot = (lock.weight > 0.5).then(|| lock.point.as_vec3());
             }
         }
+    }
+}
+
+/// The HUD's line for the player's bout `b`: the score, the number that
+/// wins, and the winner once there is one.
+fn bout_line(world: &World, b: &Bout) -> String {
+    let name = |i: usize| {
+        if i == 0 {
+            "you".to_owned()
+        } else {
+            world.characters[i].name.clone()
+        }
+    };
+    let (me, them) = if b.sides[0] == 0 { (0, 1) } else { (1, 0) };
+    let other = name(b.sides[them]);
+    let score = format!("{} - {}", b.score[me], b.score[them]);
+    match b.won {
+        Some((0, _)) => format!("You won the bout against the {other}, {score}!"),
+        Some(_) => format!("The {other} won the bout, {score}"),
+        None => format!("Bout with the {other}: you {score} {other}, first to {}", b.to),
     }
 }

@@ -81,6 +81,8 @@ struct App {
     overlay: u8,
     help: bool,
     gilrs: Option<gilrs::Gilrs>,
+    /// The gamepads' rumble of the last blow, while it plays.
+    rumble: Option<gilrs::ff::Effect>,
     notices: Vec<(String, Instant)>,
     frames: u32,
     fps: f32,
@@ -130,6 +132,10 @@ impl App {
             self.error.get_or_insert_with(Vec::new).push(e.to_string());
         }
         self.cur.capture(&self.world, &self.loaded.content);
+        if let (Some(strength), Some(gilrs)) = (self.cur.jolt, &mut self.gilrs) {
+            // The effect plays while it is held; the next one replaces it.
+            self.rumble = crate::devices::rumble(gilrs, strength);
+        }
     }
 
     /// One action of a device. While the menu is open, presses choose in
@@ -352,6 +358,7 @@ impl App {
             smooth: self.world.smooth,
             feet: self.world.plant,
             menu: self.menu.map(|m| m.text()),
+            bout: self.cur.bout.as_deref(),
             screen: (g.config.width as f32 / scale, g.config.height as f32 / scale),
             notices: self.notices.iter().map(|(n, _)| n.as_str()),
             help: self.help,
@@ -620,6 +627,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         overlay: 0,
         help: false,
         gilrs: gilrs::Gilrs::new().ok(),
+        rumble: None,
         notices: Vec::new(),
         frames: 0,
         fps: 0.0,

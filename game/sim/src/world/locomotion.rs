@@ -48,6 +48,7 @@ impl World {
         if speed > 0.0 {
             c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;
         }
+        super::combat::knock(c);
         let ground = ground_height(c.position.x, c.position.z);
         c.position.y += (ground - c.position.y).clamp(-CLIMB, CLIMB);
         // Patrols turn at their corners.

@@ -9,8 +9,11 @@
 //! motion over the ground at the stride of its gait (`locomotion.rs`). Who
 //! stands where at tick 0 is `spawn.rs`. Where a character's joints stand
 //! in the world, on its body's own skeleton, and the ground under them, is
-//! `placed.rs`.
+//! `placed.rs`; blows and bouts are `combat.rs`, the fence and pillars
+//! `arena.rs`.
 
+pub mod arena;
+pub mod combat;
 pub mod feet;
 mod locomotion;
 mod motion;
@@ -153,6 +156,10 @@ pub struct Character {
     pub feet: [feet::Foot; 2],
     /// How far its hip is lowered for a held foot to be in reach, metres.
     pub drop: f64,
+    /// The push of a blow it took, metres a tick (dying away).
+    pub knock: DVec3,
+    /// The last blow it took.
+    pub struck: Option<combat::Struck>,
 }
 
 impl Character {
@@ -191,6 +198,10 @@ pub struct World {
     /// Planted feet (D10): held feet and legs solved to them. The player
     /// toggles it.
     pub plant: bool,
+    /// The bouts being fought.
+    pub bouts: Vec<combat::Bout>,
+    /// The last challenge that ended (the player's bout, for the HUD).
+    pub finished: Option<combat::Bout>,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
 }

@@ -471,7 +471,6 @@ pub(super) fn interrupt(c: &mut Character, content: &Content, state: &str, smoot
     c.base.state = s;
     c.base.seq = 0;
     c.base.ticks = 0;
-    c.since_hit = 0;
     let from = c.base.motion.to.clone();
     let to = machine.states[s].poses[0].clone();
     let steps = content

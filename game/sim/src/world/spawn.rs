@@ -146,11 +146,16 @@ impl World {
                 pending: 0,
                 feet: Default::default(),
                 drop: 0.0,
+                knock: DVec3::ZERO,
+                struck: None,
             });
         }
+        let bouts = super::combat::opening_bouts(&characters, content);
         Ok(World {
             seed,
             tick: 0,
+            bouts,
+            finished: None,
             characters,
             input: TickInput::default(),
             smooth: true,

@@ -18,7 +18,11 @@ impl World {
         if input.has(bits::FEET) {
             self.plant = !self.plant;
         }
-        self.characters[0].pending |= input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET);
+        if input.has(bits::CHALLENGE) {
+            self.challenge(content);
+        }
+        self.characters[0].pending |=
+            input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET | bits::CHALLENGE);
         let smooth = self.smooth;
         let mut strikes = Vec::new();
         for i in 0..self.characters.len() {
@@ -50,6 +54,7 @@ impl World {
             self.apply_effect(i, effect, content);
         }
         self.separate(content);
+        self.settle_bouts(content);
         for c in &mut self.characters {
             if self.plant {
                 super::feet::plant(c, content);
@@ -111,13 +116,7 @@ impl World {
                     .min_by(|a, b| a.1.length().total_cmp(&b.1.length()))
                     .map(|(j, _)| j);
                 if let Some(j) = target {
-                    let t = &self.characters[j];
-                    let is_block = |state: usize| content.machines[t.kind].states[state].name == "block";
-                    let blocking =
-                        is_block(t.base.state) || t.upper.as_ref().is_some_and(|u| is_block(u.state));
-                    if !blocking {
-                        self.hit(j, content);
-                    }
+                    self.blow(i, j, content);
                 }
             }
         }
@@ -127,9 +126,11 @@ impl World {
     /// state (if its machine has one), from its current rotations (D7).
     pub fn hit(&mut self, i: usize, content: &Content) {
         interrupt(&mut self.characters[i], content, crate::machine::HIT, self.smooth);
+        self.characters[i].since_hit = 0;
     }
 
-    /// Keeps characters from walking through each other.
+    /// Keeps characters from walking through each other, out of the
+    /// pillars and inside the fence ([`super::arena::confine`]).
     fn separate(&mut self, content: &Content) {
         let n = self.characters.len();
         for i in 0..n {
@@ -146,6 +147,10 @@ impl World {
                     self.characters[j].position += push;
                 }
             }
+        }
+        for c in &mut self.characters {
+            let radius = 0.45 * content.bodies[c.body].retarget.root_scale;
+            c.position = super::arena::confine(c.position, radius);
         }
     }
 }
@@ -167,7 +172,9 @@ impl Context {
             Condition::PlayerNear => self.player_distance < NEAR,
             Condition::PlayerFar => self.player_distance >= NEAR,
             Condition::PartnerNear => self.partner_distance < 2.5,
-            Condition::PartnerFar => self.partner_distance >= 2.5,
+            // Without a partner (one left for the player's challenge) a
+            // sparring character waits: its partner is neither near nor far.
+            Condition::PartnerFar => self.partner_distance >= 2.5 && self.partner_distance.is_finite(),
             Condition::PartnerAttacks => self.partner_attacks,
             Condition::WasHit => c.since_hit < TICK_HZ,
             Condition::Move => input.magnitude() > 0.1,

@@ -1,0 +1,337 @@
+//! Sparring with consequences: a strike that reaches an opponent lands
+//! (the opponent's hit reaction, a push back, a red flash) unless it is
+//! blocked (a smaller push, a white flash); bouts count the clean hits
+//! between two characters, and the first to the number their machine says
+//! (`bout = N`) wins and plays its victory. Sparring pairs spar in bouts
+//! from the start; the player challenges the nearest sparring character,
+//! who leaves its partner for the bout and goes back to it after.
+
+use glam::DVec3;
+
+use super::{Character, NEAR, World};
+use crate::content::Content;
+
+/// How a blow ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blow {
+    /// It landed: a clean hit.
+    Landed,
+    /// The one struck blocked it.
+    Blocked,
+}
+
+/// The last blow a character took: how it ended, the tick, who struck.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Struck {
+    /// Landed or blocked.
+    pub blow: Blow,
+    /// The tick it came at.
+    pub tick: u64,
+    /// The character who struck.
+    pub by: usize,
+}
+
+/// A bout between two characters.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Bout {
+    /// The two, in the order of `score`.
+    pub sides: [usize; 2],
+    /// Clean hits each has landed on the other.
+    pub score: [u32; 2],
+    /// Clean hits that win.
+    pub to: u32,
+    /// The winner and the tick it won at, once it is won.
+    pub won: Option<(usize, u64)>,
+    /// For a challenge: the partner the challenged left, to go back to.
+    pub left: Option<usize>,
+}
+
+/// How fast a clean hit pushes back, metres a tick at skeleton scale
+/// (decaying by [`KNOCK_DECAY`] a tick: about 33 cm in all).
+pub const KNOCK_LANDED: f64 = 0.05;
+/// How fast a blocked blow pushes back (about 13 cm in all).
+pub const KNOCK_BLOCKED: f64 = 0.02;
+/// What is left of a push after each tick.
+pub const KNOCK_DECAY: f64 = 0.85;
+/// Ticks a won bout stays on show (the victory plays) before it ends: a
+/// challenge gives the challenged back to its partner, a sparring pair
+/// starts again from nothing.
+pub const BOUT_SHOWN: u64 = 150;
+
+impl World {
+    /// `i`'s strike reaches `j`: it lands or is blocked, pushes `j` back
+    /// along `i`'s facing, and a clean hit counts in their bout.
+    pub(super) fn blow(&mut self, i: usize, j: usize, content: &Content) {
+        let t = &self.characters[j];
+        let is_block = |state: usize| content.machines[t.kind].states[state].name == "block";
+        let blocked = is_block(t.base.state) || t.upper.as_ref().is_some_and(|u| is_block(u.state));
+        let me = &self.characters[i];
+        let facing = DVec3::new(libm::sin(me.heading), 0.0, libm::cos(me.heading));
+        let scale = content.bodies[me.body].retarget.root_scale;
+        let (blow, push) = if blocked {
+            (Blow::Blocked, KNOCK_BLOCKED)
+        } else {
+            (Blow::Landed, KNOCK_LANDED)
+        };
+        let tick = self.tick;
+        let t = &mut self.characters[j];
+        t.knock += facing * push * scale;
+        t.struck = Some(Struck { blow, tick, by: i });
+        if blocked {
+            return;
+        }
+        self.hit(j, content);
+        let Some(bout) = self
+            .bouts
+            .iter_mut()
+            .find(|b| b.won.is_none() && b.sides.contains(&i) && b.sides.contains(&j))
+        else {
+            return;
+        };
+        let side = usize::from(bout.sides[1] == i);
+        bout.score[side] += 1;
+        if bout.score[side] >= bout.to {
+            bout.won = Some((i, tick));
+            super::motion::interrupt(
+                &mut self.characters[i],
+                content,
+                crate::machine::VICTORY,
+                self.smooth,
+            );
+        }
+    }
+
+    /// The player's challenge: the nearest sparring character within
+    /// [`NEAR`] whose machine fights bouts, if the player is in none, leaves
+    /// its partner (who waits) and fights the player.
+    pub(super) fn challenge(&mut self, content: &Content) {
+        if self.bouts.iter().any(|b| b.sides.contains(&0)) {
+            return;
+        }
+        let player = self.characters[0].position;
+        let Some(j) = (1..self.characters.len())
+            .filter(|&j| {
+                let c = &self.characters[j];
+                content.machines[c.kind].bout.is_some() && c.partner.is_some()
+            })
+            .map(|j| {
+                (
+                    j,
+                    super::locomotion::flat(self.characters[j].position - player).length(),
+                )
+            })
+            .filter(|&(_, d)| d < NEAR)
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map(|(j, _)| j)
+        else {
+            return;
+        };
+        let left = self.characters[j].partner;
+        self.bouts.retain(|b| !b.sides.contains(&j));
+        if let Some(k) = left {
+            self.characters[k].partner = None;
+        }
+        self.characters[j].partner = Some(0);
+        self.characters[0].partner = Some(j);
+        let to = content.machines[self.characters[j].kind].bout.unwrap_or(1);
+        self.bouts.push(Bout {
+            sides: [0, j],
+            score: [0, 0],
+            to,
+            won: None,
+            left,
+        });
+    }
+
+    /// Bouts won [`BOUT_SHOWN`] ticks ago end: a challenge gives the
+    /// challenged back to its partner (a new bout of theirs begins), a
+    /// sparring pair's begins again.
+    pub(super) fn settle_bouts(&mut self, content: &Content) {
+        let tick = self.tick;
+        let mut k = 0;
+        while k < self.bouts.len() {
+            let b = &mut self.bouts[k];
+            match b.won {
+                Some((_, at)) if tick >= at + BOUT_SHOWN => {}
+                _ => {
+                    k += 1;
+                    continue;
+                }
+            }
+            let Some(left) = b.left else {
+                b.score = [0, 0];
+                b.won = None;
+                k += 1;
+                continue;
+            };
+            let [a, j] = b.sides;
+            let done = self.bouts.remove(k);
+            self.finished = Some(done);
+            self.characters[a].partner = None;
+            self.characters[j].partner = Some(left);
+            self.characters[left].partner = Some(j);
+            if let Some(to) = content.machines[self.characters[j].kind].bout {
+                self.bouts.push(Bout {
+                    sides: [j, left],
+                    score: [0, 0],
+                    to,
+                    won: None,
+                    left: None,
+                });
+            }
+        }
+    }
+
+    /// The bout character `i` fights, if any.
+    #[must_use]
+    pub fn bout_of(&self, i: usize) -> Option<&Bout> {
+        self.bouts.iter().find(|b| b.sides.contains(&i))
+    }
+}
+
+/// The bouts of sparring pairs at the start: one per pair whose machine
+/// fights bouts, the lower index first.
+pub(super) fn opening_bouts(characters: &[Character], content: &Content) -> Vec<Bout> {
+    characters
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let p = c.partner.filter(|&p| p > i)?;
+            let to = content.machines[c.kind].bout?;
+            Some(Bout {
+                sides: [i, p],
+                score: [0, 0],
+                to,
+                won: None,
+                left: None,
+            })
+        })
+        .collect()
+}
+
+/// Moves a character by its push and lets the push die away.
+pub(super) fn knock(c: &mut Character) {
+    if c.knock == DVec3::ZERO {
+        return;
+    }
+    c.position += c.knock;
+    c.knock *= KNOCK_DECAY;
+    if c.knock.length_squared() < 1e-8 {
+        c.knock = DVec3::ZERO;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::{TickInput, bits};
+
+    fn content() -> Content {
+        Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap()
+    }
+
+    /// The player's input walking at `to` (with the camera's yaw 0: the
+    /// stick's x is -x, its y +z), or standing when there, with `buttons`.
+    fn towards(world: &World, to: DVec3, buttons: u8) -> TickInput {
+        let d = super::super::locomotion::flat(to - world.characters[0].position);
+        let (move_x, move_y) = if d.length() > 1.3 {
+            let n = d.normalize() * 90.0;
+            ((-n.x).round() as i8, n.z.round() as i8)
+        } else {
+            (0, 0)
+        };
+        TickInput {
+            move_x,
+            move_y,
+            yaw: 0,
+            buttons,
+        }
+    }
+
+    /// Walks the player to the giant (character 1), challenges it, and
+    /// strikes it every 40 ticks while near, facing it: the fixed seed's
+    /// bout ends with the player's win, the victory, and the giant back
+    /// with its partner.
+    #[test]
+    fn a_scripted_bout_is_won_by_the_player_and_the_giant_goes_back_to_its_partner() {
+        let content = content();
+        let mut world = World::new(&content, 7).unwrap();
+        assert_eq!(world.bouts.len(), 2, "two sparring pairs fight from the start");
+        let giant = 1;
+        let partner = world.characters[giant].partner;
+        let mut challenged_at = None;
+        let mut landed = 0;
+        let mut blocked = 0;
+        let mut victory_seen = false;
+        for t in 0..6000u64 {
+            let at = world.characters[giant].position;
+            let near = super::super::locomotion::flat(at - world.characters[0].position).length() < 2.0;
+            let won = world.bout_of(0).is_some_and(|b| b.won.is_some());
+            let buttons = match challenged_at {
+                None if near => bits::CHALLENGE,
+                Some(_) if near && !won && t % 40 == 0 => bits::ATTACK,
+                _ => 0,
+            };
+            let input = towards(&world, at, buttons);
+            world.step(&content, input);
+            if challenged_at.is_none() && world.bout_of(0).is_some() {
+                challenged_at = Some(t);
+                assert_eq!(world.characters[giant].partner, Some(0));
+                assert_eq!(
+                    world.characters[partner.unwrap()].partner,
+                    None,
+                    "the partner waits"
+                );
+            }
+            let g = &world.characters[giant];
+            if let Some(s) = g.struck.filter(|s| s.tick + 1 == world.tick && s.by == 0) {
+                match s.blow {
+                    Blow::Landed => landed += 1,
+                    Blow::Blocked => blocked += 1,
+                }
+            }
+            victory_seen |= world.state_name(0, &content) == "victory";
+            if let Some(done) = &world.finished {
+                assert_eq!(done.sides, [0, giant]);
+                assert_eq!(done.won.map(|w| w.0), Some(0), "the player wins: {done:?}");
+                assert_eq!(done.score, [3, done.score[1]]);
+                assert!(done.score[1] < 3);
+                assert_eq!(landed, 3, "three clean hits ({blocked} blocked)");
+                assert!(victory_seen, "the winner played its victory");
+                assert_eq!(world.characters[giant].partner, partner, "back with its partner");
+                assert_eq!(world.characters[0].partner, None);
+                assert!(
+                    world
+                        .bout_of(giant)
+                        .is_some_and(|b| b.sides == [giant, partner.unwrap()])
+                );
+                return;
+            }
+        }
+        panic!(
+            "no bout ended in 6000 ticks: challenged at {challenged_at:?}, {landed} landed, {blocked} blocked, bouts {:?}",
+            world.bouts
+        );
+    }
+
+    #[test]
+    fn a_clean_hit_pushes_back_and_a_blocked_one_less() {
+        let content = content();
+        let mut world = World::new(&content, 3).unwrap();
+        let (a, b) = (3, 4);
+        let before = world.characters[b].position;
+        world.blow(a, b, &content);
+        assert_eq!(world.characters[b].struck.map(|s| s.blow), Some(Blow::Landed));
+        assert_eq!(world.state_name(b, &content), "hit");
+        let mut c = world.characters[b].clone();
+        for _ in 0..200 {
+            knock(&mut c);
+        }
+        let scale = content.bodies[world.characters[a].body].retarget.root_scale;
+        let pushed = super::super::locomotion::flat(c.position - before).length();
+        let all = KNOCK_LANDED * scale / (1.0 - KNOCK_DECAY);
+        assert!((pushed - all).abs() < 1e-3, "pushed {pushed} m of {all}");
+        assert_eq!(c.knock, DVec3::ZERO, "the push dies away");
+        assert_eq!(world.bout_of(a).map(|b| b.score), Some([1, 0]));
+    }
+}
