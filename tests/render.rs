@@ -413,14 +413,77 @@ fn large_shots_render_and_too_large_ones_are_refused() {
     assert_eq!(&bytes[16..24], &[0, 0, 10, 0, 0, 0, 5, 160]);
     std::fs::remove_file(&png).unwrap();
     // lavapipe draws up to 16384 a side; `--size` allows 8192: within both.
-    let out = shot("8192x16");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.code() == Some(0) || err.contains("larger than this graphics adapter draws"),
-        "{err}"
+    // The largest `--size` of all renders or is refused, never a panic.
+    for size in ["8192x16", "8192x8192"] {
+        let out = shot(size);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.code() == Some(0)
+                || (out.status.code() == Some(1) && err.contains("larger than this graphics adapter draws")),
+            "{size}: {:?} {err}",
+            out.status.code()
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        let _ = std::fs::remove_file(&png);
+    }
+}
+
+/// The frame count of an animated PNG (its acTL chunk).
+fn apng_frames(bytes: &[u8]) -> u32 {
+    let at = bytes
+        .windows(4)
+        .position(|w| w == b"acTL")
+        .expect("an animated PNG");
+    u32::from_be_bytes(bytes[at + 4..at + 8].try_into().unwrap())
+}
+
+/// `ossos shot --bout`: the scripted bout from the challenge to after the
+/// win, a frame every third tick: three clean hits and the victory take
+/// well over a hundred ticks.
+#[test]
+fn the_bout_is_an_animated_png_from_the_challenge_to_the_victory() {
+    let png = std::env::temp_dir().join(format!("ossos-bout-{}.png", std::process::id()));
+    let out = shot(&["--bout", "--size", "96x54", "--out", &png.display().to_string()]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!err.contains("panicked"), "{err}");
-    let _ = std::fs::remove_file(&png);
+    let bytes = std::fs::read(&png).unwrap();
+    std::fs::remove_file(&png).unwrap();
+    let frames = apng_frames(&bytes);
+    // The margins alone (20 + 120 ticks) are 46 frames; the bout is more.
+    assert!(frames >= 80, "{frames} frames");
+}
+
+/// `ossos shot --view`: the window's camera, and a clear error for a view
+/// that is not three numbers.
+#[test]
+fn shots_take_the_windows_view_and_refuse_a_bad_one() {
+    let png = std::env::temp_dir().join(format!("ossos-view-{}.png", std::process::id()));
+    let at = png.display().to_string();
+    let out = shot(&[
+        "--tick",
+        "1",
+        "--size",
+        "64x36",
+        "--view",
+        "158.7,8,12",
+        "--out",
+        &at,
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_file(&png).unwrap();
+    let out = shot(&["--tick", "1", "--view", "1,2", "--out", &at]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'1,2' is not a view YAW,PITCH,DISTANCE"));
+    assert!(!png.exists());
 }
 
 /// `ossos shot --climb`: an animated PNG of the patrol crossing the ramp and
@@ -437,12 +500,7 @@ fn the_climb_is_an_animated_png_of_the_crossing() {
     );
     let bytes = std::fs::read(&png).unwrap();
     std::fs::remove_file(&png).unwrap();
-    // The animation control chunk (acTL) and its frame count.
-    let at = bytes
-        .windows(4)
-        .position(|w| w == b"acTL")
-        .expect("an animated PNG");
-    let frames = u32::from_be_bytes(bytes[at + 4..at + 8].try_into().unwrap());
+    let frames = apng_frames(&bytes);
     // At least the crossing (120 ticks) and its margins (2 x 40), a frame every 3.
     assert!(frames >= 66, "{frames} frames");
 }

@@ -142,6 +142,13 @@ pub enum Command {
         /// Draw the skeleton overlay and labels.
         #[arg(long)]
         overlay: bool,
+        /// The camera as the window orbits it: yaw and pitch in degrees,
+        /// distance in metres (the window's start: 0,28.8,6.4).
+        #[arg(long, value_parser = parse_view)]
+        view: Option<(f32, f32, f32)>,
+        /// Drive the player by the autopilot up to --tick (else it stands).
+        #[arg(long)]
+        autopilot: bool,
         /// Instead, every pose on every body, front and side, in cells of
         /// this many pixels (the assets' rendered contact sheet).
         #[arg(long)]
@@ -154,6 +161,11 @@ pub enum Command {
         /// steps with its held feet marked (D10), as an animated PNG of --size.
         #[arg(long, conflicts_with_all = ["contact_sheet", "walk_cycle"])]
         climb: bool,
+        /// Instead, a bout: the player challenges the giant and strikes
+        /// until one of them lands three clean hits, and the winner plays
+        /// its victory, as an animated PNG of --size.
+        #[arg(long, conflicts_with_all = ["contact_sheet", "walk_cycle", "climb"])]
+        bout: bool,
     },
     /// Turn a BVH motion capture into a pose library: rest.pts, the fewest
     /// key poses kNNNN.pts such that every frame lies within the tolerance of
@@ -192,6 +204,19 @@ pub enum Command {
         /// The folder to write (created if missing).
         out: PathBuf,
     },
+}
+
+fn parse_view(text: &str) -> Result<(f32, f32, f32), String> {
+    let bad = || format!("'{text}' is not a view YAW,PITCH,DISTANCE (degrees, degrees, metres)");
+    let parts: Vec<f32> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f32>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(bad)?;
+    match parts[..] {
+        [yaw, pitch, distance] => Ok((yaw, pitch, distance)),
+        _ => Err(bad()),
+    }
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -311,14 +336,33 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         }) => app::climb(&assets_dir(), &file, size).map(|()| 0),
         Some(Command::Shot {
             out: file,
+            size,
+            bout: true,
+            ..
+        }) => app::bout(&assets_dir(), &file, size).map(|()| 0),
+        Some(Command::Shot {
+            out: file,
             tick,
             seed,
             size,
             overlay,
+            view,
+            autopilot,
             contact_sheet: None,
             walk_cycle: false,
             climb: false,
-        }) => app::shot(&assets_dir(), &file, tick, seed, size, overlay).map(|()| 0),
+            bout: false,
+        }) => {
+            let mut shot = app::ShotView {
+                autopilot,
+                overlay,
+                ..app::ShotView::default()
+            };
+            if let Some((yaw, pitch, distance)) = view {
+                shot.orbit = (yaw.to_radians(), pitch.to_radians(), distance);
+            }
+            app::shot(&assets_dir(), &file, tick, seed, size, shot).map(|()| 0)
+        }
         Some(Command::Check { paths }) => check::run(&paths, out, err).map(|()| 0),
         Some(Command::Transition { rest, from, to }) => poses::transition(&rest, &from, &to, out).map(|()| 0),
         Some(Command::Pose {

@@ -121,6 +121,23 @@ fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
     return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, p.z - 0.002);
 }
 
+// Near the eye: four filtered taps 0.75 texel apart (a 3x3 tent), so a
+// shadow's edge has no stair steps where a texel spans several pixels.
+fn lit_soft(world: vec3<f32>) -> f32 {
+    let p = g.light_view_proj * vec4<f32>(world + vec3<f32>(0.0, 0.02, 0.0), 1.0);
+    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
+    if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0 {
+        return 1.0;
+    }
+    let texel = 0.75 / vec2<f32>(textureDimensions(shadow_map));
+    var sum = 0.0;
+    for (var k = 0u; k < 4u; k = k + 1u) {
+        let o = vec2<f32>(select(-1.0, 1.0, (k & 1u) == 1u), select(-1.0, 1.0, (k & 2u) == 2u));
+        sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o * texel, p.z - 0.002);
+    }
+    return sum * 0.25;
+}
+
 // The ground's cheaper test: one texel fetched and compared, no filtering
 // (on a software rasteriser the filtered comparison of every ground pixel
 // costs about a third of the frame).
@@ -206,9 +223,12 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
     let sky = vec3<f32>(0.52, 0.68, 0.86);
     // Near the eye the shadow's edge is filtered (no stair steps where a
-    // texel covers several pixels); farther, one texel fetched is enough.
+    // texel covers several pixels), softest nearest; far, one texel fetched
+    // is enough.
     var light = 1.0;
-    if d < 14.0 {
+    if d < 8.0 {
+        light = lit_soft(in.world);
+    } else if d < 16.0 {
         light = lit(in.world, vec3<f32>(0.0, 1.0, 0.0));
     } else {
         light = lit_nearest(in.world);

@@ -76,3 +76,46 @@ impl Autopilot {
         }
     }
 }
+
+/// A scripted bout, for its test and the README's capture: the player
+/// walks to `opponent`, challenges it once near, and strikes every 40 ticks
+/// while near until the bout is won (by either), then stands. Camera yaw
+/// stays 0.
+#[derive(Debug, Clone)]
+pub struct Duel {
+    /// The character challenged.
+    pub opponent: usize,
+}
+
+impl Duel {
+    /// The input for the next tick of `world`.
+    #[must_use]
+    pub fn input(&self, world: &World) -> TickInput {
+        let Some(them) = world.characters.get(self.opponent) else {
+            return TickInput::default();
+        };
+        let d = them.position - world.characters[0].position;
+        let dist = glam::DVec2::new(d.x, d.z).length();
+        let bout = world.bout_of(0);
+        let buttons = match bout {
+            None if dist < 2.0 => bits::CHALLENGE,
+            Some(b) if b.won.is_none() && dist < 2.0 && world.tick.is_multiple_of(40) => bits::ATTACK,
+            _ => 0,
+        };
+        let (move_x, move_y) = if dist > 1.3 && bout.is_none_or(|b| b.won.is_none()) {
+            // With yaw 0, move_x pushes towards -X and move_y towards +Z.
+            (
+                (-d.x / dist * 90.0).round() as i8,
+                (d.z / dist * 90.0).round() as i8,
+            )
+        } else {
+            (0, 0)
+        };
+        TickInput {
+            move_x,
+            move_y,
+            yaw: 0,
+            buttons,
+        }
+    }
+}

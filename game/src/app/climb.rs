@@ -77,7 +77,7 @@ pub fn climb(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages
         y: 8.0,
         size: (size.1 as f32 / 18.0).max(12.0),
         text: "planted feet (D10): held points marked".to_owned(),
-        color: [0.1, 0.1, 0.15, 1.0],
+        color: [1.0, 1.0, 1.0, 1.0],
     }];
     let mut frames = Vec::new();
     while world.tick < end {
@@ -102,5 +102,5 @@ pub fn climb(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages
         renderer.render(&frame, &target.view);
         frames.push(rgb_frame(&renderer, &target)?);
     }
-    write_apng(out, size, &frames).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
+    write_apng(out, size, &frames, 20).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
 }

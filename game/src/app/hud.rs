@@ -33,6 +33,19 @@ const BOUT_SIZE: f32 = 24.0;
 /// The pause menu's text size, pixels.
 const MENU_SIZE: f32 = 26.0;
 
+/// The bout's line, centred near the top of a screen `width` wide.
+pub fn bout_text(bout: Option<&str>, width: f32) -> Option<ScreenText> {
+    let bout = bout?;
+    let (w, _) = engine::render::text_size(bout, BOUT_SIZE);
+    Some(ScreenText {
+        x: ((width - w) * 0.5).max(12.0),
+        y: 44.0,
+        size: BOUT_SIZE,
+        text: bout.to_owned(),
+        color: [1.0, 0.85, 0.35, 1.0],
+    })
+}
+
 /// The texts of `h`.
 pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
     let mut texts = vec![ScreenText {
@@ -48,16 +61,7 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
         ),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
-    if let Some(bout) = h.bout {
-        let (w, _) = engine::render::text_size(bout, BOUT_SIZE);
-        texts.push(ScreenText {
-            x: ((h.screen.0 - w) * 0.5).max(12.0),
-            y: 44.0,
-            size: BOUT_SIZE,
-            text: bout.to_owned(),
-            color: [1.0, 0.85, 0.35, 1.0],
-        });
-    }
+    texts.extend(bout_text(h.bout, h.screen.0));
     if let Some(menu) = h.menu {
         let (w, ht) = engine::render::text_size(&menu, MENU_SIZE);
         texts.push(ScreenText {

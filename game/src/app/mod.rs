@@ -1,9 +1,11 @@
 //! The demo as a player sees it: start-up (`loading`), the snapshot the
 //! renderer reads (`snapshot`), the presenter that poses it on the engine's
 //! fast path (`presenter`), the heads-up texts (`hud`), the pause menu
-//! (`menu`), the window loop (`window`) and headless pictures (`shot`, and the walk cycle, linear
-//! beside smooth, `walk`).
+//! (`menu`), the window loop (`window`) and headless pictures (`shot`, the
+//! walk cycle, linear beside smooth, `walk`, the climb, `climb`, and a
+//! bout, `bout`).
 
+mod bout;
 mod camera;
 mod climb;
 mod hud;
@@ -16,10 +18,11 @@ mod terrain;
 mod walk;
 mod window;
 
+pub use bout::bout;
 pub use climb::climb;
 pub use loading::Loaded;
-pub use presenter::{Presenter, follow_camera};
-pub use shot::{contact_sheet, shot};
+pub use presenter::Presenter;
+pub use shot::{ShotView, contact_sheet, shot};
 pub use snapshot::Snapshot;
 pub use walk::walk_cycle;
 pub use window::{WindowRun, run_window};

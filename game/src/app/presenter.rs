@@ -123,6 +123,23 @@ impl Presenter {
         }
     }
 
+    /// Where the player's feet are as last posed: under its hip, on the
+    /// terrain (what the window's camera orbits).
+    #[must_use]
+    pub fn player_feet(&self) -> Vec3 {
+        let hip = self
+            .joints
+            .first()
+            .and_then(|j| j.first())
+            .copied()
+            .unwrap_or(Vec3::ZERO);
+        Vec3::new(
+            hip.x,
+            sim::world::ground_height(f64::from(hip.x), f64::from(hip.z)) as f32,
+            hip.z,
+        )
+    }
+
     /// The frame: characters, overlay, texts.
     #[must_use]
     pub fn frame<'a>(
@@ -227,13 +244,62 @@ pub fn occludes(eye: Vec3, player: &[Vec3], joints: &[Vec3]) -> bool {
     })
 }
 
-/// The follow camera: behind the player, `yaw` radians about +Y.
-#[must_use]
-pub fn follow_camera(player: Vec3, yaw: f32, distance: f32) -> Camera {
-    let forward = Vec3::new(yaw.sin(), 0.0, yaw.cos());
-    Camera {
-        eye: player - forward * distance + Vec3::Y * (distance * 0.55),
-        target: player + Vec3::Y * 1.0 + forward * 2.0,
-        fov_y: 55f32.to_radians(),
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::Loaded;
+    use crate::app::snapshot::Snapshot;
+
+    fn loaded() -> Loaded {
+        Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap()
+    }
+
+    /// A hundred characters' labels, as the overlay lays them out at 720p
+    /// from the window's start: none over another, all on screen.
+    #[test]
+    fn a_crowds_labels_are_disjoint_and_on_screen() {
+        let loaded = loaded();
+        let mut world = sim::World::crowd(&loaded.content, 1, 100).unwrap();
+        for _ in 0..30 {
+            world.step(&loaded.content, sim::input::TickInput::default());
+        }
+        let mut shot = Snapshot::default();
+        shot.capture(&world, &loaded.content);
+        let mut p = Presenter::new(&loaded.bodies, &shot);
+        p.update(&loaded.bodies, &shot, &shot, 1.0, true);
+        assert_eq!(p.labels.len(), 100);
+        let camera =
+            super::super::camera::Orbit::default().camera(p.player_feet(), 0.0, super::super::shot::ground);
+        let (w, h) = (1280.0, 720.0);
+        let mut boxes = Vec::new();
+        engine::render::place_labels(&p.labels, camera.view_proj(w / h), (w, h), &mut boxes);
+        assert!(boxes.len() >= 10, "{} labels shown", boxes.len());
+        assert_eq!(boxes[0].index, 0, "the player's is shown");
+        for (k, a) in boxes.iter().enumerate() {
+            assert!(
+                a.min.0 >= 0.0 && a.min.1 >= 0.0 && a.max.0 <= w && a.max.1 <= h,
+                "{a:?} off screen"
+            );
+            for b in &boxes[k + 1..] {
+                let apart =
+                    a.max.0 <= b.min.0 || b.max.0 <= a.min.0 || a.max.1 <= b.min.1 || b.max.1 <= a.min.1;
+                assert!(apart, "{a:?} and {b:?} overlap");
+            }
+        }
+    }
+
+    #[test]
+    fn a_character_on_the_line_of_sight_is_in_the_way_and_one_beside_it_is_not() {
+        let eye = Vec3::new(0.0, 3.0, -6.0);
+        let player = [Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 1.8, 0.0)];
+        let between = [Vec3::new(0.1, 1.9, -3.0)];
+        let beside = [Vec3::new(1.5, 1.9, -3.0)];
+        let behind = [Vec3::new(0.0, 0.8, 2.0)];
+        assert!(occludes(eye, &player, &between));
+        assert!(!occludes(eye, &player, &beside));
+        assert!(
+            !occludes(eye, &player, &behind),
+            "behind the player is not in the way"
+        );
     }
 }

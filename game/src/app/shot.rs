@@ -12,7 +12,7 @@ use glam::Vec3;
 use sim::input::TickInput;
 
 use super::loading::{Loaded, render_error};
-use super::presenter::{Presenter, follow_camera};
+use super::presenter::Presenter;
 use super::snapshot::Snapshot;
 use crate::output::Messages;
 
@@ -32,23 +32,52 @@ pub(super) fn headless(loaded: &Loaded, size: (u32, u32)) -> Result<(Renderer, O
     Ok((renderer, target))
 }
 
-/// `ossos shot`: the demo scene at `tick`, headless, as a PNG.
+/// How `ossos shot` films the scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShotView {
+    /// The window's orbit about the player: yaw (radians), pitch and
+    /// distance ([`super::camera::Orbit`], within its limits); the
+    /// window's start by default.
+    pub orbit: (f32, f32, f32),
+    /// The player driven by the autopilot (else it stands).
+    pub autopilot: bool,
+    /// Draw the skeleton overlay and labels.
+    pub overlay: bool,
+}
+
+impl Default for ShotView {
+    fn default() -> ShotView {
+        let o = super::camera::Orbit::default();
+        ShotView {
+            orbit: (0.0, o.pitch, o.distance),
+            autopilot: false,
+            overlay: false,
+        }
+    }
+}
+
+/// `ossos shot`: the demo scene at `tick`, headless, as a PNG, seen as the
+/// window sees it (its camera, limits and fading, the HUD's bout line).
 pub fn shot(
     assets: &Path,
     out: &Path,
     tick: u64,
     seed: u64,
     size: (u32, u32),
-    overlay: bool,
+    view: ShotView,
 ) -> Result<(), Messages> {
     let loaded = Loaded::load(assets)?;
     let (content, mut world) = (&loaded.content, loaded.world(seed)?);
+    let mut pilot = view.autopilot.then(sim::autopilot::Autopilot::default);
     let mut prev = Snapshot::default();
     for t in 0..tick {
         if t + 1 == tick {
             prev.capture(&world, content);
         }
-        world.step(content, TickInput::default());
+        let input = pilot
+            .as_mut()
+            .map_or_else(TickInput::default, |p| p.input(&world));
+        world.step(content, input);
     }
     let mut cur = Snapshot::default();
     cur.capture(&world, content);
@@ -57,22 +86,35 @@ pub fn shot(
     }
     let (mut renderer, target) = headless(&loaded, size)?;
     let mut presenter = Presenter::new(&loaded.bodies, &cur);
-    presenter.update(&loaded.bodies, &prev, &cur, 1.0, overlay);
-    let camera = follow_camera(cur.characters[0].position, 0.0, 11.0);
-    let texts = [ScreenText {
+    presenter.update(&loaded.bodies, &prev, &cur, 1.0, view.overlay);
+    let (yaw, pitch, distance) = view.orbit;
+    // Within the window's limits.
+    let camera = super::camera::Orbit {
+        pitch: pitch.clamp(super::camera::PITCH.0, super::camera::PITCH.1),
+        distance: distance.clamp(super::camera::DISTANCE.0, super::camera::DISTANCE.1),
+        rate: 0.0,
+    }
+    .camera(presenter.player_feet(), yaw, ground);
+    let mut texts = vec![ScreenText {
         x: 12.0,
         y: 10.0,
         size: 18.0,
         text: format!("Ossos - tick {tick}, seed {seed}"),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
+    texts.extend(super::hud::bout_text(cur.bout.as_deref(), size.0 as f32));
     let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
-    let frame = presenter.frame(&cur, camera, overlay, &texts, &mut draws, &mut skeletons);
+    let frame = presenter.frame(&cur, camera, view.overlay, &texts, &mut draws, &mut skeletons);
     renderer.render(&frame, &target.view);
     let pixels = target
         .read(renderer.device(), renderer.queue())
         .map_err(render_error)?;
     write_png(out, size.0, size.1, &pixels).map_err(render_error)
+}
+
+/// The terrain's height at (x, z), as the camera's limits take it.
+pub(super) fn ground(x: f32, z: f32) -> f32 {
+    sim::world::ground_height(f64::from(x), f64::from(z)) as f32
 }
 
 /// `ossos shot --contact-sheet`: every pose of the table (rows, in table

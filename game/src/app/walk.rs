@@ -120,7 +120,7 @@ pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Mes
         renderer.render(&frame, &target.view);
         frames.push(rgb_frame(&renderer, &target)?);
     }
-    write_apng(out, size, &frames).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
+    write_apng(out, size, &frames, 30).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
 }
 
 /// The segment playing at `tick` of a cycle of `curves`, and its fraction.
@@ -156,7 +156,7 @@ fn text(x: f32, size: (u32, u32), s: &str) -> ScreenText {
         y: 8.0,
         size: (size.1 as f32 / 18.0).max(12.0),
         text: s.to_owned(),
-        color: [0.1, 0.1, 0.15, 1.0],
+        color: [1.0, 1.0, 1.0, 1.0],
     }
 }
 
@@ -168,21 +168,86 @@ pub(super) fn rgb_frame(renderer: &Renderer, target: &Offscreen) -> Result<Vec<u
     Ok(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect())
 }
 
-/// Writes RGB `frames` of `size` as an APNG that loops, 30 frames a second.
+/// Writes RGB `frames` of `size` as an APNG that loops, `per_second`
+/// frames a second. After the first, each frame stores only the rectangle
+/// that changed since the one before (drawn over it), so a still
+/// background costs nothing.
 pub(super) fn write_apng(
     path: &Path,
     size: (u32, u32),
     frames: &[Vec<u8>],
+    per_second: u16,
 ) -> Result<(), png::EncodingError> {
     let file = std::fs::File::create(path)?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_animated(frames.len() as u32, 0)?;
-    enc.set_frame_delay(1, 30)?;
+    enc.set_frame_delay(1, per_second)?;
+    enc.set_dispose_op(png::DisposeOp::None)?;
+    enc.set_blend_op(png::BlendOp::Source)?;
     let mut w = enc.write_header()?;
+    let mut prev: Option<&Vec<u8>> = None;
     for f in frames {
-        w.write_image_data(f)?;
+        let Some(p) = prev else {
+            w.write_image_data(f)?;
+            prev = Some(f);
+            continue;
+        };
+        // An unchanged frame still needs a rectangle: one pixel of itself.
+        let (x0, y0, x1, y1) = changed(p, f, size).unwrap_or((0, 0, 1, 1));
+        w.reset_frame_position()?;
+        w.set_frame_dimension(x1 - x0, y1 - y0)?;
+        w.set_frame_position(x0, y0)?;
+        let row = size.0 as usize * 3;
+        let mut part = Vec::with_capacity(((x1 - x0) * (y1 - y0) * 3) as usize);
+        for y in y0..y1 {
+            let start = y as usize * row + x0 as usize * 3;
+            part.extend_from_slice(&f[start..start + (x1 - x0) as usize * 3]);
+        }
+        w.write_image_data(&part)?;
+        prev = Some(f);
     }
     w.finish()
+}
+
+/// The rectangle (x0, y0, x1, y1; ends exclusive) of the pixels that differ
+/// between two RGB frames of `size`, if any do.
+fn changed(a: &[u8], b: &[u8], size: (u32, u32)) -> Option<(u32, u32, u32, u32)> {
+    let (w, h) = (size.0 as usize, size.1 as usize);
+    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
+    for y in 0..h {
+        let (ra, rb) = (&a[y * w * 3..(y + 1) * w * 3], &b[y * w * 3..(y + 1) * w * 3]);
+        if ra == rb {
+            continue;
+        }
+        y0 = y0.min(y);
+        y1 = y + 1;
+        let first = (0..w)
+            .find(|&x| ra[x * 3..x * 3 + 3] != rb[x * 3..x * 3 + 3])
+            .unwrap_or(0);
+        let last = (0..w)
+            .rev()
+            .find(|&x| ra[x * 3..x * 3 + 3] != rb[x * 3..x * 3 + 3])
+            .unwrap_or(w - 1);
+        x0 = x0.min(first);
+        x1 = x1.max(last + 1);
+    }
+    (y1 > 0).then_some((x0 as u32, y0 as u32, x1 as u32, y1 as u32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_changed_rectangle_is_found() {
+        let size = (4, 3);
+        let a = vec![0u8; 4 * 3 * 3];
+        assert_eq!(changed(&a, &a, size), None);
+        let mut b = a.clone();
+        b[(4 + 1) * 3] = 9; // (1, 1)
+        b[(2 * 4 + 2) * 3 + 2] = 9; // (2, 2)
+        assert_eq!(changed(&a, &b, size), Some((1, 1, 3, 3)));
+    }
 }

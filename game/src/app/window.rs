@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 
 use engine::render::wgpu;
 use engine::render::{RenderError, Renderer, device, instance};
-use glam::Vec3;
 use sim::World;
 use sim::autopilot::Autopilot;
 use sim::input::{Action, Button, Controls, TickInput};
@@ -377,10 +376,11 @@ impl App {
             _ => return,
         };
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let hip = self.presenter.joints[0][0];
-        let ground = |x: f32, z: f32| sim::world::ground_height(f64::from(x), f64::from(z)) as f32;
-        let player = Vec3::new(hip.x, ground(hip.x, hip.z), hip.z);
-        let camera = self.orbit.camera(player, self.controls.yaw, ground);
+        let camera = self.orbit.camera(
+            self.presenter.player_feet(),
+            self.controls.yaw,
+            super::shot::ground,
+        );
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let mut desc = self.presenter.frame(
             &self.cur,

@@ -224,34 +224,15 @@ pub(super) fn knock(c: &mut Character) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::input::{TickInput, bits};
 
     fn content() -> Content {
         Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap()
     }
 
-    /// The player's input walking at `to` (with the camera's yaw 0: the
-    /// stick's x is -x, its y +z), or standing when there, with `buttons`.
-    fn towards(world: &World, to: DVec3, buttons: u8) -> TickInput {
-        let d = super::super::locomotion::flat(to - world.characters[0].position);
-        let (move_x, move_y) = if d.length() > 1.3 {
-            let n = d.normalize() * 90.0;
-            ((-n.x).round() as i8, n.z.round() as i8)
-        } else {
-            (0, 0)
-        };
-        TickInput {
-            move_x,
-            move_y,
-            yaw: 0,
-            buttons,
-        }
-    }
-
-    /// Walks the player to the giant (character 1), challenges it, and
-    /// strikes it every 40 ticks while near, facing it: the fixed seed's
-    /// bout ends with the player's win, the victory, and the giant back
-    /// with its partner.
+    /// The scripted bout ([`crate::autopilot::Duel`]: walk to the giant,
+    /// character 1, challenge it, strike every 40 ticks while near): the
+    /// fixed seed's bout ends with the player's win, the victory, and the
+    /// giant back with its partner.
     #[test]
     fn a_scripted_bout_is_won_by_the_player_and_the_giant_goes_back_to_its_partner() {
         let content = content();
@@ -263,16 +244,9 @@ mod tests {
         let mut landed = 0;
         let mut blocked = 0;
         let mut victory_seen = false;
+        let duel = crate::autopilot::Duel { opponent: giant };
         for t in 0..6000u64 {
-            let at = world.characters[giant].position;
-            let near = super::super::locomotion::flat(at - world.characters[0].position).length() < 2.0;
-            let won = world.bout_of(0).is_some_and(|b| b.won.is_some());
-            let buttons = match challenged_at {
-                None if near => bits::CHALLENGE,
-                Some(_) if near && !won && t % 40 == 0 => bits::ATTACK,
-                _ => 0,
-            };
-            let input = towards(&world, at, buttons);
+            let input = duel.input(&world);
             world.step(&content, input);
             if challenged_at.is_none() && world.bout_of(0).is_some() {
                 challenged_at = Some(t);
