@@ -7,8 +7,10 @@
 
 use std::time::Instant;
 
+use engine::render::Camera;
 use engine::render::{Offscreen, Renderer, ScreenText, device, instance};
-use game::app::{Loaded, Presenter, Snapshot, follow_camera};
+use game::app::{Loaded, Presenter, Snapshot};
+use glam::Vec3;
 use sim::World;
 use sim::input::TickInput;
 
@@ -55,7 +57,7 @@ fn main() {
             cur.capture(&world, content);
             presenter.update(&loaded.bodies, &prev, &cur, 0.5, false);
             let t1 = Instant::now();
-            let camera = follow_camera(cur_position(&world), 0.0, 12.0 + (n as f32).sqrt());
+            let camera = behind(cur_position(&world), 12.0 + (n as f32).sqrt());
             let texts: [ScreenText; 0] = [];
             let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
             let frame = presenter.frame(&cur, camera, false, &texts, &mut draws, &mut skeletons);
@@ -89,4 +91,14 @@ fn main() {
 
 fn cur_position(world: &World) -> glam::Vec3 {
     world.characters[0].position.as_vec3()
+}
+
+/// The bench's camera, the same for every run and build: `distance` behind
+/// the player along -Z and 0.55 of it up, looking 2 m ahead of its chest.
+fn behind(player: Vec3, distance: f32) -> Camera {
+    Camera {
+        eye: player - Vec3::Z * distance + Vec3::Y * (distance * 0.55),
+        target: player + Vec3::Y + Vec3::Z * 2.0,
+        fov_y: 55f32.to_radians(),
+    }
 }

@@ -222,14 +222,12 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let d = length(in.world.xz - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
     let sky = vec3<f32>(0.52, 0.68, 0.86);
-    // Near the eye the shadow's edge is filtered (no stair steps where a
-    // texel covers several pixels), softest nearest; far, one texel fetched
-    // is enough.
+    // Within 7 m of the eye the shadow's edge is filtered (no stair steps
+    // where a texel covers several pixels); farther one texel fetched is
+    // enough (a texel is under two pixels), and cheaper.
     var light = 1.0;
-    if d < 8.0 {
+    if d < 7.0 {
         light = lit_soft(in.world);
-    } else if d < 16.0 {
-        light = lit(in.world, vec3<f32>(0.0, 1.0, 0.0));
     } else {
         light = lit_nearest(in.world);
     }

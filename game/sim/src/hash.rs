@@ -4,7 +4,8 @@
 //! between Rust releases, and stored hashes must not.
 //!
 //! Order: the tick; the player's input of the last tick (move x, move y,
-//! buttons, then yaw); whether motion is smooth and feet are planted; the
+//! buttons, then yaw); whether motion is smooth, feet are planted and the
+//! world fenced; the
 //! bouts (their count, then each: sides and scores, the number that wins,
 //! a presence byte and the winner and tick, a presence byte and the partner
 //! left), and the last finished challenge (a presence byte, the same); then
@@ -58,7 +59,11 @@ pub fn state_hash(world: &World) -> u64 {
     let i = world.input;
     h.bytes(&[i.move_x as u8, i.move_y as u8, i.buttons]);
     h.bytes(&i.yaw.to_le_bytes());
-    h.bytes(&[u8::from(world.smooth), u8::from(world.plant)]);
+    h.bytes(&[
+        u8::from(world.smooth),
+        u8::from(world.plant),
+        u8::from(world.fenced),
+    ]);
     h.u64(world.bouts.len() as u64);
     for b in &world.bouts {
         bout(&mut h, b);

@@ -198,6 +198,9 @@ pub struct World {
     /// Planted feet (D10): held feet and legs solved to them. The player
     /// toggles it.
     pub plant: bool,
+    /// Whether the arena's fence and pillars hold the characters (the
+    /// demo's arena); a benchmark's crowd stands on open ground.
+    pub fenced: bool,
     /// The bouts being fought.
     pub bouts: Vec<combat::Bout>,
     /// The last challenge that ended (the player's bout, for the HUD).

@@ -33,12 +33,12 @@ const ARENA: [Spawn<'static>; 10] = [
 impl World {
     /// The arena at tick 0 for `seed`.
     pub fn new(content: &Content, seed: u64) -> Result<World, MissingContent> {
-        World::spawn(content, seed, &ARENA)
+        World::spawn(content, seed, &ARENA, true)
     }
 
     /// A crowd of `n` characters (at least 1) on a grid, for benchmarks: the
     /// player, then sparring pairs, patrols and sentries of every body in
-    /// turn.
+    /// turn, on open ground (no fence: a large crowd stands beyond it).
     pub fn crowd(content: &Content, seed: u64, n: usize) -> Result<World, MissingContent> {
         let bodies = ["knight", "giant", "dwarf", "robot"];
         let side = (n as f64).sqrt().ceil() as usize;
@@ -68,10 +68,15 @@ impl World {
             }
         }
         specs.truncate(n.max(1));
-        World::spawn(content, seed, &specs)
+        World::spawn(content, seed, &specs, false)
     }
 
-    fn spawn(content: &Content, seed: u64, specs: &[Spawn<'_>]) -> Result<World, MissingContent> {
+    fn spawn(
+        content: &Content,
+        seed: u64,
+        specs: &[Spawn<'_>],
+        fenced: bool,
+    ) -> Result<World, MissingContent> {
         let speeds = (stride_speed(content, "walk")?, stride_speed(content, "run")?);
         let mut characters = Vec::new();
         for (id, (name, body, kind, [x, z], heading, partner)) in specs.iter().enumerate() {
@@ -154,6 +159,7 @@ impl World {
         Ok(World {
             seed,
             tick: 0,
+            fenced,
             bouts,
             finished: None,
             characters,

@@ -129,8 +129,9 @@ impl World {
         self.characters[i].since_hit = 0;
     }
 
-    /// Keeps characters from walking through each other, out of the
-    /// pillars and inside the fence ([`super::arena::confine`]).
+    /// Keeps characters from walking through each other and, in a fenced
+    /// world, out of the pillars and inside the fence
+    /// ([`super::arena::confine`]).
     fn separate(&mut self, content: &Content) {
         let n = self.characters.len();
         for i in 0..n {
@@ -148,9 +149,11 @@ impl World {
                 }
             }
         }
-        for c in &mut self.characters {
-            let radius = 0.45 * content.bodies[c.body].retarget.root_scale;
-            c.position = super::arena::confine(c.position, radius);
+        if self.fenced {
+            for c in &mut self.characters {
+                let radius = 0.45 * content.bodies[c.body].retarget.root_scale;
+                c.position = super::arena::confine(c.position, radius);
+            }
         }
     }
 }
