@@ -4,6 +4,8 @@
 # log file; needs xdotool). Prints "cpu covered N", "status N" lines that
 # the test reads.
 set -u
+# Whatever happens, no game is left running.
+trap 'kill $(jobs -p) 2>/dev/null' EXIT
 wait_for() { # a line in the log, for up to 30 s
   for _ in $(seq 300); do grep -q "$1" "$LOG" && return 0; sleep 0.1; done
   echo "timed out waiting for '$1'"; return 1

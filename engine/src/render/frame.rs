@@ -54,9 +54,6 @@ pub struct Look {
     /// A flash over its colours, fading: what struck it and how much of the
     /// flash is left, 0 to 1.
     pub flash: Option<(Flash, f32)>,
-    /// It is floor (the terrain): the ground ring around
-    /// [`FrameDesc::marker`] shows on it as on the ground.
-    pub floor: bool,
 }
 
 /// What a flash says.
@@ -96,7 +93,8 @@ pub struct FrameDesc<'a> {
     pub labels: &'a [Label],
     /// Text at screen positions, each on a dark backing.
     pub texts: &'a [ScreenText],
-    /// A ring on the ground around this point (under the player's feet).
+    /// A ring on the ground around this point (under the player's feet; on
+    /// the flat ground, not on the terrain's pieces).
     pub marker: Option<Vec3>,
 }
 

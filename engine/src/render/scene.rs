@@ -77,10 +77,10 @@ impl Instance {
 }
 
 /// A look as the shader reads it: bit 0 the tint, bit 1 faded, bit 2 a
-/// block's flash (else a hit's), bit 3 floor, bits 8 to 15 how much flash
-/// is left (0 to 255).
+/// block's flash (else a hit's), bits 8 to 15 how much flash is left (0 to
+/// 255).
 fn look_flags(look: &Look) -> u32 {
-    let mut flags = u32::from(look.highlight) | u32::from(look.faded) << 1 | u32::from(look.floor) << 3;
+    let mut flags = u32::from(look.highlight) | u32::from(look.faded) << 1;
     if let Some((kind, left)) = look.flash {
         flags |= u32::from(kind == Flash::Block) << 2;
         flags |= ((left.clamp(0.0, 1.0) * 255.0).round() as u32) << 8;
@@ -252,9 +252,8 @@ mod tests {
             highlight: true,
             faded: true,
             flash: None,
-            floor: true,
         };
-        assert_eq!(look_flags(&tinted), 0b1011);
+        assert_eq!(look_flags(&tinted), 0b11);
         let hit = Look {
             flash: Some((Flash::Hit, 1.0)),
             ..Look::default()

@@ -17,8 +17,8 @@ struct Instance {
     palette_base: u32,
     mask_lo: u32,
     mask_hi: u32,
-    // Bit 0 tinted, 1 faded, 2 a block's flash (else a hit's), 3 floor (the
-    // ground ring shows on it); bits 8-15 how much flash is left, of 255.
+    // Bit 0 tinted, 1 faded, 2 a block's flash (else a hit's); bits 8-15
+    // how much flash is left, of 255.
     flags: u32,
 };
 
@@ -169,10 +169,11 @@ fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
 // The ring around the player's feet: `color` with a gold band 0.55 to
 // 0.68 m from the marker on surfaces near its height.
 fn ring(color: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
-    if g.marker.w == 0.0 || abs(world.y - g.marker.y) > 0.2 {
+    let off = world.xz - g.marker.xz;
+    if g.marker.w == 0.0 || dot(off, off) > 0.49 || abs(world.y - g.marker.y) > 0.2 {
         return color;
     }
-    let d = length(world.xz - g.marker.xz);
+    let d = length(off);
     let band = smoothstep(0.5, 0.56, d) * (1.0 - smoothstep(0.64, 0.7, d));
     return mix(color, vec3<f32>(1.0, 0.8, 0.25), 0.8 * band);
 }
@@ -183,11 +184,7 @@ fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
     if (in.flags & 2u) == 2u && ((u32(in.clip.x) + u32(in.clip.y)) & 1u) == 0u {
         discard;
     }
-    var color = shade(in.color, in.world, normalize(in.normal));
-    if (in.flags & 8u) == 8u {
-        color = ring(color, in.world);
-    }
-    return vec4<f32>(color, 1.0);
+    return vec4<f32>(shade(in.color, in.world, normalize(in.normal)), 1.0);
 }
 
 // The ground: a large square at y = 0, tiles of 1 m with darker 5 m lines.
@@ -196,43 +193,63 @@ struct GroundOut {
     @location(0) world: vec3<f32>,
 };
 
-@vertex
-fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
+fn ground_corner(i: u32, centre: vec2<f32>, half: f32) -> GroundOut {
     let corners = array<vec2<f32>, 6>(
         vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
         vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
     );
-    let c = corners[i] * 60.0;
+    let c = centre + corners[i] * half;
     var out: GroundOut;
     out.world = vec3<f32>(c.x, 0.0, c.y);
     out.clip = g.view_proj * vec4<f32>(out.world, 1.0);
     return out;
 }
 
-@fragment
-fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
-    let tile = floor(in.world.xz);
+@vertex
+fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
+    return ground_corner(i, vec2<f32>(0.0), 60.0);
+}
+
+// The ground near the eye (a square of 7 m about the point under it),
+// drawn first: the whole ground drawn after at the same depth fails the
+// depth test there, so only these pixels pay for the filtered shadow.
+@vertex
+fn vs_ground_near(@builtin(vertex_index) i: u32) -> GroundOut {
+    return ground_corner(i, g.eye.xz, 7.0);
+}
+
+// The ground's colour before light: tiles of 1 m, darker 5 m lines.
+fn ground_color(world: vec3<f32>) -> vec3<f32> {
+    let tile = floor(world.xz);
     let checker = (i32(tile.x) + i32(tile.y)) & 1;
     var color = select(vec3<f32>(0.36, 0.40, 0.33), vec3<f32>(0.42, 0.46, 0.38), checker == 1);
-    let f = abs(fract(in.world.xz / 5.0 + 0.5) - 0.5) * 5.0;
+    let f = abs(fract(world.xz / 5.0 + 0.5) - 0.5) * 5.0;
     if min(f.x, f.y) < 0.03 {
         color = color * 0.7;
     }
-    // Fade into the sky colour far away.
-    let d = length(in.world.xz - g.eye.xz);
+    return color;
+}
+
+// Fades `shaded` ground into the sky colour far away.
+fn fogged(shaded: vec3<f32>, world: vec3<f32>) -> vec4<f32> {
+    let d = length(world.xz - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
-    let sky = vec3<f32>(0.52, 0.68, 0.86);
-    // Within 7 m of the eye the shadow's edge is filtered (no stair steps
-    // where a texel covers several pixels); farther one texel fetched is
-    // enough (a texel is under two pixels), and cheaper.
-    var light = 1.0;
-    if d < 7.0 {
-        light = lit_soft(in.world);
-    } else {
-        light = lit_nearest(in.world);
-    }
-    let shaded = ring(shade_lit(color, vec3<f32>(0.0, 1.0, 0.0), light), in.world);
-    return vec4<f32>(mix(shaded, sky, fog), 1.0);
+    return vec4<f32>(mix(ring(shaded, world), vec3<f32>(0.52, 0.68, 0.86), fog), 1.0);
+}
+
+// Near the eye: the filtered shadow (no stair steps where a texel spans
+// several pixels).
+@fragment
+fn fs_ground_near(in: GroundOut) -> @location(0) vec4<f32> {
+    let up = vec3<f32>(0.0, 1.0, 0.0);
+    return fogged(shade_lit(ground_color(in.world), up, lit_soft(in.world)), in.world);
+}
+
+// Elsewhere one texel fetched is enough (a texel is under two pixels).
+@fragment
+fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
+    let up = vec3<f32>(0.0, 1.0, 0.0);
+    return fogged(shade_lit(ground_color(in.world), up, lit_nearest(in.world)), in.world);
 }
 
 // Overlay lines: bones and joint crosses, drawn over everything.

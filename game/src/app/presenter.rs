@@ -171,7 +171,6 @@ impl Presenter {
                     highlight: c.player,
                     faded,
                     flash: c.flash,
-                    floor: false,
                 },
                 cpu_skinned: None,
             });
@@ -193,10 +192,7 @@ impl Presenter {
             body: self.terrain,
             palette: &STILL,
             visible: &SHOWN,
-            look: Look {
-                floor: true,
-                ..Look::default()
-            },
+            look: Look::default(),
             cpu_skinned: None,
         });
         let focus = cur.characters.first().map_or(Vec3::ZERO, |c| c.position);
