@@ -91,6 +91,9 @@ impl Renderer {
             pass.set_pipeline(&self.body_pipeline);
             draw_calls += plan.draw(&mut pass, &self.bodies);
         }
+        if frame.marker.is_some() {
+            draw_calls += self.ground.draw_ring(&mut pass);
+        }
         draw_calls += self.overlay.draw(&mut pass);
         draw_calls += self.panels.draw(&mut pass);
         draw_calls + self.text.draw(&mut pass)

@@ -166,18 +166,6 @@ fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     return shade_lit(color, normal, lit(world, normal));
 }
 
-// The ring around the player's feet: `color` with a gold band 0.55 to
-// 0.68 m from the marker on surfaces near its height.
-fn ring(color: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
-    let off = world.xz - g.marker.xz;
-    if g.marker.w == 0.0 || dot(off, off) > 0.49 || abs(world.y - g.marker.y) > 0.2 {
-        return color;
-    }
-    let d = length(off);
-    let band = smoothstep(0.5, 0.56, d) * (1.0 - smoothstep(0.64, 0.7, d));
-    return mix(color, vec3<f32>(1.0, 0.8, 0.25), 0.8 * band);
-}
-
 @fragment
 fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
     // Faded: every other pixel, in a checkerboard, shows what is behind.
@@ -234,7 +222,7 @@ fn ground_color(world: vec3<f32>) -> vec3<f32> {
 fn fogged(shaded: vec3<f32>, world: vec3<f32>) -> vec4<f32> {
     let d = length(world.xz - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
-    return vec4<f32>(mix(ring(shaded, world), vec3<f32>(0.52, 0.68, 0.86), fog), 1.0);
+    return vec4<f32>(mix(shaded, vec3<f32>(0.52, 0.68, 0.86), fog), 1.0);
 }
 
 // Near the eye: the filtered shadow (no stair steps where a texel spans
@@ -250,6 +238,34 @@ fn fs_ground_near(in: GroundOut) -> @location(0) vec4<f32> {
 fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let up = vec3<f32>(0.0, 1.0, 0.0);
     return fogged(shade_lit(ground_color(in.world), up, lit_nearest(in.world)), in.world);
+}
+
+// The ring around the player's feet: a square of 1.4 m on the ground about
+// the marker, drawn over the ground, blended, a gold band 0.55 to 0.68 m
+// from its centre (only these pixels pay for it).
+struct RingOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) at: vec2<f32>,
+};
+
+@vertex
+fn vs_ring(@builtin(vertex_index) i: u32) -> RingOut {
+    let corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i] * 0.7;
+    var out: RingOut;
+    out.at = c;
+    out.clip = g.view_proj * vec4<f32>(g.marker.x + c.x, g.marker.y + 0.004, g.marker.z + c.y, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_ring(in: RingOut) -> @location(0) vec4<f32> {
+    let d = length(in.at);
+    let band = smoothstep(0.5, 0.56, d) * (1.0 - smoothstep(0.64, 0.7, d));
+    return vec4<f32>(1.0, 0.8, 0.25, 0.8 * band);
 }
 
 // Overlay lines: bones and joint crosses, drawn over everything.
