@@ -181,12 +181,17 @@ struct GroundOut {
     @location(0) world: vec3<f32>,
 };
 
-fn ground_corner(i: u32, centre: vec2<f32>, half: f32) -> GroundOut {
+// Corner `i` of two triangles making the square [-1, 1]².
+fn square_corner(i: u32) -> vec2<f32> {
     let corners = array<vec2<f32>, 6>(
         vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
         vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
     );
-    let c = centre + corners[i] * half;
+    return corners[i];
+}
+
+fn ground_corner(i: u32, centre: vec2<f32>, half: f32) -> GroundOut {
+    let c = centre + square_corner(i) * half;
     var out: GroundOut;
     out.world = vec3<f32>(c.x, 0.0, c.y);
     out.clip = g.view_proj * vec4<f32>(out.world, 1.0);
@@ -250,11 +255,7 @@ struct RingOut {
 
 @vertex
 fn vs_ring(@builtin(vertex_index) i: u32) -> RingOut {
-    let corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
-    );
-    let c = corners[i] * 0.7;
+    let c = square_corner(i) * 0.7;
     var out: RingOut;
     out.at = c;
     out.clip = g.view_proj * vec4<f32>(g.marker.x + c.x, g.marker.y + 0.004, g.marker.z + c.y, 1.0);
