@@ -8,7 +8,7 @@
 //! world fenced; the
 //! bouts (their count, then each: sides and scores, the number that wins,
 //! a presence byte and the winner and tick, a presence byte and the partner
-//! left), and the last finished challenge (a presence byte, the same); then
+//! left); then
 //! per character, in index order, its body and kind, then the field groups
 //! of [`FIELDS`] in that order, each fed by [`feed`] (the same feeders give
 //! the replays' per-group fingerprints, so the two cannot drift apart):
@@ -66,10 +66,6 @@ pub fn state_hash(world: &World) -> u64 {
     ]);
     h.u64(world.bouts.len() as u64);
     for b in &world.bouts {
-        bout(&mut h, b);
-    }
-    h.bytes(&[u8::from(world.finished.is_some())]);
-    if let Some(b) = &world.finished {
         bout(&mut h, b);
     }
     for c in &world.characters {

@@ -165,8 +165,7 @@ impl World {
                 continue;
             };
             let [a, j] = b.sides;
-            let done = self.bouts.remove(k);
-            self.finished = Some(done);
+            self.bouts.remove(k);
             self.characters[a].partner = None;
             self.characters[j].partner = Some(left);
             self.characters[left].partner = Some(j);
@@ -244,10 +243,13 @@ mod tests {
         let mut landed = 0;
         let mut blocked = 0;
         let mut victory_seen = false;
+        // The player's bout as it stood at the tick before.
+        let mut last: Option<Bout> = None;
         let duel = crate::autopilot::Duel { opponent: giant };
         for t in 0..6000u64 {
             let input = duel.input(&world);
             world.step(&content, input);
+            let now = world.bout_of(0).cloned();
             if challenged_at.is_none() && world.bout_of(0).is_some() {
                 challenged_at = Some(t);
                 assert_eq!(world.characters[giant].partner, Some(0));
@@ -265,7 +267,8 @@ mod tests {
                 }
             }
             victory_seen |= world.state_name(0, &content) == "victory";
-            if let Some(done) = &world.finished {
+            // The bout has ended when it is gone.
+            if let (Some(done), None) = (&last, &now) {
                 assert_eq!(done.sides, [0, giant]);
                 assert_eq!(done.won.map(|w| w.0), Some(0), "the player wins: {done:?}");
                 assert_eq!(done.score, [3, done.score[1]]);
@@ -281,6 +284,7 @@ mod tests {
                 );
                 return;
             }
+            last = now;
         }
         panic!(
             "no bout ended in 6000 ticks: challenged at {challenged_at:?}, {landed} landed, {blocked} blocked, bouts {:?}",

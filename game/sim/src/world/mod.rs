@@ -203,8 +203,6 @@ pub struct World {
     pub fenced: bool,
     /// The bouts being fought.
     pub bouts: Vec<combat::Bout>,
-    /// The last challenge that ended (the player's bout, for the HUD).
-    pub finished: Option<combat::Bout>,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
 }

@@ -161,7 +161,6 @@ impl World {
             tick: 0,
             fenced,
             bouts,
-            finished: None,
             characters,
             input: TickInput::default(),
             smooth: true,
