@@ -11,10 +11,10 @@ use std::path::Path;
 use engine::render::ScreenText;
 use sim::autopilot::Duel;
 
-use super::camera::Orbit;
+use super::camera::{Orbit, ground};
 use super::loading::Loaded;
 use super::presenter::Presenter;
-use super::shot::{ground, headless};
+use super::shot::headless;
 use super::snapshot::Snapshot;
 use super::walk::{rgb_frame, write_apng};
 use crate::output::Messages;

@@ -25,6 +25,13 @@ pub const ABOVE_GROUND: f32 = 0.4;
 /// The least distance of the eye from the fence and from a pillar.
 pub const CLEAR_OF_WALLS: f32 = 0.3;
 
+/// The terrain's height at (x, z) in the renderer's f32, as the camera's
+/// limits and the player's feet take it ([`sim::world::ground_height`]).
+#[must_use]
+pub fn ground(x: f32, z: f32) -> f32 {
+    sim::world::ground_height(f64::from(x), f64::from(z)) as f32
+}
+
 /// Pitch and distance, and the right stick's pitch rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Orbit {
@@ -141,10 +148,6 @@ pub fn in_the_arena(from: Vec3, eye: Vec3) -> Vec3 {
 mod tests {
     use super::*;
 
-    fn terrain(x: f32, z: f32) -> f32 {
-        sim::world::ground_height(f64::from(x), f64::from(z)) as f32
-    }
-
     #[test]
     fn the_start_looks_down_over_the_players_shoulder() {
         let c = Orbit::default().camera(Vec3::ZERO, 0.0, |_, _| 0.0);
@@ -202,7 +205,7 @@ mod tests {
             orbit.zoom_by(if step % 24 < 12 { -1.0 } else { 1.0 });
             for &player in &players {
                 for k in 0..24 {
-                    let c = orbit.camera(player, k as f32 * 0.2618, terrain);
+                    let c = orbit.camera(player, k as f32 * 0.2618, ground);
                     assert!(
                         !in_a_wall(c.eye),
                         "{player} yaw {k}: the eye {} is in a wall",
@@ -233,13 +236,10 @@ mod tests {
                 0.0,
                 9.0 + (step / 20) as f32 * 0.2,
             );
-            let player = player + Vec3::Y * terrain(player.x, player.z);
+            let player = player + Vec3::Y * ground(player.x, player.z);
             for k in 0..16 {
-                let c = orbit.camera(player, k as f32 * 0.4, terrain);
-                assert!(
-                    c.eye.y >= terrain(c.eye.x, c.eye.z) + ABOVE_GROUND - 1e-5,
-                    "{c:?}"
-                );
+                let c = orbit.camera(player, k as f32 * 0.4, ground);
+                assert!(c.eye.y >= ground(c.eye.x, c.eye.z) + ABOVE_GROUND - 1e-5, "{c:?}");
                 assert!((PITCH.0..=PITCH.1).contains(&orbit.pitch));
                 assert!((DISTANCE.0..=DISTANCE.1).contains(&orbit.distance));
             }

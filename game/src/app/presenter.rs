@@ -17,7 +17,7 @@ use super::snapshot::Snapshot;
 pub struct Presenter {
     figures: Vec<Figure>,
     palettes: Vec<Vec<Affine3A>>,
-    pub(super) joints: Vec<Vec<Vec3>>,
+    joints: Vec<Vec<Vec3>>,
     parents: Vec<Vec<u16>>,
     labels: Vec<Label>,
     /// The terrain's body index ([`super::Loaded::models`] puts it last).
@@ -133,11 +133,7 @@ impl Presenter {
             .and_then(|j| j.first())
             .copied()
             .unwrap_or(Vec3::ZERO);
-        Vec3::new(
-            hip.x,
-            sim::world::ground_height(f64::from(hip.x), f64::from(hip.z)) as f32,
-            hip.z,
-        )
+        Vec3::new(hip.x, super::camera::ground(hip.x, hip.z), hip.z)
     }
 
     /// The frame: characters, overlay, texts.
@@ -265,7 +261,7 @@ mod tests {
         p.update(&loaded.bodies, &shot, &shot, 1.0, true);
         assert_eq!(p.labels.len(), 100);
         let camera =
-            super::super::camera::Orbit::default().camera(p.player_feet(), 0.0, super::super::shot::ground);
+            super::super::camera::Orbit::default().camera(p.player_feet(), 0.0, super::super::camera::ground);
         let (w, h) = (1280.0, 720.0);
         let mut boxes = Vec::new();
         engine::render::place_labels(&p.labels, camera.view_proj(w / h), (w, h), &mut boxes);

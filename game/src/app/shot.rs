@@ -94,7 +94,7 @@ pub fn shot(
         distance: distance.clamp(super::camera::DISTANCE.0, super::camera::DISTANCE.1),
         rate: 0.0,
     }
-    .camera(presenter.player_feet(), yaw, ground);
+    .camera(presenter.player_feet(), yaw, super::camera::ground);
     let mut texts = vec![ScreenText {
         x: 12.0,
         y: 10.0,
@@ -110,11 +110,6 @@ pub fn shot(
         .read(renderer.device(), renderer.queue())
         .map_err(render_error)?;
     write_png(out, size.0, size.1, &pixels).map_err(render_error)
-}
-
-/// The terrain's height at (x, z), as the camera's limits take it.
-pub(super) fn ground(x: f32, z: f32) -> f32 {
-    sim::world::ground_height(f64::from(x), f64::from(z)) as f32
 }
 
 /// `ossos shot --contact-sheet`: every pose of the table (rows, in table

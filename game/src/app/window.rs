@@ -379,7 +379,7 @@ impl App {
         let camera = self.orbit.camera(
             self.presenter.player_feet(),
             self.controls.yaw,
-            super::shot::ground,
+            super::camera::ground,
         );
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let mut desc = self.presenter.frame(
