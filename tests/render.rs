@@ -428,8 +428,19 @@ fn large_shots_render_and_too_large_ones_are_refused() {
     }
 }
 
-/// The frame count of an animated PNG (its acTL chunk).
-fn apng_frames(bytes: &[u8]) -> u32 {
+/// `ossos shot KIND --size 96x54`, which must succeed and write an
+/// animated PNG: its frame count (the acTL chunk's).
+fn animated_shot(kind: &str) -> u32 {
+    let png = std::env::temp_dir().join(format!("ossos{kind}-{}.png", std::process::id()));
+    let out = shot(&[kind, "--size", "96x54", "--out", &png.display().to_string()]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    std::fs::remove_file(&png).unwrap();
     let at = bytes
         .windows(4)
         .position(|w| w == b"acTL")
@@ -442,17 +453,7 @@ fn apng_frames(bytes: &[u8]) -> u32 {
 /// well over a hundred ticks.
 #[test]
 fn the_bout_is_an_animated_png_from_the_challenge_to_the_victory() {
-    let png = std::env::temp_dir().join(format!("ossos-bout-{}.png", std::process::id()));
-    let out = shot(&["--bout", "--size", "96x54", "--out", &png.display().to_string()]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bytes = std::fs::read(&png).unwrap();
-    std::fs::remove_file(&png).unwrap();
-    let frames = apng_frames(&bytes);
+    let frames = animated_shot("--bout");
     // The margins alone (20 + 120 ticks) are 46 frames; the bout is more.
     assert!(frames >= 80, "{frames} frames");
 }
@@ -490,17 +491,7 @@ fn shots_take_the_windows_view_and_refuse_a_bad_one() {
 /// the steps, one frame every third tick of the crossing and its margins.
 #[test]
 fn the_climb_is_an_animated_png_of_the_crossing() {
-    let png = std::env::temp_dir().join(format!("ossos-climb-{}.png", std::process::id()));
-    let out = shot(&["--climb", "--size", "96x54", "--out", &png.display().to_string()]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bytes = std::fs::read(&png).unwrap();
-    std::fs::remove_file(&png).unwrap();
-    let frames = apng_frames(&bytes);
+    let frames = animated_shot("--climb");
     // At least the crossing (120 ticks) and its margins (2 x 40), a frame every 3.
     assert!(frames >= 66, "{frames} frames");
 }

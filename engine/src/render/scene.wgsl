@@ -110,30 +110,40 @@ fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @built
     return g.light_view_proj * (m * vec4<f32>(v.position, 1.0));
 }
 
+// Where `world` falls in the shadow map (an orthographic light): its uv and
+// its depth seen from the light.
+fn shadow_coord(world: vec3<f32>) -> vec3<f32> {
+    let p = g.light_view_proj * vec4<f32>(world, 1.0);
+    return vec3<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5, p.z);
+}
+
+// Whether a filtered lookup at `c` falls off the map (lit, then).
+fn off_map(c: vec3<f32>) -> bool {
+    return c.x < 0.0 || c.x > 1.0 || c.y < 0.0 || c.y > 1.0 || c.z > 1.0;
+}
+
 // 0 (in shadow) to 1 (lit): one comparison tap, which the linear
 // comparison sampler filters over 2x2 texels (percentage-closer filtering).
 fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
-    let p = g.light_view_proj * vec4<f32>(world + normal * 0.02, 1.0);
-    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
-    if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0 {
+    let c = shadow_coord(world + normal * 0.02);
+    if off_map(c) {
         return 1.0;
     }
-    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, p.z - 0.002);
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, c.xy, c.z - 0.002);
 }
 
 // Near the eye: four filtered taps 0.75 texel apart (a 3x3 tent), so a
 // shadow's edge has no stair steps where a texel spans several pixels.
 fn lit_soft(world: vec3<f32>) -> f32 {
-    let p = g.light_view_proj * vec4<f32>(world + vec3<f32>(0.0, 0.02, 0.0), 1.0);
-    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
-    if uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || p.z > 1.0 {
+    let c = shadow_coord(world + vec3<f32>(0.0, 0.02, 0.0));
+    if off_map(c) {
         return 1.0;
     }
     let texel = 0.75 / vec2<f32>(textureDimensions(shadow_map));
     var sum = 0.0;
     for (var k = 0u; k < 4u; k = k + 1u) {
         let o = vec2<f32>(select(-1.0, 1.0, (k & 1u) == 1u), select(-1.0, 1.0, (k & 2u) == 2u));
-        sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o * texel, p.z - 0.002);
+        sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, c.xy + o * texel, c.z - 0.002);
     }
     return sum * 0.25;
 }
@@ -142,14 +152,13 @@ fn lit_soft(world: vec3<f32>) -> f32 {
 // (on a software rasteriser the filtered comparison of every ground pixel
 // costs about a third of the frame).
 fn lit_nearest(world: vec3<f32>) -> f32 {
-    let p = g.light_view_proj * vec4<f32>(world, 1.0);
-    let uv = vec2<f32>(p.x * 0.5 + 0.5, 0.5 - p.y * 0.5);
-    if uv.x < 0.0 || uv.x >= 1.0 || uv.y < 0.0 || uv.y >= 1.0 || p.z > 1.0 {
+    let c = shadow_coord(world);
+    if c.x < 0.0 || c.x >= 1.0 || c.y < 0.0 || c.y >= 1.0 || c.z > 1.0 {
         return 1.0;
     }
     let size = vec2<f32>(textureDimensions(shadow_map));
-    let depth = textureLoad(shadow_map, vec2<i32>(uv * size), 0);
-    return select(0.0, 1.0, p.z - 0.002 <= depth);
+    let depth = textureLoad(shadow_map, vec2<i32>(c.xy * size), 0);
+    return select(0.0, 1.0, c.z - 0.002 <= depth);
 }
 
 // Diffuse light (scaled by `light`, 0 in shadow), ambient, and a little
