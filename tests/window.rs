@@ -1,6 +1,6 @@
 //! The windowed smoke test (its own target, `harness = false`: winit wants
 //! the main thread, and this runs the game as a separate process under a
-//! virtual X server). It opens the window, presents frames for 240 ticks,
+//! virtual X server, `tests/xvfb.sh`). It opens the window, presents frames for 240 ticks,
 //! resizes it half-way (`OSSOS_SMOKE`) from 1280x720 to 800x500, and must
 //! close cleanly with status 0, its log saying that the surface took the
 //! new size and that frames were presented at it. Then, as a player would
@@ -8,11 +8,15 @@
 //! and Esc closes it; another window covering the game makes it stop
 //! drawing and sleep (under 5 % of a core); uncovered it draws again; Esc,
 //! Down, Enter takes the menu's Quit (status 0); and in a second run Ctrl+Q
-//! quits (status 0). Needs `xvfb-run` (package xvfb), `xdotool` and a
+//! quits (status 0). Needs `Xvfb` (package xvfb), `xdotool` and a
 //! Vulkan or GL driver.
 
-use std::process::{Command, Stdio};
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+/// Runs a command under a virtual X server of its own.
+const XVFB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/xvfb.sh");
 
 /// The size the game asks for half-way through a smoke run.
 const RESIZED: &str = "800x500";
@@ -21,16 +25,9 @@ fn main() {
     let started = Instant::now();
     let log_path = std::env::temp_dir().join(format!("ossos-window-{}.log", std::process::id()));
     let log = std::fs::File::create(&log_path).expect("a log file in the temporary folder");
-    let mut child = Command::new("xvfb-run")
-        .args([
-            "-a",
-            "-s",
-            "-screen 0 1280x720x24",
-            env!("CARGO_BIN_EXE_ossos"),
-            "play",
-            "--ticks",
-            "240",
-        ])
+    let mut child = Command::new("bash")
+        .args([XVFB, env!("CARGO_BIN_EXE_ossos"), "play", "--ticks", "240"])
+        .process_group(0)
         .env("OSSOS_SMOKE", "1")
         // The binary's default filter, and the window's own lines.
         .env(
@@ -40,14 +37,15 @@ fn main() {
         .stdout(Stdio::null())
         .stderr(log)
         .spawn()
-        .expect("xvfb-run (apt-get install xvfb) runs the window");
+        .expect("bash runs tests/xvfb.sh (apt-get install xvfb)");
     let status = loop {
         if let Some(s) = child.try_wait().expect("waiting for the window") {
             break s;
         }
         if started.elapsed() > Duration::from_secs(120) {
-            let _ = child.kill();
-            panic!("the window did not close within 120 s");
+            kill_group(&child);
+            let log = std::fs::read_to_string(&log_path).unwrap_or_default();
+            panic!("the window did not close within 120 s; its log:\n{log}");
         }
         std::thread::sleep(Duration::from_millis(100));
     };
@@ -82,33 +80,41 @@ fn menu_cover_and_quit() {
     let started = Instant::now();
     let log_path = std::env::temp_dir().join(format!("ossos-menu-{}.log", std::process::id()));
     std::fs::write(&log_path, "").expect("a log file in the temporary folder");
+    let out_path = std::env::temp_dir().join(format!("ossos-menu-{}.out", std::process::id()));
+    let out = std::fs::File::create(&out_path).expect("an output file in the temporary folder");
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/window_menu.sh");
-    let mut child = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1280x720x24", "bash", script])
+    let mut child = Command::new("bash")
+        .args([XVFB, "bash", script])
+        .process_group(0)
         .env("OSSOS", env!("CARGO_BIN_EXE_ossos"))
         .env("LOG", &log_path)
         .env(
             "RUST_LOG",
             "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info",
         )
-        .stdout(Stdio::piped())
+        .stdout(out)
         .stderr(Stdio::inherit())
         .spawn()
-        .expect("xvfb-run runs the menu script");
-    let deadline = Instant::now() + Duration::from_secs(180);
-    while child.try_wait().expect("waiting for the script").is_none() {
+        .expect("bash runs tests/xvfb.sh and the menu script");
+    // Each of the script's steps is bounded (30 s at most); this is the
+    // last guard.
+    let deadline = Instant::now() + Duration::from_secs(300);
+    let finished = loop {
+        if child.try_wait().expect("waiting for the script").is_some() {
+            break true;
+        }
         if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("the menu script did not end within 180 s");
+            kill_group(&child);
+            break false;
         }
         std::thread::sleep(Duration::from_millis(100));
-    }
-    let mut out = String::new();
-    std::io::Read::read_to_string(&mut child.stdout.take().expect("piped"), &mut out)
-        .expect("the script's output");
+    };
+    let out = std::fs::read_to_string(&out_path).expect("the script's output");
     let log = std::fs::read_to_string(&log_path).expect("the game's log");
+    let _ = std::fs::remove_file(&out_path);
     let _ = std::fs::remove_file(&log_path);
     let context = format!("script said:\n{out}\ngame's log:\n{log}");
+    assert!(finished, "the menu script did not end within 300 s; {context}");
     let statuses: Vec<&str> = out.lines().filter(|l| l.starts_with("status ")).collect();
     assert_eq!(statuses, ["status 0", "status 0"], "{context}");
     for line in [
@@ -137,4 +143,12 @@ fn menu_cover_and_quit() {
          quit from the menu and by Ctrl+Q, in {:.1} s",
         started.elapsed().as_secs_f32()
     );
+}
+
+/// Kills a child started in a process group of its own, and everything it
+/// started (X server, games).
+fn kill_group(child: &Child) {
+    let _ = Command::new("kill")
+        .args(["-KILL", "--", &format!("-{}", child.id())])
+        .status();
 }

@@ -1,43 +1,76 @@
 #!/usr/bin/env bash
 # The window's menu, cover and quit keys, driven as a player would (run by
-# tests/window.rs under xvfb-run, with OSSOS the game's binary and LOG its
-# log file; needs xdotool). Prints "cpu covered N", "status N" lines that
-# the test reads.
+# tests/window.rs under tests/xvfb.sh, with OSSOS the game's binary and LOG
+# its log file; needs xdotool). Prints a "step ..." line before each step,
+# and the "cpu covered N", "status N" lines that the test reads. Every wait
+# is bounded: a step that fails says so and ends the script (status 1).
 set -u
 # Whatever happens, no game is left running.
 trap 'kill $(jobs -p) 2>/dev/null' EXIT
-wait_for() { # a line in the log, for up to 30 s
-  for _ in $(seq 300); do grep -q "$1" "$LOG" && return 0; sleep 0.1; done
-  echo "timed out waiting for '$1'"; return 1
+fail() { echo "failed: $*"; exit 1; }
+step() { echo "step $*"; }
+from=1
+mark() { from=$(($(wc -l <"$LOG") + 1)); } # later waits read the log from here
+wait_for() { # a line in the log since the last mark, for up to 30 s
+  for _ in $(seq 300); do tail -n +"$from" "$LOG" | grep -q "$1" && return 0; sleep 0.1; done
+  fail "no '$1' in the log within 30 s"
+}
+window() { # the game's window, once it exists (30 s at most)
+  timeout 30 xdotool search --sync --name '^Ossos$' | head -1
 }
 cpu() { awk '{ print $14 + $15 }' "/proc/$1/stat"; }
-key() { xdotool windowfocus --sync "$wid" && xdotool key "$@" && sleep 0.4; }
+key() {
+  step "key $*"
+  mark
+  timeout 10 xdotool windowfocus --sync "$wid" || fail "could not focus the window"
+  xdotool key "$@" || fail "xdotool key $*"
+  sleep 0.4
+}
+ended() { # the status of game $1, which must end within 30 s
+  for _ in $(seq 300); do
+    if ! kill -0 "$1" 2>/dev/null; then
+      wait "$1"; echo "status $?"; return
+    fi
+    sleep 0.1
+  done
+  fail "the game did not end within 30 s"
+}
 
+step "play"
 "$OSSOS" play >>"$LOG" 2>&1 &
 game=$!
-wid=$(xdotool search --sync --name '^Ossos$' | head -1)
+wid=$(window)
+[ -n "$wid" ] || fail "no window named Ossos within 30 s"
 wait_for "first frame presented"
 sleep 1
 key Escape && wait_for "pause menu opened"
 key Escape && wait_for "pause menu closed: resume"
 # Another window over it: the game stops drawing and sleeps.
+step "cover"
+mark
 "$OSSOS" play --ticks 1000000 >/dev/null 2>&1 &
 cover=$!
 wait_for "window hidden (Covered)"
 sleep 0.5
 before=$(cpu "$game"); sleep 3; after=$(cpu "$game")
 echo "cpu covered $((after - before)) of 300"
+step "uncover"
+mark
 kill "$cover"; wait "$cover" 2>/dev/null
 wait_for "window shown (Covered no more)"
 key Escape && wait_for "pause menu opened"
 key Down
 key Return
-wait "$game"; echo "status $?"
+ended "$game"
 
 # Ctrl+Q, from play.
+step "play again"
+mark
 "$OSSOS" play >>"$LOG" 2>&1 &
 game=$!
-wid=$(xdotool search --sync --name '^Ossos$' | head -1)
-sleep 2
+wid=$(window)
+[ -n "$wid" ] || fail "no window named Ossos within 30 s"
+wait_for "first frame presented"
+sleep 1
 key ctrl+q
-wait "$game"; echo "status $?"
+ended "$game"
