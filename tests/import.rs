@@ -277,3 +277,117 @@ fn bad_clips_are_refused_at_their_line_and_leave_nothing() {
 fn text_of(out: &Output) -> String {
     text(&out.stderr)
 }
+
+/// Imports the walk into a fresh `name` folder; its report's mean and max.
+fn imported(name: &str) -> (PathBuf, String, String) {
+    let dir = scratch(name);
+    let out = ossos(&[
+        "import",
+        &walk().display().to_string(),
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    let last: Vec<&str> = report.lines().last().unwrap().split(' ').collect();
+    (dir, last[7].to_owned(), last[10].to_owned())
+}
+
+/// `ossos view`'s reading of a library and its capture: each frame's
+/// error is the import's, so the viewer's mean and max are the report's.
+#[test]
+fn the_viewer_measures_what_the_import_reported() {
+    let (dir, mean, max) = imported("viewer-errors");
+    let lib = game::view::Library::load(&dir).unwrap();
+    assert_eq!(lib.frames(), (0, Bvh::load(&walk(), 1.0).unwrap().frames() - 1));
+    let capture = game::view::Capture::load(&walk(), 1.0, &lib).unwrap();
+    let (m, worst, at) = capture.summary();
+    assert_eq!(
+        (game::output::fixed(m), game::output::fixed(worst.distance)),
+        (mean, max)
+    );
+    assert_eq!(capture.error(at), worst);
+    // Every key is a captured frame: there the two agree to the point
+    // files' 6 decimals.
+    for k in lib.keys() {
+        assert!(capture.error(k.frame).distance < 1e-5, "frame {}", k.frame);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `ossos shot --library`: the viewer's picture; and its refusals, each
+/// naming the file, with status 1 and no picture.
+#[test]
+fn view_shots_render_a_library_beside_its_capture_and_refuse_bad_input() {
+    let (dir, _, _) = imported("viewer-shot");
+    let (lib, clip) = (dir.display().to_string(), walk().display().to_string());
+    let png = std::env::temp_dir().join(format!("ossos-view-shot-{}.png", std::process::id()));
+    let at = png.display().to_string();
+    let shot = |extra: &[&str]| {
+        let mut args = vec!["shot", "--library", &lib, "--size", "320x180", "--out", &at];
+        args.extend_from_slice(extra);
+        ossos(&args)
+    };
+    let out = shot(&["--bvh", &clip, "--frame", "300"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert_eq!(
+        &std::fs::read(&png).unwrap()[16..24],
+        &[0, 0, 1, 64, 0, 0, 0, 180]
+    );
+    std::fs::remove_file(&png).unwrap();
+    let other = scratch("viewer-other.bvh");
+    std::fs::write(
+        &other,
+        "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n",
+    )
+    .unwrap();
+    let other_clip = other.display().to_string();
+    let missing = scratch("viewer-missing").display().to_string();
+    for (out, says) in [
+        (
+            shot(&["--bvh", &clip, "--scale", "0.5"]),
+            "imported with another --scale".to_owned(),
+        ),
+        (
+            shot(&["--frame", "99999"]),
+            "--frame 99999 is outside the library's frames 0..".to_owned(),
+        ),
+        (
+            shot(&["--bvh", &other_clip]),
+            format!("{other_clip}:0: its joints are not those of"),
+        ),
+        (
+            ossos(&["shot", "--library", &missing, "--out", &at]),
+            format!("{missing}/rest.pts:0:"),
+        ),
+        (ossos(&["view", &missing]), format!("{missing}/rest.pts:0:")),
+    ] {
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{says}: {err}");
+        assert!(err.contains(&says), "wanted '{says}' in: {err}");
+        assert!(!png.exists(), "{says}");
+    }
+    // A keys.txt gone wrong: the line that is.
+    let keys = std::fs::read_to_string(dir.join("keys.txt")).unwrap();
+    let broken: String = keys
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 1 {
+                "12 k0012.pts\n".to_owned()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(dir.join("keys.txt"), broken).unwrap();
+    let out = shot(&[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("keys.txt:2: expected FRAME FILE INTERP"),
+        "{}",
+        text(&out.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_file(&other).unwrap();
+}

@@ -85,6 +85,7 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
     let skeletons = [SkeletonLines {
         positions: &fig.positions,
         parents: &parents,
+        ghost: false,
     }];
     let frame = FrameDesc {
         camera,
@@ -494,4 +495,26 @@ fn the_climb_is_an_animated_png_of_the_crossing() {
     let frames = animated_shot("--climb");
     // At least the crossing (120 ticks) and its margins (2 x 40), a frame every 3.
     assert!(frames >= 66, "{frames} frames");
+}
+
+/// The viewer (`ossos view`, `ossos shot --library`): the CMU walk's
+/// library (imported at 2 cm) at frame 300, the capture beside it in blue.
+#[test]
+fn golden_image_of_the_viewer_with_its_capture_beside() {
+    let mut golden = Golden::from_env();
+    let dir = scratch("viewer").join("walk");
+    let clip = root().join("tests/data/mocap/cmu_131_02_walk.bvh");
+    let args = game::import::Import {
+        clip: clip.clone(),
+        out: dir.clone(),
+        tolerance: 0.02,
+        scale: 1.0,
+        interp: None,
+        force: false,
+    };
+    game::import::import(&args, None, &mut Vec::new()).unwrap();
+    let mut scene = game::app::load_scene(&dir, Some(&clip), 1.0).unwrap();
+    let pixels = game::app::view_pixels(&mut scene, Some(300.0), None, SIZE).unwrap();
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+    golden.check("viewer_walk", &pixels);
 }

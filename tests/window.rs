@@ -8,7 +8,9 @@
 //! and Esc closes it; another window covering the game makes it stop
 //! drawing and sleep (under 5 % of a core); uncovered it draws again; Esc,
 //! Down, Enter takes the menu's Quit (status 0); and in a second run Ctrl+Q
-//! quits (status 0). Needs `Xvfb` (package xvfb), `xdotool` and a
+//! quits (status 0); then the viewer (`ossos view`) on the CMU walk,
+//! imported: Space pauses, Right steps a frame, Page Down goes to the next
+//! key, Esc quits (status 0). Needs `Xvfb` (package xvfb), `xdotool` and a
 //! Vulkan or GL driver.
 
 use std::os::unix::process::CommandExt;
@@ -83,14 +85,33 @@ fn menu_cover_and_quit() {
     let out_path = std::env::temp_dir().join(format!("ossos-menu-{}.out", std::process::id()));
     let out = std::fs::File::create(&out_path).expect("an output file in the temporary folder");
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/window_menu.sh");
+    // A library for the viewer's part: the CMU walk, imported.
+    let clip = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/data/mocap/cmu_131_02_walk.bvh"
+    );
+    let library = std::env::temp_dir().join(format!("ossos-menu-{}-walk", std::process::id()));
+    let _ = std::fs::remove_dir_all(&library);
+    let imported = Command::new(env!("CARGO_BIN_EXE_ossos"))
+        .args(["import", clip, "--out"])
+        .arg(&library)
+        .output()
+        .expect("ossos import runs");
+    assert!(
+        imported.status.success(),
+        "{}",
+        String::from_utf8_lossy(&imported.stderr)
+    );
     let mut child = Command::new("bash")
         .args([XVFB, "bash", script])
         .process_group(0)
         .env("OSSOS", env!("CARGO_BIN_EXE_ossos"))
         .env("LOG", &log_path)
+        .env("LIBRARY", &library)
+        .env("BVH", clip)
         .env(
             "RUST_LOG",
-            "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info",
+            "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info,game::app::viewer=info",
         )
         .stdout(out)
         .stderr(Stdio::inherit())
@@ -113,10 +134,11 @@ fn menu_cover_and_quit() {
     let log = std::fs::read_to_string(&log_path).expect("the game's log");
     let _ = std::fs::remove_file(&out_path);
     let _ = std::fs::remove_file(&log_path);
+    let _ = std::fs::remove_dir_all(&library);
     let context = format!("script said:\n{out}\ngame's log:\n{log}");
     assert!(finished, "the menu script did not end within 300 s; {context}");
     let statuses: Vec<&str> = out.lines().filter(|l| l.starts_with("status ")).collect();
-    assert_eq!(statuses, ["status 0", "status 0"], "{context}");
+    assert_eq!(statuses, ["status 0", "status 0", "status 0"], "{context}");
     for line in [
         "pause menu opened",
         "pause menu closed: resume",
@@ -124,6 +146,10 @@ fn menu_cover_and_quit() {
         "window shown (Covered no more): drawing again",
         "quit from the pause menu",
         "quit by Ctrl+Q",
+        "view paused at frame",
+        "view stepped to frame",
+        "view went to the key at frame",
+        "view closed",
     ] {
         assert!(log.contains(line), "no '{line}' in the log; {context}");
     }
@@ -140,7 +166,7 @@ fn menu_cover_and_quit() {
     );
     println!(
         "window menu test: menu opened and closed, covered it slept ({cpu} of 300 clock ticks in 3 s), \
-         quit from the menu and by Ctrl+Q, in {:.1} s",
+         quit from the menu and by Ctrl+Q; the viewer paused, stepped a frame and a key, and quit, in {:.1} s",
         started.elapsed().as_secs_f32()
     );
 }

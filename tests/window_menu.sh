@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The window's menu, cover and quit keys, driven as a player would (run by
-# tests/window.rs under tests/xvfb.sh, with OSSOS the game's binary and LOG
-# its log file; needs xdotool). Prints a "step ..." line before each step,
+# tests/window.rs under tests/xvfb.sh, with OSSOS the game's binary, LOG
+# its log file, LIBRARY a library imported from the BVH clip BVH; needs
+# xdotool). Then the viewer's keys, on LIBRARY. Prints a "step ..." line before each step,
 # and the "cpu covered N", "status N" lines that the test reads. Every wait
 # is bounded: a step that fails says so and ends the script (status 1).
 set -u
@@ -15,8 +16,8 @@ wait_for() { # a line in the log since the last mark, for up to 30 s
   for _ in $(seq 300); do tail -n +"$from" "$LOG" | grep -q "$1" && return 0; sleep 0.1; done
   fail "no '$1' in the log within 30 s"
 }
-window() { # the game's window, once it exists (30 s at most)
-  timeout 30 xdotool search --sync --name '^Ossos$' | head -1
+window() { # the window named $1, once it exists (30 s at most)
+  timeout 30 xdotool search --sync --name "^$1\$" | head -1
 }
 cpu() { awk '{ print $14 + $15 }' "/proc/$1/stat"; }
 key() {
@@ -39,7 +40,7 @@ ended() { # the status of game $1, which must end within 30 s
 step "play"
 "$OSSOS" play >>"$LOG" 2>&1 &
 game=$!
-wid=$(window)
+wid=$(window Ossos)
 [ -n "$wid" ] || fail "no window named Ossos within 30 s"
 wait_for "first frame presented"
 sleep 1
@@ -68,9 +69,24 @@ step "play again"
 mark
 "$OSSOS" play >>"$LOG" 2>&1 &
 game=$!
-wid=$(window)
+wid=$(window Ossos)
 [ -n "$wid" ] || fail "no window named Ossos within 30 s"
 wait_for "first frame presented"
 sleep 1
 key ctrl+q
+ended "$game"
+
+# The viewer: pause, a frame on, the next key, quit.
+step "view"
+mark
+"$OSSOS" view "$LIBRARY" --bvh "$BVH" >>"$LOG" 2>&1 &
+game=$!
+wid=$(window "Ossos view")
+[ -n "$wid" ] || fail "no window named Ossos view within 30 s"
+wait_for "view: first frame presented"
+sleep 1
+key space && wait_for "view paused at frame"
+key Right && wait_for "view stepped to frame"
+key Next && wait_for "view went to the key at frame"
+key Escape && wait_for "view closed"
 ended "$game"

@@ -166,6 +166,34 @@ pub enum Command {
         /// its victory, as an animated PNG of --size.
         #[arg(long, conflicts_with_all = ["contact_sheet", "walk_cycle", "climb"])]
         bout: bool,
+        /// Instead, the viewer's picture of an imported library (`ossos
+        /// view`), paused at --frame; --view's distance is then metres from
+        /// the skeleton's middle.
+        #[arg(long, conflicts_with_all = ["contact_sheet", "walk_cycle", "climb", "bout"])]
+        library: Option<PathBuf>,
+        /// With --library: the captured motion beside it.
+        #[arg(long, requires = "library")]
+        bvh: Option<PathBuf>,
+        /// With --bvh: the factor on its lengths, as imported.
+        #[arg(long, default_value_t = 1.0, value_parser = parse_number, requires = "bvh")]
+        scale: f64,
+        /// With --library: the frame shown [default: the library's first].
+        #[arg(long, value_parser = parse_number, requires = "library")]
+        frame: Option<f64>,
+    },
+    /// Open a viewer of a pose library made by `ossos import`: its skeleton
+    /// plays the keys through the table, with --bvh the captured frames
+    /// beside it as a ghost, and the error at the frame shown; a timeline,
+    /// pause and step.
+    View {
+        /// The library's folder (rest.pts, keys.txt, table.toml, the keys).
+        dir: PathBuf,
+        /// The captured motion it was imported from.
+        #[arg(long)]
+        bvh: Option<PathBuf>,
+        /// With --bvh: the factor on its lengths, as imported.
+        #[arg(long, default_value_t = 1.0, value_parser = parse_number, requires = "bvh")]
+        scale: f64,
     },
     /// Turn a BVH motion capture into a pose library: rest.pts, the fewest
     /// key poses kNNNN.pts such that every frame lies within the tolerance of
@@ -342,6 +370,22 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         }) => app::bout(&assets_dir(), &file, size).map(|()| 0),
         Some(Command::Shot {
             out: file,
+            size,
+            view,
+            library: Some(dir),
+            bvh,
+            scale,
+            frame,
+            ..
+        }) => app::load_scene(&dir, bvh.as_deref(), scale)
+            .and_then(|mut scene| {
+                let orbit =
+                    view.map(|(yaw, pitch, distance)| (yaw.to_radians(), pitch.to_radians(), distance));
+                app::view_shot(&mut scene, frame, orbit, &file, size)
+            })
+            .map(|()| 0),
+        Some(Command::Shot {
+            out: file,
             tick,
             seed,
             size,
@@ -352,6 +396,8 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             walk_cycle: false,
             climb: false,
             bout: false,
+            library: None,
+            ..
         }) => {
             let mut shot = app::ShotView {
                 autopilot,
@@ -403,6 +449,9 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             out,
         )
         .map(|()| 0),
+        Some(Command::View { dir, bvh, scale }) => app::load_scene(&dir, bvh.as_deref(), scale)
+            .and_then(app::run_view)
+            .map(|()| 0),
         Some(Command::Feet { file }) => feet::run(&assets_dir(), &file, out).map(|()| 0),
         Some(Command::Author { out: dir }) => author(&dir, out).map(|()| 0),
         Some(Command::Import {

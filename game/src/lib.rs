@@ -16,3 +16,4 @@ pub mod import;
 pub mod output;
 pub mod poses;
 pub mod trace;
+pub mod view;

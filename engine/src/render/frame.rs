@@ -72,6 +72,9 @@ pub struct SkeletonLines<'a> {
     pub positions: &'a [Vec3],
     /// Parent of each joint (`u16::MAX` for the root).
     pub parents: &'a [u16],
+    /// In the ghost's blues (a captured motion beside what plays it),
+    /// else the overlay's yellow bones and red joints.
+    pub ghost: bool,
 }
 
 /// Everything one frame shows: a snapshot, read only.

@@ -84,8 +84,11 @@ impl Overlay {
 
 /// Bones as lines (parent to joint) and each joint as a small cross.
 fn skeleton_lines(s: &SkeletonLines<'_>, out: &mut Vec<LineVertex>) {
-    let bone = [1.0, 0.95, 0.2];
-    let joint = [1.0, 0.25, 0.2];
+    let (bone, joint) = if s.ghost {
+        ([0.35, 0.85, 1.0], [0.15, 0.45, 1.0])
+    } else {
+        ([1.0, 0.95, 0.2], [1.0, 0.25, 0.2])
+    };
     for (j, (&p, &parent)) in s.positions.iter().zip(s.parents).enumerate() {
         if let Some(pp) = s.positions.get(usize::from(parent)) {
             out.push(LineVertex {

@@ -56,7 +56,7 @@ pub fn bout(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages>
     while world.tick < start {
         world.step(content, duel.input(&world));
     }
-    let (mut renderer, target) = headless(&loaded, size)?;
+    let (mut renderer, target) = headless(&loaded.models(), size)?;
     let mut cur = Snapshot::default();
     cur.capture(&world, content);
     let mut presenter = Presenter::new(&loaded.bodies, &cur);

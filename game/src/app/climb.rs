@@ -68,7 +68,7 @@ pub fn climb(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages
     while world.tick < start {
         world.step(content, TickInput::default());
     }
-    let (mut renderer, target) = headless(&loaded, size)?;
+    let (mut renderer, target) = headless(&loaded.models(), size)?;
     let mut cur = Snapshot::default();
     cur.capture(&world, content);
     let mut presenter = Presenter::new(&loaded.bodies, &cur);

@@ -3,7 +3,7 @@
 //! fast path (`presenter`), the heads-up texts (`hud`), the pause menu
 //! (`menu`), the window loop (`window`) and headless pictures (`shot`, the
 //! walk cycle, linear beside smooth, `walk`, the climb, `climb`, and a
-//! bout, `bout`).
+//! bout, `bout`); the viewer of imported libraries (`viewer`).
 
 mod bout;
 mod camera;
@@ -15,6 +15,7 @@ mod presenter;
 mod shot;
 mod snapshot;
 mod terrain;
+mod viewer;
 mod walk;
 mod window;
 
@@ -24,5 +25,6 @@ pub use loading::Loaded;
 pub use presenter::Presenter;
 pub use shot::{ShotView, contact_sheet, shot};
 pub use snapshot::Snapshot;
+pub use viewer::{ViewScene, load_scene, run_view, view_pixels, view_shot};
 pub use walk::walk_cycle;
 pub use window::{WindowRun, run_window};

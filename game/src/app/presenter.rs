@@ -174,6 +174,7 @@ impl Presenter {
                 skeletons.push(SkeletonLines {
                     positions: &self.joints[i],
                     parents: &self.parents[i],
+                    ghost: false,
                 });
             }
         }
@@ -181,6 +182,7 @@ impl Presenter {
             skeletons.push(SkeletonLines {
                 positions: &self.contacts,
                 parents: &self.contact_parents,
+                ghost: false,
             });
         }
         // The terrain last, so a character's draw is at its index.

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use engine::animate::{Body, Figure};
+use engine::model::Model;
 use engine::render::{
     Camera, DrawCharacter, FrameDesc, Look, Offscreen, Renderer, ScreenText, device, instance, write_png,
 };
@@ -16,8 +17,9 @@ use super::presenter::Presenter;
 use super::snapshot::Snapshot;
 use crate::output::Messages;
 
-/// A renderer of the content's bodies and an offscreen target of `size`.
-pub(super) fn headless(loaded: &Loaded, size: (u32, u32)) -> Result<(Renderer, Offscreen), Messages> {
+/// A renderer of `models` (the content's bodies: [`Loaded::models`]) and
+/// an offscreen target of `size`.
+pub(super) fn headless(models: &[&Model], size: (u32, u32)) -> Result<(Renderer, Offscreen), Messages> {
     let inst = instance();
     let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;
     let most = dev.limits().max_texture_dimension_2d;
@@ -28,7 +30,7 @@ pub(super) fn headless(loaded: &Loaded, size: (u32, u32)) -> Result<(Renderer, O
         )]);
     }
     let target = Offscreen::new(&dev, size.0, size.1);
-    let renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &loaded.models());
+    let renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, models);
     Ok((renderer, target))
 }
 
@@ -84,7 +86,7 @@ pub fn shot(
     if tick == 0 {
         prev = cur.clone();
     }
-    let (mut renderer, target) = headless(&loaded, size)?;
+    let (mut renderer, target) = headless(&loaded.models(), size)?;
     let mut presenter = Presenter::new(&loaded.bodies, &cur);
     presenter.update(&loaded.bodies, &prev, &cur, 1.0, view.overlay);
     let (yaw, pitch, distance) = view.orbit;
@@ -118,7 +120,7 @@ pub fn shot(
 pub fn contact_sheet(assets: &Path, out: &Path, cell: u32) -> Result<(), Messages> {
     let loaded = Loaded::load(assets)?;
     let content = &loaded.content;
-    let (mut renderer, target) = headless(&loaded, (cell, cell))?;
+    let (mut renderer, target) = headless(&loaded.models(), (cell, cell))?;
     let mut poses: Vec<&str> = vec!["rest"];
     for r in &content.table.rows {
         for p in [r.from.as_str(), r.to.as_str()] {

@@ -67,7 +67,7 @@ pub fn walk_cycle(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Mes
             f.wear(body, &w.label, true);
         }
     }
-    let (mut renderer, target) = headless(&loaded, size)?;
+    let (mut renderer, target) = headless(&loaded.models(), size)?;
     let ticks: u32 = linear.iter().map(|t| t.divisor().get()).sum();
     let height = body.rig.hip_height() * 2.0;
     let camera = Camera {

@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use engine::model::Model;
 use engine::render::wgpu;
 use engine::render::{RenderError, Renderer, device, instance};
 use sim::World;
@@ -38,13 +39,14 @@ enum Hidden {
     ZeroSize = 4,
 }
 
-struct Gpu {
-    window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    config: wgpu::SurfaceConfiguration,
-    renderer: Renderer,
+/// A window's surface and the renderer drawing into it.
+pub(super) struct Gpu {
+    pub(super) window: Arc<Window>,
+    pub(super) surface: wgpu::Surface<'static>,
+    pub(super) config: wgpu::SurfaceConfiguration,
+    pub(super) renderer: Renderer,
     /// Frames presented since the surface last took a new size.
-    presented: u64,
+    pub(super) presented: u64,
 }
 
 struct App {
@@ -249,7 +251,7 @@ impl App {
 
     fn key(&mut self, code: KeyCode, down: bool, repeat: bool) {
         let command = self.modifiers.control_key() || self.modifiers.super_key();
-        if code == KeyCode::KeyQ && down && command {
+        if code == KeyCode::KeyQ && down && !repeat && command {
             // Ctrl+Q (Cmd+Q on a Mac) quits, menu or not.
             log::info!(
                 "quit by {}+Q",
@@ -420,7 +422,7 @@ impl ApplicationHandler for App {
                 return;
             }
         };
-        match make_gpu(window, &self.loaded) {
+        match make_gpu(window, &self.loaded.models()) {
             Ok(g) => {
                 g.window.request_redraw();
                 self.gpu = Some(g);
@@ -450,11 +452,21 @@ impl ApplicationHandler for App {
                     }
                 }
             }
-            WindowEvent::KeyboardInput { event, .. } => {
+            WindowEvent::KeyboardInput {
+                event, is_synthetic, ..
+            } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
-                self.key(code, event.state == ElementState::Pressed, event.repeat);
+                // A synthetic press is a key already held when the window
+                // took the focus (X11 sends them, sometimes for the very
+                // key that gave the focus): it holds a direction, but
+                // presses no button, as a repeat does not.
+                self.key(
+                    code,
+                    event.state == ElementState::Pressed,
+                    event.repeat || is_synthetic,
+                );
                 if self.quit {
                     event_loop.exit();
                 }
@@ -525,7 +537,9 @@ impl ApplicationHandler for App {
     }
 }
 
-fn make_gpu(window: Arc<Window>, loaded: &Loaded) -> Result<Gpu, RenderError> {
+/// The surface of `window` and a renderer of `models` for it (vsync unless
+/// `OSSOS_PRESENT=immediate`).
+pub(super) fn make_gpu(window: Arc<Window>, models: &[&Model]) -> Result<Gpu, RenderError> {
     let inst = instance();
     let surface = inst
         .create_surface(window.clone())
@@ -544,13 +558,7 @@ fn make_gpu(window: Arc<Window>, loaded: &Loaded) -> Result<Gpu, RenderError> {
     config.view_formats = vec![format];
     config.format = format;
     surface.configure(&dev, &config);
-    let renderer = Renderer::new(
-        dev,
-        queue,
-        format,
-        (config.width, config.height),
-        &loaded.models(),
-    );
+    let renderer = Renderer::new(dev, queue, format, (config.width, config.height), models);
     Ok(Gpu {
         window,
         surface,

@@ -1,0 +1,606 @@
+//! `ossos view DIR [--bvh CLIP]`: an imported pose library played through
+//! its table on its skeleton (bones and joints as the overlay draws them),
+//! the captured frames as a ghost beside it, a timeline, pause and step,
+//! and the error at the frame shown; in a window ([`run_view`]) or headless
+//! to a PNG ([`view_shot`], `ossos shot --library DIR`).
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use engine::render::wgpu;
+use engine::render::{Camera, FrameDesc, Label, ScreenText, SkeletonLines, text_size, write_png};
+use glam::{DVec3, Vec3};
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+use super::loading::render_error;
+use super::window::{Gpu, make_gpu};
+use crate::output::Messages;
+use crate::view::{Capture, Library, Playhead, Scratch, timeline};
+
+/// The light, as the demo's.
+const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
+/// The ghost's distance beside the library's skeleton, in skeleton
+/// heights (along the camera's right).
+const BESIDE: f32 = 0.75;
+/// The nearest and farthest camera, in skeleton heights.
+const DISTANCE: (f32, f32) = (0.8, 12.0);
+/// The lowest and highest pitch, radians.
+const PITCH: (f32, f32) = (-0.2, 1.4);
+/// The text's height in logical pixels.
+const TEXT: f32 = 16.0;
+/// The key poses' colour in the texts and labels.
+const LIBRARY_COLOUR: [f32; 4] = [1.0, 0.95, 0.45, 1.0];
+/// The capture's.
+const CAPTURE_COLOUR: [f32; 4] = [0.55, 0.85, 1.0, 1.0];
+const WHITE: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+/// What the viewer shows: the library posed at the playhead, the capture
+/// at its nearest frame, and the camera about them.
+pub struct ViewScene {
+    library: Library,
+    capture: Option<Capture>,
+    scratch: Scratch,
+    exact: Vec<DVec3>,
+    played: Vec<Vec3>,
+    ghost: Vec<Vec3>,
+    parents: Vec<u16>,
+    root: usize,
+    /// Rest height (top to bottom), metres.
+    height: f32,
+    /// The rest's middle height above its root.
+    middle: f32,
+    /// The camera's yaw (radians; 0 looks along -Z), pitch (radians above
+    /// the horizon) and distance (metres).
+    pub orbit: (f32, f32, f32),
+    /// The ghost beside the skeleton (else over it).
+    pub beside: bool,
+}
+
+impl ViewScene {
+    /// The scene of `library` (and `capture`), the camera side-on to the
+    /// way the library travels (down -Z when it stays put).
+    #[must_use]
+    pub fn new(library: Library, capture: Option<Capture>) -> ViewScene {
+        let rest = library.rest();
+        let n = rest.len();
+        let root = rest.joints().iter().position(|j| j.parent.is_none()).unwrap_or(0);
+        let parents = rest
+            .joints()
+            .iter()
+            .map(|j| j.parent.map_or(u16::MAX, |p| p as u16))
+            .collect();
+        let (low, high) = rest.joints().iter().fold((f64::MAX, f64::MIN), |(lo, hi), j| {
+            (lo.min(j.rest.y), hi.max(j.rest.y))
+        });
+        let height = ((high - low) as f32).max(0.25);
+        let middle = ((low + high) / 2.0 - rest.joints()[root].rest.y) as f32;
+        let mut scratch = Scratch::new(n);
+        let mut exact = vec![DVec3::ZERO; n];
+        let (first, last) = library.frames();
+        library.positions(first as f64, &mut scratch, &mut exact);
+        let start = exact[root];
+        library.positions(last as f64, &mut scratch, &mut exact);
+        let travel = (exact[root] - start).with_y(0.0);
+        // Side-on: the camera's right along the travel (see `right`).
+        let yaw = if travel.length() > 0.3 * f64::from(height) {
+            (-travel.z).atan2(travel.x) as f32 + 0.35
+        } else {
+            0.35
+        };
+        let mut scene = ViewScene {
+            library,
+            capture,
+            scratch,
+            exact,
+            played: vec![Vec3::ZERO; n],
+            ghost: vec![Vec3::ZERO; n],
+            parents,
+            root,
+            height,
+            middle,
+            orbit: (yaw, 0.2, height * 2.7),
+            beside: true,
+        };
+        scene.pose(&Playhead::new(&scene.library));
+        scene
+    }
+
+    /// The library shown.
+    #[must_use]
+    pub fn library(&self) -> &Library {
+        &self.library
+    }
+
+    /// The camera's right, level.
+    fn right(&self) -> Vec3 {
+        Vec3::new(self.orbit.0.cos(), 0.0, -self.orbit.0.sin())
+    }
+
+    fn ghost_offset(&self) -> Vec3 {
+        if self.beside && self.capture.is_some() {
+            self.right() * self.height * BESIDE
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// Poses the library at the playhead and the ghost at its nearest
+    /// frame.
+    pub fn pose(&mut self, head: &Playhead) {
+        self.library
+            .positions(head.frame, &mut self.scratch, &mut self.exact);
+        for (p, e) in self.played.iter_mut().zip(&self.exact) {
+            *p = e.as_vec3();
+        }
+        let offset = self.ghost_offset();
+        if let Some(c) = &self.capture {
+            for (g, e) in self.ghost.iter_mut().zip(c.frame(head.nearest())) {
+                *g = e.as_vec3() + offset;
+            }
+        }
+    }
+
+    /// Orbits by a drag of `(x, y)` radians.
+    pub fn orbit_by(&mut self, yaw: f32, pitch: f32) {
+        self.orbit.0 += yaw;
+        self.orbit.1 = (self.orbit.1 + pitch).clamp(PITCH.0, PITCH.1);
+    }
+
+    /// Zooms by `steps` (a wheel's clicks): each 12 % nearer (positive).
+    pub fn zoom_by(&mut self, steps: f32) {
+        let (near, far) = (DISTANCE.0 * self.height, DISTANCE.1 * self.height);
+        self.orbit.2 = (self.orbit.2 * 0.88f32.powf(steps)).clamp(near, far);
+    }
+
+    /// The camera: about the middle of the two skeletons at the library's
+    /// root, above the ground.
+    #[must_use]
+    pub fn camera(&self) -> Camera {
+        let root = self.played[self.root];
+        let target = Vec3::new(root.x, root.y + self.middle, root.z) + self.ghost_offset() * 0.5;
+        let (yaw, pitch, distance) = self.orbit;
+        let dir = Vec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
+        let mut eye = target + dir * distance;
+        eye.y = eye.y.max(0.2);
+        Camera {
+            eye,
+            target,
+            fov_y: 40f32.to_radians(),
+        }
+    }
+
+    /// The texts of a `screen` of logical pixels at `head`, each of
+    /// `scale` physical pixels per logical one.
+    #[must_use]
+    pub fn texts(&self, head: &Playhead, screen: (f32, f32), scale: f32, help: bool) -> Vec<ScreenText> {
+        let lib = &self.library;
+        let keys = lib.keys();
+        let (first, last) = lib.frames();
+        let (i, s) = lib.segment_at(head.frame);
+        let frame = head.nearest();
+        let form = if lib.is_smooth() { "smooth" } else { "linear" };
+        let mut lines = vec![(
+            format!(
+                "{}: {} keys over frames {first}..{last}, {form} in-betweens",
+                file_name(lib.dir()),
+                keys.len()
+            ),
+            LIBRARY_COLOUR,
+        )];
+        let state = if head.playing {
+            format!("playing x{}", head.speed)
+        } else {
+            "paused".to_owned()
+        };
+        lines.push((
+            format!(
+                "frame {:.1} ({frame}) - {} -> {} at {:.0} % - {state}",
+                head.frame,
+                keys[i].stem,
+                keys[i + 1].stem,
+                s * 100.0
+            ),
+            WHITE,
+        ));
+        if let Some(c) = &self.capture {
+            let e = c.error(frame);
+            let (mean, worst, at) = c.summary();
+            lines.push((
+                format!(
+                    "capture {} at {:.0} Hz: error at frame {frame} {:.4} m ({}); mean {:.4} m, max {:.4} m at frame {at}",
+                    file_name(Path::new(&c.path)),
+                    1.0 / c.frame_time,
+                    e.distance,
+                    lib.rest().joints()[e.joint].name,
+                    mean,
+                    worst.distance
+                ),
+                CAPTURE_COLOUR,
+            ));
+        }
+        let mut texts: Vec<ScreenText> = lines
+            .into_iter()
+            .enumerate()
+            .map(|(n, (text, color))| ScreenText {
+                x: 12.0,
+                y: 10.0 + n as f32 * (TEXT + 8.0),
+                size: TEXT,
+                text,
+                color,
+            })
+            .collect();
+        let cell = text_size("-", TEXT).0.max(1.0);
+        let cells = (((screen.0 - 24.0) / cell) as usize).clamp(8, 400);
+        let (bar, at) = timeline(lib, head.frame, cells);
+        let bottom = screen.1 - 12.0;
+        texts.push(ScreenText {
+            x: 12.0,
+            y: bottom - 3.0 * TEXT - 8.0,
+            size: TEXT,
+            text: format!("{bar}\n{at}"),
+            color: LIBRARY_COLOUR,
+        });
+        texts.push(ScreenText {
+            x: 12.0,
+            y: bottom - TEXT,
+            size: TEXT,
+            text: if help {
+                "Space play/pause  Left/Right a frame (Shift: 10)  PgUp/PgDn a key  Home/End  -/= speed  G ghost over/beside  drag: orbit  wheel: zoom  Esc quit"
+                    .to_owned()
+            } else {
+                "H: help".to_owned()
+            },
+            color: WHITE,
+        });
+        for t in &mut texts {
+            t.x *= scale;
+            t.y *= scale;
+            t.size *= scale;
+        }
+        texts
+    }
+
+    /// The labels over the two skeletons' heads.
+    #[must_use]
+    pub fn labels(&self) -> Vec<Label> {
+        let top = |points: &[Vec3]| {
+            points
+                .iter()
+                .copied()
+                .fold(Vec3::splat(f32::MIN), |a, p| if p.y > a.y { p } else { a })
+                + Vec3::Y * self.height * 0.08
+        };
+        let mut labels = vec![Label {
+            world: top(&self.played),
+            text: format!("{} key poses", self.library.keys().len()),
+            color: LIBRARY_COLOUR,
+        }];
+        if self.capture.is_some() {
+            labels.push(Label {
+                world: top(&self.ghost),
+                text: "capture".to_owned(),
+                color: CAPTURE_COLOUR,
+            });
+        }
+        labels
+    }
+
+    /// The skeletons' lines: the library's, then the capture's ghost.
+    #[must_use]
+    pub fn lines(&self) -> ([SkeletonLines<'_>; 2], usize) {
+        let lines = [
+            SkeletonLines {
+                positions: &self.played,
+                parents: &self.parents,
+                ghost: false,
+            },
+            SkeletonLines {
+                positions: &self.ghost,
+                parents: &self.parents,
+                ghost: true,
+            },
+        ];
+        (lines, if self.capture.is_some() { 2 } else { 1 })
+    }
+}
+
+/// The last part of `path` (the whole of it if it has none), as the
+/// texts show a folder or a file.
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// The frame of `scene` with `texts`, `labels` and `lines`.
+fn frame_desc<'a>(
+    scene: &ViewScene,
+    texts: &'a [ScreenText],
+    labels: &'a [Label],
+    lines: &'a [SkeletonLines<'a>],
+) -> FrameDesc<'a> {
+    let camera = scene.camera();
+    FrameDesc {
+        camera,
+        light_dir: LIGHT,
+        shadow_focus: (camera.target.with_y(0.0), scene.height * 2.0),
+        characters: &[],
+        meshes: false,
+        skeletons: lines,
+        labels,
+        texts,
+        marker: None,
+    }
+}
+
+/// Loads the library in `dir`, and with `bvh` its capture (lengths times
+/// `scale`).
+pub fn load_scene(dir: &Path, bvh: Option<&Path>, scale: f64) -> Result<ViewScene, Messages> {
+    let library = Library::load(dir)?;
+    let capture = bvh.map(|b| Capture::load(b, scale, &library)).transpose()?;
+    Ok(ViewScene::new(library, capture))
+}
+
+/// `ossos shot --library DIR`: the viewer's picture at `frame` (default:
+/// the library's first), paused, with the help line, as a PNG of `size`;
+/// `orbit` (yaw, pitch in radians, distance in metres) replaces the
+/// viewer's start.
+pub fn view_shot(
+    scene: &mut ViewScene,
+    frame: Option<f64>,
+    orbit: Option<(f32, f32, f32)>,
+    out: &Path,
+    size: (u32, u32),
+) -> Result<(), Messages> {
+    let pixels = view_pixels(scene, frame, orbit, size)?;
+    write_png(out, size.0, size.1, &pixels).map_err(render_error)
+}
+
+/// [`view_shot`]'s pixels (RGBA, rows from the top).
+pub fn view_pixels(
+    scene: &mut ViewScene,
+    frame: Option<f64>,
+    orbit: Option<(f32, f32, f32)>,
+    size: (u32, u32),
+) -> Result<Vec<u8>, Messages> {
+    let mut head = Playhead::new(scene.library());
+    head.playing = false;
+    let (first, last) = scene.library().frames();
+    if let Some(f) = frame {
+        if !(first as f64..=last as f64).contains(&f) {
+            return Err(vec![format!(
+                "ossos: --frame {f} is outside the library's frames {first}..{last}"
+            )]);
+        }
+        head.frame = f;
+    }
+    if let Some(o) = orbit {
+        scene.orbit = o;
+    }
+    scene.pose(&head);
+    let (mut renderer, target) = super::shot::headless(&[], size)?;
+    let texts = scene.texts(&head, (size.0 as f32, size.1 as f32), 1.0, true);
+    let labels = scene.labels();
+    let (lines, shown) = scene.lines();
+    renderer.render(&frame_desc(scene, &texts, &labels, &lines[..shown]), &target.view);
+    target
+        .read(renderer.device(), renderer.queue())
+        .map_err(render_error)
+}
+
+struct Viewer {
+    scene: ViewScene,
+    head: Playhead,
+    gpu: Option<Gpu>,
+    error: Option<Messages>,
+    last: Instant,
+    dragging: Option<(f64, f64)>,
+    modifiers: ModifiersState,
+    help: bool,
+    /// Close after this many frames presented (the smoke test's
+    /// `OSSOS_SMOKE`).
+    smoke: Option<u64>,
+    presented: u64,
+}
+
+impl Viewer {
+    fn key(&mut self, code: KeyCode, event_loop: &ActiveEventLoop) {
+        let lib = self.scene.library();
+        let shift = self.modifiers.shift_key();
+        match code {
+            KeyCode::Escape => event_loop.exit(),
+            KeyCode::KeyQ if self.modifiers.control_key() || self.modifiers.super_key() => event_loop.exit(),
+            KeyCode::Space => {
+                self.head.playing = !self.head.playing;
+                self.last = Instant::now();
+                if self.head.playing {
+                    log::info!("view playing from frame {:.1}", self.head.frame);
+                } else {
+                    log::info!("view paused at frame {:.1}", self.head.frame);
+                }
+            }
+            KeyCode::ArrowRight | KeyCode::ArrowLeft => {
+                let by = if shift { 10 } else { 1 } * if code == KeyCode::ArrowRight { 1 } else { -1 };
+                self.head.step(lib, by);
+                log::info!("view stepped to frame {:.1}", self.head.frame);
+            }
+            KeyCode::PageDown | KeyCode::PageUp => {
+                self.head.to_key(lib, code == KeyCode::PageDown);
+                log::info!("view went to the key at frame {:.1}", self.head.frame);
+            }
+            KeyCode::Home => self.head.step(lib, i64::MIN / 2),
+            KeyCode::End => self.head.step(lib, i64::MAX / 2),
+            KeyCode::Minus => self.head.speed_by(0.5),
+            KeyCode::Equal => self.head.speed_by(2.0),
+            KeyCode::KeyG => self.scene.beside = !self.scene.beside,
+            KeyCode::KeyH | KeyCode::F1 => self.help = !self.help,
+            _ => {}
+        }
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        self.head.advance(self.scene.library(), dt);
+        self.scene.pose(&self.head);
+        let Some(g) = &mut self.gpu else { return };
+        if g.config.width == 0 || g.config.height == 0 {
+            return;
+        }
+        let scale = g.window.scale_factor() as f32;
+        let screen = (g.config.width as f32 / scale, g.config.height as f32 / scale);
+        let texts = self.scene.texts(&self.head, screen, scale, self.help);
+        let labels = self.scene.labels();
+        let frame = match g.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                g.surface.configure(g.renderer.device(), &g.config);
+                return;
+            }
+            _ => return,
+        };
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let (lines, shown) = self.scene.lines();
+        g.renderer
+            .render(&frame_desc(&self.scene, &texts, &labels, &lines[..shown]), &view);
+        g.window.pre_present_notify();
+        g.renderer.queue().present(frame);
+        self.presented += 1;
+        if self.presented == 1 {
+            log::info!("view: first frame presented");
+        }
+        if self.smoke.is_some_and(|n| self.presented >= n) {
+            event_loop.exit();
+        }
+    }
+}
+
+impl ApplicationHandler for Viewer {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gpu.is_some() {
+            return;
+        }
+        let attrs = Window::default_attributes()
+            .with_title("Ossos view")
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+        let window = match event_loop.create_window(attrs) {
+            Ok(w) => Arc::new(w),
+            Err(e) => {
+                self.error = Some(vec![format!("ossos: cannot open a window: {e}")]);
+                event_loop.exit();
+                return;
+            }
+        };
+        match make_gpu(window, &[]) {
+            Ok(g) => {
+                g.window.request_redraw();
+                self.gpu = Some(g);
+                self.last = Instant::now();
+            }
+            Err(e) => {
+                self.error = Some(render_error(e));
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
+            WindowEvent::Resized(size) => {
+                if let Some(g) = &mut self.gpu {
+                    g.config.width = size.width;
+                    g.config.height = size.height;
+                    if size.width > 0 && size.height > 0 {
+                        g.surface.configure(g.renderer.device(), &g.config);
+                        g.renderer.resize(size.width, size.height);
+                    }
+                }
+            }
+            WindowEvent::KeyboardInput {
+                event, is_synthetic, ..
+            } => {
+                // Held keys step on as they repeat; a synthetic press (a
+                // key held as the window took the focus) does nothing.
+                if event.state == ElementState::Pressed
+                    && !is_synthetic
+                    && let PhysicalKey::Code(code) = event.physical_key
+                {
+                    self.key(code, event_loop);
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left | MouseButton::Right,
+                ..
+            } => {
+                self.dragging = (state == ElementState::Pressed).then_some((f64::NAN, f64::NAN));
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                if let Some((x, y)) = self.dragging {
+                    if x.is_finite() {
+                        self.scene.orbit_by(
+                            ((position.x - x) * -0.008) as f32,
+                            ((position.y - y) * 0.006) as f32,
+                        );
+                    }
+                    self.dragging = Some((position.x, position.y));
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, lines) => lines,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+                };
+                self.scene.zoom_by(steps);
+            }
+            WindowEvent::RedrawRequested => {
+                self.redraw(event_loop);
+                if let Some(g) = &self.gpu {
+                    g.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// `ossos view`: opens the viewer's window on `scene` until it is closed.
+pub fn run_view(scene: ViewScene) -> Result<(), Messages> {
+    let event_loop = EventLoop::new().map_err(|e| vec![format!("ossos: cannot open a window: {e}")])?;
+    event_loop.set_control_flow(ControlFlow::Wait);
+    log::info!(
+        "view: {}, {} keys",
+        scene.library().dir().display(),
+        scene.library().keys().len()
+    );
+    let mut app = Viewer {
+        head: Playhead::new(scene.library()),
+        scene,
+        gpu: None,
+        error: None,
+        last: Instant::now(),
+        dragging: None,
+        modifiers: ModifiersState::empty(),
+        help: true,
+        smoke: std::env::var_os("OSSOS_SMOKE").map(|_| 120),
+        presented: 0,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
+    log::info!(
+        "view closed: {} frames presented, at frame {:.1}",
+        app.presented,
+        app.head.frame
+    );
+    app.error.map_or(Ok(()), Err)
+}

@@ -1,0 +1,127 @@
+//! `ossos view DIR [--bvh CLIP]`: an imported pose library played through
+//! its table, the captured motion beside it, and where the two part. What
+//! it plays (`library`), what it compares with (`capture`), where it is in
+//! time (this module's [`Playhead`]) and the timeline's text; the window
+//! and the headless picture are `app::viewer`'s.
+
+mod capture;
+mod library;
+
+pub use capture::{Capture, FrameError};
+pub use library::{Key, Library, Scratch};
+
+/// The slowest and fastest playing speeds.
+pub const SPEEDS: (f64, f64) = (1.0 / 16.0, 4.0);
+
+/// Where the viewer is in a library's time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Playhead {
+    /// The frame shown, fractional between keys while playing.
+    pub frame: f64,
+    /// Playing (else paused).
+    pub playing: bool,
+    /// The factor on the table's time, within [`SPEEDS`].
+    pub speed: f64,
+}
+
+impl Playhead {
+    /// At the library's first frame, playing at its own speed.
+    #[must_use]
+    pub fn new(library: &Library) -> Playhead {
+        Playhead {
+            frame: library.frames().0 as f64,
+            playing: true,
+            speed: 1.0,
+        }
+    }
+
+    /// Plays `seconds` of the library's time (times the speed) when
+    /// playing: each segment takes its table ticks at 60 Hz, and the end
+    /// goes back to the start.
+    pub fn advance(&mut self, library: &Library, seconds: f64) {
+        if !(self.playing && seconds.is_finite() && seconds > 0.0) {
+            return;
+        }
+        let (first, last) = library.frames();
+        let mut left = seconds * self.speed;
+        // Each turn ends a segment or the time; a long time (a stalled
+        // window) plays at most a lap and a little.
+        for _ in 0..library.keys().len() + 2 {
+            if self.frame >= last as f64 {
+                self.frame = first as f64;
+            }
+            let (i, _) = library.segment_at(self.frame);
+            let keys = library.keys();
+            let (a, b) = (keys[i].frame as f64, keys[i + 1].frame as f64);
+            let rate = (b - a) / library.seconds(i);
+            let to_end = (b - self.frame) / rate;
+            if left < to_end {
+                self.frame += left * rate;
+                return;
+            }
+            left -= to_end;
+            self.frame = b;
+        }
+    }
+
+    /// Pauses and moves `by` whole frames (forward when positive), from the
+    /// frame shown, within the library's frames.
+    pub fn step(&mut self, library: &Library, by: i64) {
+        self.playing = false;
+        let (first, last) = library.frames();
+        let from = if by >= 0 {
+            self.frame.floor()
+        } else {
+            self.frame.ceil()
+        };
+        self.frame = (from + by as f64).clamp(first as f64, last as f64);
+    }
+
+    /// Pauses on the next key after the frame shown (`forward`) or the
+    /// last one before it; stays at the ends.
+    pub fn to_key(&mut self, library: &Library, forward: bool) {
+        self.playing = false;
+        let frames = library.keys().iter().map(|k| k.frame as f64);
+        let found = if forward {
+            frames.clone().find(|&f| f > self.frame + 1e-9)
+        } else {
+            frames.rev().find(|&f| f < self.frame - 1e-9)
+        };
+        if let Some(f) = found {
+            self.frame = f;
+        }
+    }
+
+    /// Multiplies the speed by `factor`, within [`SPEEDS`].
+    pub fn speed_by(&mut self, factor: f64) {
+        self.speed = (self.speed * factor).clamp(SPEEDS.0, SPEEDS.1);
+    }
+
+    /// The whole frame nearest the one shown (whose capture and error
+    /// the viewer shows).
+    #[must_use]
+    pub fn nearest(&self) -> usize {
+        self.frame.round().max(0.0) as usize
+    }
+}
+
+/// The timeline as two lines of `cells` characters (for a fixed-advance
+/// font): the frames, `|` where a key falls and `-` elsewhere, and under
+/// them `^` at `frame`.
+#[must_use]
+pub fn timeline(library: &Library, frame: f64, cells: usize) -> (String, String) {
+    let cells = cells.max(2);
+    let (first, last) = library.frames();
+    let span = (last - first) as f64;
+    let cell = |f: f64| (((f - first as f64) / span * (cells - 1) as f64).round() as usize).min(cells - 1);
+    let mut bar = vec![b'-'; cells];
+    for k in library.keys() {
+        bar[cell(k.frame as f64)] = b'|';
+    }
+    let at = cell(frame.clamp(first as f64, last as f64));
+    let bar = String::from_utf8(bar).unwrap_or_default();
+    (bar, format!("{}^", " ".repeat(at)))
+}
+
+#[cfg(test)]
+mod tests;

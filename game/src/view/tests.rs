@@ -1,0 +1,160 @@
+use std::path::PathBuf;
+
+use glam::DVec3;
+
+use super::*;
+
+/// A library of an arm (`base`, `hand` 1 m up) keyed at frames 0, 10 and
+/// 40: the hand up, to +X, up again; 6 ticks then 30 (0.1 s, 0.5 s).
+fn arm(name: &str, interp: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ossos-view-unit-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let pts = |x: f64, y: f64| format!("base - 0 0 0\nhand base {x} {y} 0\n");
+    std::fs::write(dir.join("rest.pts"), pts(0.0, 1.0)).unwrap();
+    std::fs::write(dir.join("k0000.pts"), pts(0.0, 1.0)).unwrap();
+    std::fs::write(dir.join("k0010.pts"), pts(1.0, 0.0)).unwrap();
+    std::fs::write(dir.join("k0040.pts"), pts(0.0, 1.0)).unwrap();
+    std::fs::write(
+        dir.join("keys.txt"),
+        format!("0 k0000.pts {interp}\n10 k0010.pts {interp}\n40 k0040.pts {interp}\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("table.toml"),
+        "rest = \"rest\"\n[[transition]]\nfrom = \"k0000\"\nto = \"k0010\"\nticks = 6\n\
+         [[transition]]\nfrom = \"k0010\"\nto = \"k0040\"\nticks = 30\n",
+    )
+    .unwrap();
+    dir
+}
+
+fn hand_at(library: &Library, frame: f64) -> DVec3 {
+    let mut scratch = Scratch::new(2);
+    let mut at = [DVec3::ZERO; 2];
+    library.positions(frame, &mut scratch, &mut at);
+    at[1]
+}
+
+#[test]
+fn the_library_plays_its_keys_and_the_paper_in_betweens() {
+    let lib = Library::load(&arm("linear", "linear")).unwrap();
+    assert!(!lib.is_smooth());
+    assert_eq!(lib.frames(), (0, 40));
+    assert_eq!(
+        lib.keys().iter().map(|k| k.stem.as_str()).collect::<Vec<_>>(),
+        ["k0000", "k0010", "k0040"]
+    );
+    assert!((lib.seconds(0) - 0.1).abs() < 1e-12 && (lib.seconds(1) - 0.5).abs() < 1e-12);
+    for (frame, want) in [
+        (0.0, DVec3::Y),
+        (10.0, DVec3::X),
+        (40.0, DVec3::Y),
+        (-5.0, DVec3::Y),
+        (99.0, DVec3::Y),
+    ] {
+        assert!((hand_at(&lib, frame) - want).length() < 1e-9, "frame {frame}");
+    }
+    // Half-way from up to +X: 45 degrees, a constant angular speed (D4).
+    let half = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((hand_at(&lib, 5.0) - DVec3::new(half, half, 0.0)).length() < 1e-9);
+    assert_eq!(lib.segment_at(25.0), (1, 0.5));
+    assert_eq!(lib.segment_at(10.0), (1, 0.0));
+    assert_eq!(lib.segment_at(40.0), (1, 1.0));
+}
+
+#[test]
+fn smooth_libraries_pass_through_their_keys() {
+    let lib = Library::load(&arm("smooth", "smooth")).unwrap();
+    assert!(lib.is_smooth());
+    for (frame, want) in [(0.0, DVec3::Y), (10.0, DVec3::X), (40.0, DVec3::Y)] {
+        assert!((hand_at(&lib, frame) - want).length() < 1e-9, "frame {frame}");
+    }
+    // The hand stays on its unit circle between them.
+    assert!((hand_at(&lib, 22.0).length() - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_playhead_takes_each_segment_its_table_time_and_loops() {
+    let lib = Library::load(&arm("play", "linear")).unwrap();
+    let mut p = Playhead::new(&lib);
+    assert_eq!((p.frame, p.playing), (0.0, true));
+    // 10 frames in 0.1 s: 0.05 s is frame 5.
+    p.advance(&lib, 0.05);
+    assert!((p.frame - 5.0).abs() < 1e-9, "{}", p.frame);
+    // 0.05 s more ends the first segment; 0.25 s more is half the second.
+    p.advance(&lib, 0.30);
+    assert!((p.frame - 25.0).abs() < 1e-9, "{}", p.frame);
+    // Past the end it starts again.
+    p.advance(&lib, 0.25 + 0.05);
+    assert!((p.frame - 5.0).abs() < 1e-9, "{}", p.frame);
+    // Half speed: 0.1 s plays 5 frames.
+    p.speed_by(0.5);
+    p.advance(&lib, 0.1);
+    assert!((p.frame - 10.0).abs() < 1e-9, "{}", p.frame);
+    // A stalled window's hour plays at most a lap: still in the library.
+    p.advance(&lib, 3600.0);
+    assert!((0.0..=40.0).contains(&p.frame));
+    p.speed_by(1e9);
+    assert_eq!(p.speed, SPEEDS.1);
+}
+
+#[test]
+fn stepping_pauses_and_moves_by_whole_frames_and_keys() {
+    let lib = Library::load(&arm("step", "linear")).unwrap();
+    let mut p = Playhead::new(&lib);
+    p.frame = 7.4;
+    p.step(&lib, 1);
+    assert_eq!((p.frame, p.playing), (8.0, false));
+    p.frame = 7.4;
+    p.step(&lib, -1);
+    assert_eq!(p.frame, 7.0);
+    p.step(&lib, -100);
+    assert_eq!(p.frame, 0.0);
+    p.step(&lib, 100);
+    assert_eq!(p.frame, 40.0);
+    p.to_key(&lib, false);
+    assert_eq!(p.frame, 10.0);
+    p.to_key(&lib, false);
+    assert_eq!(p.frame, 0.0);
+    p.to_key(&lib, false);
+    assert_eq!(p.frame, 0.0);
+    p.to_key(&lib, true);
+    assert_eq!(p.frame, 10.0);
+    p.frame = 10.6;
+    assert_eq!(p.nearest(), 11);
+}
+
+#[test]
+fn the_timeline_marks_the_keys_and_the_frame() {
+    let lib = Library::load(&arm("timeline", "linear")).unwrap();
+    // 41 cells: one per frame.
+    let (bar, at) = timeline(&lib, 25.0, 41);
+    assert_eq!(bar, format!("|{}|{}|", "-".repeat(9), "-".repeat(29)));
+    assert_eq!(at, format!("{}^", " ".repeat(25)));
+    let (bar, at) = timeline(&lib, 40.0, 5);
+    assert_eq!((bar.as_str(), at.as_str()), ("||--|", "    ^"));
+}
+
+#[test]
+fn a_table_that_does_not_chain_the_keys_is_refused_by_name() {
+    let dir = arm("unchained", "linear");
+    std::fs::write(
+        dir.join("table.toml"),
+        "rest = \"rest\"\n[[transition]]\nfrom = \"k0000\"\nto = \"k0010\"\nticks = 6\n",
+    )
+    .unwrap();
+    let e = Library::load(&dir).unwrap_err().join("\n");
+    assert!(
+        e.contains("table.toml:0: no transition from k0010 to k0040"),
+        "{e}"
+    );
+    // A key that is not a pose of the rest: its file, and the line naming it.
+    std::fs::write(dir.join("k0010.pts"), "base - 0 0 0\nfinger base 1 0 0\n").unwrap();
+    let e = Library::load(&dir).unwrap_err().join("\n");
+    assert!(e.contains("k0010.pts") && e.contains("keys.txt:2"), "{e}");
+    // A missing keys.txt.
+    std::fs::remove_file(dir.join("keys.txt")).unwrap();
+    let e = Library::load(&dir).unwrap_err().join("\n");
+    assert!(e.contains("keys.txt:0:"), "{e}");
+}
