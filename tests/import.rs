@@ -391,3 +391,103 @@ fn view_shots_render_a_library_beside_its_capture_and_refuse_bad_input() {
     std::fs::remove_dir_all(&dir).unwrap();
     std::fs::remove_file(&other).unwrap();
 }
+
+/// `--map`: the CMU walk onto the demo's biped. Every biped bone whose two
+/// ends are mapped points where the capture's two joints do, at every
+/// frame; the ground position moves as the capture's times the hip-height
+/// ratio; and the lowest joint stands as the capture's does.
+#[test]
+fn the_walk_maps_onto_the_biped_bone_by_bone() {
+    use engine::pose::joint_positions;
+    use engine::{Pose, Skeleton};
+    use glam::{DQuat, DVec3};
+    let (dir, _, _) = imported("viewer-map");
+    let lib = game::view::Library::load(&dir).unwrap();
+    let biped = Skeleton::load(&root().join("assets/skeleton/rest.pts")).unwrap();
+    let map = root().join("tests/data/mocap/cmu_biped.map");
+    let mut onto = game::view::Onto::load(&map, &lib, biped.clone()).unwrap();
+    assert_eq!(onto.mapped(), biped.len());
+    let pairs: Vec<(usize, usize)> = std::fs::read_to_string(&map)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            (biped.find(w[1]).unwrap(), lib.rest().find(w[0]).unwrap())
+        })
+        .collect();
+    let from = |j: usize| pairs.iter().find(|p| p.0 == j).map(|p| p.1).unwrap();
+    let (n, m) = (lib.rest().len(), biped.len());
+    let mut scratch = game::view::Scratch::new(n);
+    let mut at = vec![DVec3::ZERO; n];
+    let mut pose = Pose::rest(&biped);
+    let (mut worlds, mut out) = (vec![DQuat::IDENTITY; m], vec![DVec3::ZERO; m]);
+    let (first, last) = lib.frames();
+    lib.positions(first as f64, &mut scratch, &mut at);
+    let start = at[lib.rest().root()].with_y(0.0);
+    for frame in (first..=last).step_by(37) {
+        lib.positions(frame as f64, &mut scratch, &mut at);
+        onto.pose(&at, &mut pose);
+        joint_positions(&biped, &pose.locals, pose.root_offset, &mut worlds, &mut out);
+        for &j in biped.order() {
+            let Some(p) = biped.parent(j) else { continue };
+            let (want, got) = (at[from(j)] - at[from(p)], out[j] - out[p]);
+            assert!(
+                want.normalize().dot(got.normalize()) > 1.0 - 1e-9,
+                "frame {frame}, {}: {want} against {got}",
+                biped.joints()[j].name
+            );
+        }
+        let ground = (at[lib.rest().root()].with_y(0.0) - start) * onto.scale();
+        let hip = out[biped.root()].with_y(0.0) - start;
+        assert!(
+            (hip - ground).length() < 1e-9,
+            "frame {frame}: {hip} against {ground}"
+        );
+    }
+    // The biped's hip is the taller: its ground moves the more.
+    assert!(onto.scale() > 1.0 && onto.scale() < 1.2, "{}", onto.scale());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A map that names a joint neither skeleton has, or leaves the root out:
+/// the file and line, status 1.
+#[test]
+fn bad_maps_are_refused_at_their_line() {
+    let (dir, _, _) = imported("viewer-bad-map");
+    let map = scratch("bad.map");
+    let lib = dir.display().to_string();
+    let png = scratch("bad-map.png");
+    for (text, says) in [
+        (
+            "Hips hip\nElbow luparm\n",
+            ":2: 'Elbow' is not a joint of the library's rest",
+        ),
+        (
+            "Hips hip\nHead skull\n",
+            ":2: 'skull' is not a joint of the biped",
+        ),
+        ("Hips hip\nChest hip\n", ":2: 'hip' is mapped already, at line 1"),
+        ("Chest ltorso\n", ":0: the biped's root 'hip' is not mapped"),
+    ] {
+        std::fs::write(&map, text).unwrap();
+        let out = ossos(&[
+            "shot",
+            "--library",
+            &lib,
+            "--map",
+            &map.display().to_string(),
+            "--out",
+            &png.display().to_string(),
+        ]);
+        let err = text_of(&out);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!("{}{says}", map.display())),
+            "wanted '{says}' in: {err}"
+        );
+        assert!(!png.exists());
+    }
+    std::fs::remove_file(&map).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}

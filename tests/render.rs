@@ -513,7 +513,12 @@ fn golden_image_of_the_viewer_with_its_capture_beside() {
         force: false,
     };
     game::import::import(&args, None, &mut Vec::new()).unwrap();
-    let mut scene = game::app::load_scene(&dir, Some(&clip), 1.0).unwrap();
+    let mut scene = game::app::load_scene(game::app::ViewFiles {
+        library: &dir,
+        bvh: Some((&clip, 1.0)),
+        map: None,
+    })
+    .unwrap();
     let pixels = game::app::view_pixels(&mut scene, Some(300.0), None, SIZE).unwrap();
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
     golden.check("viewer_walk", &pixels);

@@ -9,7 +9,7 @@
 //! drawing and sleep (under 5 % of a core); uncovered it draws again; Esc,
 //! Down, Enter takes the menu's Quit (status 0); and in a second run Ctrl+Q
 //! quits (status 0); then the viewer (`ossos view`) on the CMU walk,
-//! imported: Space pauses, Right steps a frame, Page Down goes to the next
+//! imported, with the knight by its map: Space pauses, Right steps a frame, Page Down goes to the next
 //! key, Esc quits (status 0). Needs `Xvfb` (package xvfb), `xdotool` and a
 //! Vulkan or GL driver.
 
@@ -109,6 +109,10 @@ fn menu_cover_and_quit() {
         .env("LOG", &log_path)
         .env("LIBRARY", &library)
         .env("BVH", clip)
+        .env(
+            "MAP",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/mocap/cmu_biped.map"),
+        )
         .env(
             "RUST_LOG",
             "warn,wgpu_hal=error,wgpu_hal::gles::egl=off,game::app::window=info,game::app::viewer=info",

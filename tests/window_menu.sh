@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The window's menu, cover and quit keys, driven as a player would (run by
 # tests/window.rs under tests/xvfb.sh, with OSSOS the game's binary, LOG
-# its log file, LIBRARY a library imported from the BVH clip BVH; needs
+# its log file, LIBRARY a library imported from the BVH clip BVH, MAP its
+# name map onto the biped; needs
 # xdotool). Then the viewer's keys, on LIBRARY. Prints a "step ..." line before each step,
 # and the "cpu covered N", "status N" lines that the test reads. Every wait
 # is bounded: a step that fails says so and ends the script (status 1).
@@ -79,7 +80,7 @@ ended "$game"
 # The viewer: pause, a frame on, the next key, quit.
 step "view"
 mark
-"$OSSOS" view "$LIBRARY" --bvh "$BVH" >>"$LOG" 2>&1 &
+"$OSSOS" view "$LIBRARY" --bvh "$BVH" --map "$MAP" >>"$LOG" 2>&1 &
 game=$!
 wid=$(window "Ossos view")
 [ -n "$wid" ] || fail "no window named Ossos view within 30 s"

@@ -180,6 +180,10 @@ pub enum Command {
         /// With --library: the frame shown [default: the library's first].
         #[arg(long, value_parser = parse_number, requires = "library")]
         frame: Option<f64>,
+        /// With --library: a name map (LIBRARY_JOINT BIPED_JOINT per line)
+        /// onto the demo's biped, shown on the knight.
+        #[arg(long, requires = "library")]
+        map: Option<PathBuf>,
     },
     /// Open a viewer of a pose library made by `ossos import`: its skeleton
     /// plays the keys through the table, with --bvh the captured frames
@@ -194,6 +198,10 @@ pub enum Command {
         /// With --bvh: the factor on its lengths, as imported.
         #[arg(long, default_value_t = 1.0, value_parser = parse_number, requires = "bvh")]
         scale: f64,
+        /// A name map (LIBRARY_JOINT BIPED_JOINT per line) onto the demo's
+        /// biped: the knight plays the library too.
+        #[arg(long)]
+        map: Option<PathBuf>,
     },
     /// Turn a BVH motion capture into a pose library: rest.pts, the fewest
     /// key poses kNNNN.pts such that every frame lies within the tolerance of
@@ -376,8 +384,9 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             bvh,
             scale,
             frame,
+            map,
             ..
-        }) => app::load_scene(&dir, bvh.as_deref(), scale)
+        }) => view_files(&dir, bvh.as_deref(), scale, map.as_deref())
             .and_then(|mut scene| {
                 let orbit =
                     view.map(|(yaw, pitch, distance)| (yaw.to_radians(), pitch.to_radians(), distance));
@@ -449,9 +458,11 @@ pub fn run(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             out,
         )
         .map(|()| 0),
-        Some(Command::View { dir, bvh, scale }) => app::load_scene(&dir, bvh.as_deref(), scale)
-            .and_then(app::run_view)
-            .map(|()| 0),
+        Some(Command::View { dir, bvh, scale, map }) => {
+            view_files(&dir, bvh.as_deref(), scale, map.as_deref())
+                .and_then(app::run_view)
+                .map(|()| 0)
+        }
         Some(Command::Feet { file }) => feet::run(&assets_dir(), &file, out).map(|()| 0),
         Some(Command::Author { out: dir }) => author(&dir, out).map(|()| 0),
         Some(Command::Import {
@@ -505,6 +516,22 @@ pub fn assets_dir() -> PathBuf {
     } else {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
     }
+}
+
+/// The viewer's scene of a library, its capture and its map (onto the
+/// knight of [`assets_dir`]).
+fn view_files(
+    library: &Path,
+    bvh: Option<&Path>,
+    scale: f64,
+    map: Option<&Path>,
+) -> Result<app::ViewScene, Messages> {
+    let assets = assets_dir();
+    app::load_scene(app::ViewFiles {
+        library,
+        bvh: bvh.map(|b| (b, scale)),
+        map: map.map(|m| (m, assets.as_path())),
+    })
 }
 
 /// The demo knight's vertex count, when the assets are at hand.

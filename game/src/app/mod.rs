@@ -25,6 +25,6 @@ pub use loading::Loaded;
 pub use presenter::Presenter;
 pub use shot::{ShotView, contact_sheet, shot};
 pub use snapshot::Snapshot;
-pub use viewer::{ViewScene, load_scene, run_view, view_pixels, view_shot};
+pub use viewer::{OnBody, ViewFiles, ViewScene, load_scene, run_view, view_pixels, view_shot};
 pub use walk::walk_cycle;
 pub use window::{WindowRun, run_window};

@@ -8,9 +8,15 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
+use engine::animate::{Body, Figure};
+use engine::model::Model;
 use engine::render::wgpu;
-use engine::render::{Camera, FrameDesc, Label, ScreenText, SkeletonLines, text_size, write_png};
+use engine::render::{
+    Camera, DrawCharacter, FrameDesc, Label, Look, ScreenText, SkeletonLines, text_size, write_png,
+};
+use engine::{Pose, Skeleton};
 use glam::{DVec3, Vec3};
+use sim::content::BodyDef;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -20,7 +26,7 @@ use winit::window::{Window, WindowId};
 use super::loading::render_error;
 use super::window::{Gpu, make_gpu};
 use crate::output::Messages;
-use crate::view::{Capture, Library, Playhead, Scratch, timeline};
+use crate::view::{Capture, Library, Onto, Playhead, Scratch, timeline};
 
 /// The light, as the demo's.
 const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
@@ -39,11 +45,67 @@ const LIBRARY_COLOUR: [f32; 4] = [1.0, 0.95, 0.45, 1.0];
 const CAPTURE_COLOUR: [f32; 4] = [0.55, 0.85, 1.0, 1.0];
 const WHITE: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 
+/// The library onto a body of the demo (`--map`): the map, the body, and
+/// the figure posed.
+pub struct OnBody {
+    onto: Onto,
+    /// The map file's name, for the texts.
+    map: String,
+    def: BodyDef,
+    body: Body,
+    figure: Figure,
+    pose: Pose,
+    /// The root's position as last posed.
+    root: Vec3,
+}
+
+impl OnBody {
+    /// The demo's knight (`ASSETS/bodies/knight`) driven by `library`
+    /// through the map at `map` onto the biped the knight's body names.
+    pub fn load(assets: &Path, map: &Path, library: &Library) -> Result<OnBody, Messages> {
+        let fail = |e: &dyn std::fmt::Display| vec![e.to_string()];
+        let def = BodyDef::load(&assets.join("bodies/knight/body.toml")).map_err(|e| fail(&e))?;
+        let biped = Skeleton::load(&def.skeleton).map_err(|e| fail(&e))?;
+        let onto = Onto::load(map, library, biped)?;
+        let body = crate::bodies::load_body(&def).map_err(|e| fail(&e))?;
+        let mut figure = Figure::new(&body);
+        for w in &def.wears {
+            figure.wear(&body, &w.label, true);
+        }
+        Ok(OnBody {
+            map: file_name(map),
+            pose: Pose::rest(onto.biped()),
+            onto,
+            def,
+            body,
+            figure,
+            root: Vec3::ZERO,
+        })
+    }
+
+    /// Poses the body for the library's joint positions `at`, placed
+    /// `offset` away.
+    fn pose(&mut self, at: &[DVec3], offset: Vec3) {
+        self.onto.pose(at, &mut self.pose);
+        let root = self.def.retarget.root_offset(self.pose.root_offset).as_vec3() + offset;
+        // Both sizes are the body's by construction.
+        let posed = self
+            .def
+            .retarget
+            .locals_f32(&self.pose.locals, &mut self.figure.locals)
+            .and_then(|()| self.figure.update_palette(&self.body, root));
+        debug_assert!(posed.is_ok(), "{posed:?}");
+        self.root = self.figure.positions[self.body.rig.root()];
+    }
+}
+
 /// What the viewer shows: the library posed at the playhead, the capture
-/// at its nearest frame, and the camera about them.
+/// at its nearest frame, a body driven through a map, and the camera about
+/// them.
 pub struct ViewScene {
     library: Library,
     capture: Option<Capture>,
+    body: Option<OnBody>,
     scratch: Scratch,
     exact: Vec<DVec3>,
     played: Vec<Vec3>,
@@ -65,7 +127,7 @@ impl ViewScene {
     /// The scene of `library` (and `capture`), the camera side-on to the
     /// way the library travels (down -Z when it stays put).
     #[must_use]
-    pub fn new(library: Library, capture: Option<Capture>) -> ViewScene {
+    pub fn new(library: Library, capture: Option<Capture>, body: Option<OnBody>) -> ViewScene {
         let rest = library.rest();
         let n = rest.len();
         let root = rest.joints().iter().position(|j| j.parent.is_none()).unwrap_or(0);
@@ -95,6 +157,7 @@ impl ViewScene {
         let mut scene = ViewScene {
             library,
             capture,
+            body,
             scratch,
             exact,
             played: vec![Vec3::ZERO; n],
@@ -129,13 +192,23 @@ impl ViewScene {
         }
     }
 
-    /// Poses the library at the playhead and the ghost at its nearest
-    /// frame.
+    /// The models it draws (the body's, with `--map`), for the renderer.
+    #[must_use]
+    pub fn models(&self) -> Vec<&Model> {
+        self.body.iter().map(|b| &b.body.model).collect()
+    }
+
+    /// Poses the library at the playhead, the ghost at its nearest frame,
+    /// and the body on the other side.
     pub fn pose(&mut self, head: &Playhead) {
         self.library
             .positions(head.frame, &mut self.scratch, &mut self.exact);
         for (p, e) in self.played.iter_mut().zip(&self.exact) {
             *p = e.as_vec3();
+        }
+        let side = -self.right() * self.height * BESIDE;
+        if let Some(b) = &mut self.body {
+            b.pose(&self.exact, side);
         }
         let offset = self.ghost_offset();
         if let Some(c) = &self.capture {
@@ -162,7 +235,16 @@ impl ViewScene {
     #[must_use]
     pub fn camera(&self) -> Camera {
         let root = self.played[self.root];
-        let target = Vec3::new(root.x, root.y + self.middle, root.z) + self.ghost_offset() * 0.5;
+        // Across the figures shown, at the library's middle height.
+        let mut across = vec![root];
+        if self.capture.is_some() {
+            across.push(root + self.ghost_offset());
+        }
+        if let Some(b) = &self.body {
+            across.push(b.root);
+        }
+        let mid = across.iter().sum::<Vec3>() / across.len() as f32;
+        let target = Vec3::new(mid.x, root.y + self.middle, mid.z);
         let (yaw, pitch, distance) = self.orbit;
         let dir = Vec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
         let mut eye = target + dir * distance;
@@ -221,6 +303,18 @@ impl ViewScene {
                     worst.distance
                 ),
                 CAPTURE_COLOUR,
+            ));
+        }
+        if let Some(b) = &self.body {
+            lines.push((
+                format!(
+                    "onto the knight by {}: {} of {} biped joints mapped, ground x{:.3} (hip heights)",
+                    b.map,
+                    b.onto.mapped(),
+                    b.onto.biped().len(),
+                    b.onto.scale()
+                ),
+                WHITE,
             ));
         }
         let mut texts: Vec<ScreenText> = lines
@@ -287,6 +381,13 @@ impl ViewScene {
                 color: CAPTURE_COLOUR,
             });
         }
+        if let Some(b) = &self.body {
+            labels.push(Label {
+                world: top(&b.figure.positions) + Vec3::Y * 0.25,
+                text: format!("knight, by {}", b.map),
+                color: WHITE,
+            });
+        }
         labels
     }
 
@@ -307,6 +408,18 @@ impl ViewScene {
         ];
         (lines, if self.capture.is_some() { 2 } else { 1 })
     }
+
+    /// The body's draw, with `--map`.
+    #[must_use]
+    pub fn draws(&self) -> Option<DrawCharacter<'_>> {
+        self.body.as_ref().map(|b| DrawCharacter {
+            body: 0,
+            palette: &b.figure.matrices,
+            visible: &b.figure.visible,
+            look: Look::default(),
+            cpu_skinned: None,
+        })
+    }
 }
 
 /// The last part of `path` (the whole of it if it has none), as the
@@ -318,20 +431,21 @@ fn file_name(path: &Path) -> String {
     )
 }
 
-/// The frame of `scene` with `texts`, `labels` and `lines`.
+/// The frame of `scene` with `texts`, `labels`, `lines` and `characters`.
 fn frame_desc<'a>(
     scene: &ViewScene,
     texts: &'a [ScreenText],
     labels: &'a [Label],
     lines: &'a [SkeletonLines<'a>],
+    characters: &'a [DrawCharacter<'a>],
 ) -> FrameDesc<'a> {
     let camera = scene.camera();
     FrameDesc {
         camera,
         light_dir: LIGHT,
         shadow_focus: (camera.target.with_y(0.0), scene.height * 2.0),
-        characters: &[],
-        meshes: false,
+        characters,
+        meshes: !characters.is_empty(),
         skeletons: lines,
         labels,
         texts,
@@ -339,12 +453,29 @@ fn frame_desc<'a>(
     }
 }
 
-/// Loads the library in `dir`, and with `bvh` its capture (lengths times
-/// `scale`).
-pub fn load_scene(dir: &Path, bvh: Option<&Path>, scale: f64) -> Result<ViewScene, Messages> {
-    let library = Library::load(dir)?;
-    let capture = bvh.map(|b| Capture::load(b, scale, &library)).transpose()?;
-    Ok(ViewScene::new(library, capture))
+/// What `ossos view` and `ossos shot --library` show.
+#[derive(Debug, Clone, Copy)]
+pub struct ViewFiles<'a> {
+    /// The library's folder.
+    pub library: &'a Path,
+    /// The captured motion beside it, and the factor on its lengths.
+    pub bvh: Option<(&'a Path, f64)>,
+    /// The name map onto the demo's knight, and the demo's assets.
+    pub map: Option<(&'a Path, &'a Path)>,
+}
+
+/// Loads what `files` names.
+pub fn load_scene(files: ViewFiles<'_>) -> Result<ViewScene, Messages> {
+    let library = Library::load(files.library)?;
+    let capture = files
+        .bvh
+        .map(|(b, scale)| Capture::load(b, scale, &library))
+        .transpose()?;
+    let body = files
+        .map
+        .map(|(map, assets)| OnBody::load(assets, map, &library))
+        .transpose()?;
+    Ok(ViewScene::new(library, capture, body))
 }
 
 /// `ossos shot --library DIR`: the viewer's picture at `frame` (default:
@@ -384,11 +515,15 @@ pub fn view_pixels(
         scene.orbit = o;
     }
     scene.pose(&head);
-    let (mut renderer, target) = super::shot::headless(&[], size)?;
+    let (mut renderer, target) = super::shot::headless(&scene.models(), size)?;
     let texts = scene.texts(&head, (size.0 as f32, size.1 as f32), 1.0, true);
     let labels = scene.labels();
     let (lines, shown) = scene.lines();
-    renderer.render(&frame_desc(scene, &texts, &labels, &lines[..shown]), &target.view);
+    let draws: Vec<DrawCharacter<'_>> = scene.draws().into_iter().collect();
+    renderer.render(
+        &frame_desc(scene, &texts, &labels, &lines[..shown], &draws),
+        &target.view,
+    );
     target
         .read(renderer.device(), renderer.queue())
         .map_err(render_error)
@@ -468,8 +603,11 @@ impl Viewer {
         };
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
         let (lines, shown) = self.scene.lines();
-        g.renderer
-            .render(&frame_desc(&self.scene, &texts, &labels, &lines[..shown]), &view);
+        let draws: Vec<DrawCharacter<'_>> = self.scene.draws().into_iter().collect();
+        g.renderer.render(
+            &frame_desc(&self.scene, &texts, &labels, &lines[..shown], &draws),
+            &view,
+        );
         g.window.pre_present_notify();
         g.renderer.queue().present(frame);
         self.presented += 1;
@@ -498,7 +636,7 @@ impl ApplicationHandler for Viewer {
                 return;
             }
         };
-        match make_gpu(window, &[]) {
+        match make_gpu(window, &self.scene.models()) {
             Ok(g) => {
                 g.window.request_redraw();
                 self.gpu = Some(g);

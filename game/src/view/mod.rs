@@ -1,14 +1,17 @@
 //! `ossos view DIR [--bvh CLIP]`: an imported pose library played through
 //! its table, the captured motion beside it, and where the two part. What
 //! it plays (`library`), what it compares with (`capture`), where it is in
-//! time (this module's [`Playhead`]) and the timeline's text; the window
+//! time (this module's [`Playhead`]), the library onto the demo's biped
+//! (`onto`) and the timeline's text; the window
 //! and the headless picture are `app::viewer`'s.
 
 mod capture;
 mod library;
+mod onto;
 
 pub use capture::{Capture, FrameError};
 pub use library::{Key, Library, Scratch};
+pub use onto::Onto;
 
 /// The slowest and fastest playing speeds.
 pub const SPEEDS: (f64, f64) = (1.0 / 16.0, 4.0);

@@ -8,8 +8,8 @@
 //! bone follows the capture's direction between the joints its two ends
 //! are mapped to; a bone with an end unmapped (or the two ends at one
 //! point) turns with its parent. The root must be mapped: its ground
-//! position follows the capture's, scaled by the ratio of the two rests'
-//! hip heights, and its height puts the lowest biped joint as far above
+//! position follows the capture's, scaled about the library's first frame
+//! by the ratio of the two rests' hip heights, and its height puts the lowest biped joint as far above
 //! the floor as the capture's lowest joint is above the capture's own
 //! floor (its lowest joint over the key poses), scaled alike.
 //!
@@ -43,6 +43,9 @@ pub struct Onto {
     scale: f64,
     /// The capture's floor: its lowest joint over the key poses.
     floor: f64,
+    /// The library's root on the ground at its first frame: ground
+    /// positions scale about it.
+    origin: DVec3,
     /// The biped rest's lowest joint height.
     lowest: f64,
     worlds: Vec<DQuat>,
@@ -82,12 +85,16 @@ impl Onto {
                 at.iter().map(|p| p.y).fold(f64::MAX, f64::min)
             })
             .fold(f64::MAX, f64::min);
+        let first = library.frames().0 as f64;
+        library.positions(first, &mut scratch, &mut at);
+        let origin = at[rest.root()].with_y(0.0);
         let n = biped.len();
         Ok(Onto {
             biped,
             from,
             scale,
             floor,
+            origin,
             lowest,
             worlds: vec![DQuat::IDENTITY; n],
             positions: vec![DVec3::ZERO; n],
@@ -98,6 +105,12 @@ impl Onto {
     #[must_use]
     pub fn biped(&self) -> &Skeleton {
         &self.biped
+    }
+
+    /// How many of the biped's joints the map names.
+    #[must_use]
+    pub fn mapped(&self) -> usize {
+        self.from.iter().flatten().count()
     }
 
     /// The biped's hip height over the library's: the scale of ground
@@ -135,14 +148,20 @@ impl Onto {
         }
         let low = |ps: &[DVec3]| ps.iter().map(|p| p.y).fold(f64::MAX, f64::min);
         let lift = self.lowest + (low(at) - self.floor) * self.scale - low(&self.positions);
-        let hips = self.from[root].map_or(DVec3::ZERO, |r| at[r]);
+        let hips = self.from[root].map_or(self.origin, |r| at[r]).with_y(0.0);
+        let ground = self.origin + (hips - self.origin) * self.scale;
         let rest = biped.joints()[root].rest;
-        out.root_offset = DVec3::new(hips.x * self.scale - rest.x, lift, hips.z * self.scale - rest.z);
+        out.root_offset = DVec3::new(ground.x - rest.x, lift, ground.z - rest.z);
     }
 }
 
 /// The map's lines: for each biped joint, the library joint it follows.
-fn parse_map(path: &str, text: &str, library: &Skeleton, biped: &Skeleton) -> Result<Vec<Option<usize>>, Messages> {
+fn parse_map(
+    path: &str,
+    text: &str,
+    library: &Skeleton,
+    biped: &Skeleton,
+) -> Result<Vec<Option<usize>>, Messages> {
     let mut from: Vec<Option<usize>> = vec![None; biped.len()];
     let mut lines = vec![0usize; biped.len()];
     for (n, raw) in text.lines().enumerate() {
@@ -185,6 +204,44 @@ fn parse_map(path: &str, text: &str, library: &Skeleton, biped: &Skeleton) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+    use engine::pose::joint_positions;
+
+    /// A leg of 2 m swung 30 degrees forward, onto a biped leg of 1 m: the
+    /// direction kept, the ground position scaled by a half about the
+    /// origin, the foot as high above the floor as the capture's, halved.
+    #[test]
+    fn a_leg_keeps_its_direction_and_the_ground_scales() {
+        let biped = skeleton("hip - 0 1 0\nfoot hip 0 0 0\n");
+        let mut onto = Onto {
+            biped: biped.clone(),
+            from: vec![Some(0), Some(1)],
+            scale: 0.5,
+            floor: 0.0,
+            origin: DVec3::new(2.0, 0.0, 0.0),
+            lowest: 0.0,
+            worlds: vec![DQuat::IDENTITY; 2],
+            positions: vec![DVec3::ZERO; 2],
+        };
+        let (sin, cos) = (0.5, 3f64.sqrt() / 2.0);
+        let at = [
+            DVec3::new(6.0, 2.0, 0.0),
+            DVec3::new(6.0 + 2.0 * sin, 2.0 - 2.0 * cos, 0.0),
+        ];
+        let mut pose = Pose::rest(&biped);
+        onto.pose(&at, &mut pose);
+        let (mut worlds, mut out) = (vec![DQuat::IDENTITY; 2], vec![DVec3::ZERO; 2]);
+        joint_positions(&biped, &pose.locals, pose.root_offset, &mut worlds, &mut out);
+        // Hips 4 m from the origin become 2 m; the foot 0.268 m up, 0.134,
+        // which is where the swung leg puts it with the hip at rest height.
+        let hip = DVec3::new(4.0, 1.0, 0.0);
+        assert!((out[0] - hip).length() < 1e-12, "{:?}", out[0]);
+        assert!(
+            (out[1] - out[0] - DVec3::new(sin, -cos, 0.0)).length() < 1e-12,
+            "{:?}",
+            out[1]
+        );
+        assert!((out[1].y - (2.0 - 2.0 * cos) * 0.5).abs() < 1e-12);
+    }
 
     fn skeleton(text: &str) -> Skeleton {
         Skeleton::parse("s.pts", text.as_bytes()).unwrap()
@@ -194,16 +251,29 @@ mod tests {
     fn map_lines_pair_the_joints_and_bad_ones_name_their_line() {
         let library = skeleton("Hips - 0 1 0\nKnee Hips 0 0.5 0\n");
         let biped = skeleton("hip - 0 1 0\nknee hip 0 0.5 0\nfoot knee 0 0 0.1\n");
-        let from = parse_map("m.map", "# a comment\nHips hip\nKnee knee # the knee\n", &library, &biped).unwrap();
+        let from = parse_map(
+            "m.map",
+            "# a comment\nHips hip\nKnee knee # the knee\n",
+            &library,
+            &biped,
+        )
+        .unwrap();
         assert_eq!(from, [Some(0), Some(1), None]);
         for (text, line, says) in [
             ("Hips\n", 1, "expected LIBRARY_JOINT BIPED_JOINT, found 1 words"),
-            ("Hips hip\nElbow knee\n", 2, "'Elbow' is not a joint of the library's rest"),
+            (
+                "Hips hip\nElbow knee\n",
+                2,
+                "'Elbow' is not a joint of the library's rest",
+            ),
             ("Hips hips\n", 1, "'hips' is not a joint of the biped"),
             ("Hips hip\nKnee hip\n", 2, "'hip' is mapped already, at line 1"),
         ] {
             let e = parse_map("m.map", text, &library, &biped).unwrap_err().join("\n");
-            assert!(e.starts_with(&format!("m.map:{line}: ")) && e.contains(says), "{text:?}: {e}");
+            assert!(
+                e.starts_with(&format!("m.map:{line}: ")) && e.contains(says),
+                "{text:?}: {e}"
+            );
         }
     }
 }
