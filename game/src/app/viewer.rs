@@ -154,6 +154,7 @@ impl ViewScene {
         } else {
             0.35
         };
+        let has_body = body.is_some();
         let mut scene = ViewScene {
             library,
             capture,
@@ -166,7 +167,9 @@ impl ViewScene {
             root,
             height,
             middle,
-            orbit: (yaw, 0.2, height * 2.7),
+            // Farther with the knight, the taller (its head clear of the
+            // texts).
+            orbit: (yaw, 0.2, height * if has_body { 3.4 } else { 2.7 }),
             beside: true,
         };
         scene.pose(&Playhead::new(&scene.library));
@@ -244,7 +247,12 @@ impl ViewScene {
             across.push(b.root);
         }
         let mid = across.iter().sum::<Vec3>() / across.len() as f32;
-        let target = Vec3::new(mid.x, root.y + self.middle, mid.z);
+        // The knight's hips are about its middle.
+        let high = self
+            .body
+            .as_ref()
+            .map_or(root.y + self.middle, |b| (root.y + self.middle).max(b.root.y));
+        let target = Vec3::new(mid.x, high, mid.z);
         let (yaw, pitch, distance) = self.orbit;
         let dir = Vec3::new(yaw.sin() * pitch.cos(), pitch.sin(), yaw.cos() * pitch.cos());
         let mut eye = target + dir * distance;
@@ -383,7 +391,7 @@ impl ViewScene {
         }
         if let Some(b) = &self.body {
             labels.push(Label {
-                world: top(&b.figure.positions) + Vec3::Y * 0.25,
+                world: top(&b.figure.positions) + Vec3::Y * 0.15,
                 text: format!("knight, by {}", b.map),
                 color: WHITE,
             });
