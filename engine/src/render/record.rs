@@ -1,6 +1,6 @@
 //! Recording a frame: the uploads (globals, palettes, instances, lines,
-//! text and its backings), then the shadow pass and the main pass (ground,
-//! characters, overlay, backings, text).
+//! text and its backings), then the shadow pass and the main pass
+//! (characters, ground, ring, overlay, backings, text).
 
 use super::Renderer;
 use super::characters::{self, DrawPlan};
@@ -58,9 +58,9 @@ impl Renderer {
         stats
     }
 
-    /// Records the main pass into `target`: the ground, the characters
-    /// (when `frame` shows meshes), the overlay and the text. Returns the
-    /// draw calls.
+    /// Records the main pass into `target`: the characters (when `frame`
+    /// shows meshes), the ground, the ring, the overlay and the text.
+    /// Returns the draw calls.
     fn main_pass(
         &self,
         enc: &mut wgpu::CommandEncoder,
@@ -86,11 +86,15 @@ impl Renderer {
         });
         pass.set_bind_group(0, &self.scene.group, &[]);
         pass.set_bind_group(1, &self.shadow.group, &[]);
-        let mut draw_calls = self.ground.draw(&mut pass);
+        // The bodies before the ground: the ground's pixels behind them
+        // then fail the depth test before they are shaded (on a software
+        // rasteriser, a tenth of the frame with the arena in view).
+        let mut draw_calls = 0;
         if frame.meshes {
             pass.set_pipeline(&self.body_pipeline);
             draw_calls += plan.draw(&mut pass, &self.bodies);
         }
+        draw_calls += self.ground.draw(&mut pass);
         if frame.marker.is_some() {
             draw_calls += self.ground.draw_ring(&mut pass);
         }
