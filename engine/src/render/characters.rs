@@ -44,6 +44,7 @@ pub(super) fn pipeline(layouts: &Layouts, pipelines: &Pipelines) -> wgpu::Render
         topology: wgpu::PrimitiveTopology::TriangleList,
         depth: depth::state(true, wgpu::CompareFunction::Less),
         blend: false,
+        cull_back: true,
     })
 }
 

@@ -34,6 +34,7 @@ impl Ground {
                     depth::state(true, wgpu::CompareFunction::Less)
                 },
                 blend: overlay,
+                cull_back: false,
             })
         };
         // The whole ground a little farther in depth than the near square,
@@ -53,6 +54,7 @@ impl Ground {
             topology: wgpu::PrimitiveTopology::TriangleList,
             depth: far,
             blend: false,
+            cull_back: false,
         });
         Ground {
             near: build("ground near", "vs_ground_near", "fs_ground_near", false),

@@ -39,6 +39,7 @@ impl Overlay {
                 topology: wgpu::PrimitiveTopology::LineList,
                 depth: depth::state(false, wgpu::CompareFunction::Always),
                 blend: false,
+                cull_back: false,
             }),
             lines: GrowBuffer::new(
                 device,

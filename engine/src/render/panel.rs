@@ -47,6 +47,7 @@ impl Panels {
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 depth: depth::state(false, wgpu::CompareFunction::Always),
                 blend: true,
+                cull_back: false,
             }),
             vertices: GrowBuffer::new(
                 device,

@@ -64,10 +64,13 @@ pub(super) struct PipelineDesc<'a> {
     pub(super) depth: wgpu::DepthStencilState,
     /// Alpha-blended over what is drawn (else opaque).
     pub(super) blend: bool,
+    /// Triangles facing away (clockwise on screen) are dropped before they
+    /// are rasterised: for closed meshes wound counter-clockwise seen from
+    /// outside (else both faces are drawn).
+    pub(super) cull_back: bool,
 }
 
-/// Builds pipelines from `scene.wgsl` drawing into one colour format,
-/// both faces.
+/// Builds pipelines from `scene.wgsl` drawing into one colour format.
 pub(super) struct Pipelines {
     device: wgpu::Device,
     shader: wgpu::ShaderModule,
@@ -106,7 +109,7 @@ impl Pipelines {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: desc.topology,
-                    cull_mode: None,
+                    cull_mode: desc.cull_back.then_some(wgpu::Face::Back),
                     ..wgpu::PrimitiveState::default()
                 },
                 depth_stencil: Some(desc.depth),

@@ -91,6 +91,7 @@ impl ShadowMap {
             topology: wgpu::PrimitiveTopology::TriangleList,
             depth: depth::state(true, wgpu::CompareFunction::Less),
             blend: false,
+            cull_back: true,
         });
         ShadowMap {
             view,
