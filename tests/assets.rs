@@ -227,3 +227,44 @@ fn four_bodies_share_the_skeleton_with_their_own_proportions() {
     };
     assert!(leg("dwarf") < 0.9 * leg("knight"));
 }
+
+/// The renderer drops back faces (`cull_back`): every triangle of every
+/// body (rigid parts and soft skin) and of the arena is wound
+/// counter-clockwise seen from outside, its winding's normal on the side
+/// of its vertex normals.
+#[test]
+fn every_triangle_faces_out_as_its_normals_say() {
+    use glam::Vec3;
+    let loaded = game::app::Loaded::load(&assets()).unwrap();
+    let check = |what: &str, positions: &[Vec3], normals: &[Vec3], indices: &[u32]| {
+        let mut faces = 0;
+        for t in indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
+            let wound = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+            if wound.length() < 1e-9 {
+                continue;
+            }
+            let said = normals[a] + normals[b] + normals[c];
+            assert!(
+                wound.dot(said) > 0.0,
+                "{what}: triangle {a} {b} {c} is wound against its normals"
+            );
+            faces += 1;
+        }
+        assert!(faces > 0, "{what}: no triangles");
+    };
+    for body in &loaded.bodies {
+        let m = &body.model;
+        check(m.skeleton.path(), &m.positions, &m.normals, &m.indices);
+        if let Some(s) = &m.skin {
+            check(
+                &format!("{} (skin)", m.skeleton.path()),
+                &s.positions,
+                &s.normals,
+                &s.indices,
+            );
+        }
+    }
+    let t = &loaded.terrain;
+    check("terrain", &t.positions, &t.normals, &t.indices);
+}
