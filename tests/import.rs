@@ -49,15 +49,7 @@ fn keys_of(dir: &Path) -> Vec<(usize, String, String)> {
 
 #[test]
 fn the_walk_imports_and_pose_through_replays_every_frame_within_the_tolerance() {
-    let dir = scratch("walk");
-    let out = ossos(&[
-        "import",
-        &walk().display().to_string(),
-        "--out",
-        &dir.display().to_string(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let report = text(&out.stdout);
+    let (dir, report) = imported("walk");
     let last = report.lines().last().unwrap();
     let words: Vec<&str> = last.split(' ').collect();
     // import: K keys of F frames, mean E m, max M m
@@ -278,8 +270,9 @@ fn text_of(out: &Output) -> String {
     text(&out.stderr)
 }
 
-/// Imports the walk into a fresh `name` folder; its report's mean and max.
-fn imported(name: &str) -> (PathBuf, String, String) {
+/// Imports the walk (at the default 2 cm) into a fresh `name` folder; the
+/// folder and the report.
+fn imported(name: &str) -> (PathBuf, String) {
     let dir = scratch(name);
     let out = ossos(&[
         "import",
@@ -288,16 +281,17 @@ fn imported(name: &str) -> (PathBuf, String, String) {
         &dir.display().to_string(),
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let report = text(&out.stdout);
-    let last: Vec<&str> = report.lines().last().unwrap().split(' ').collect();
-    (dir, last[7].to_owned(), last[10].to_owned())
+    (dir, text(&out.stdout))
 }
 
 /// `ossos view`'s reading of a library and its capture: each frame's
 /// error is the import's, so the viewer's mean and max are the report's.
 #[test]
 fn the_viewer_measures_what_the_import_reported() {
-    let (dir, mean, max) = imported("viewer-errors");
+    let (dir, report) = imported("viewer-errors");
+    // import: K keys of F frames, mean E m, max M m
+    let last: Vec<&str> = report.lines().last().unwrap().split(' ').collect();
+    let (mean, max) = (last[7].to_owned(), last[10].to_owned());
     let lib = game::view::Library::load(&dir).unwrap();
     assert_eq!(lib.frames(), (0, Bvh::load(&walk(), 1.0).unwrap().frames() - 1));
     let capture = game::view::Capture::load(&walk(), 1.0, &lib).unwrap();
@@ -319,7 +313,7 @@ fn the_viewer_measures_what_the_import_reported() {
 /// naming the file, with status 1 and no picture.
 #[test]
 fn view_shots_render_a_library_beside_its_capture_and_refuse_bad_input() {
-    let (dir, _, _) = imported("viewer-shot");
+    let (dir, _) = imported("viewer-shot");
     let (lib, clip) = (dir.display().to_string(), walk().display().to_string());
     let png = std::env::temp_dir().join(format!("ossos-view-shot-{}.png", std::process::id()));
     let at = png.display().to_string();
@@ -401,7 +395,7 @@ fn the_walk_maps_onto_the_biped_bone_by_bone() {
     use engine::pose::joint_positions;
     use engine::{Pose, Skeleton};
     use glam::{DQuat, DVec3};
-    let (dir, _, _) = imported("viewer-map");
+    let (dir, _) = imported("viewer-map");
     let lib = game::view::Library::load(&dir).unwrap();
     let biped = Skeleton::load(&root().join("assets/skeleton/rest.pts")).unwrap();
     let map = root().join("tests/data/mocap/cmu_biped.map");
@@ -454,7 +448,7 @@ fn the_walk_maps_onto_the_biped_bone_by_bone() {
 /// the file and line, status 1.
 #[test]
 fn bad_maps_are_refused_at_their_line() {
-    let (dir, _, _) = imported("viewer-bad-map");
+    let (dir, _) = imported("viewer-bad-map");
     let map = scratch("bad.map");
     let lib = dir.display().to_string();
     let png = scratch("bad-map.png");

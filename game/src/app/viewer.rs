@@ -5,7 +5,6 @@
 //! to a PNG ([`view_shot`], `ossos shot --library DIR`).
 
 use std::path::Path;
-use std::sync::Arc;
 use std::time::Instant;
 
 use engine::animate::{Body, Figure};
@@ -21,10 +20,10 @@ use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
-use winit::window::{Window, WindowId};
+use winit::window::WindowId;
 
 use super::loading::render_error;
-use super::window::{Gpu, make_gpu};
+use super::window::{Gpu, open};
 use crate::output::Messages;
 use crate::view::{Capture, Library, Onto, Playhead, Scratch, timeline};
 
@@ -633,25 +632,13 @@ impl ApplicationHandler for Viewer {
         if self.gpu.is_some() {
             return;
         }
-        let attrs = Window::default_attributes()
-            .with_title("Ossos view")
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
-        let window = match event_loop.create_window(attrs) {
-            Ok(w) => Arc::new(w),
-            Err(e) => {
-                self.error = Some(vec![format!("ossos: cannot open a window: {e}")]);
-                event_loop.exit();
-                return;
-            }
-        };
-        match make_gpu(window, &self.scene.models()) {
+        match open(event_loop, "Ossos view", &self.scene.models()) {
             Ok(g) => {
-                g.window.request_redraw();
                 self.gpu = Some(g);
                 self.last = Instant::now();
             }
             Err(e) => {
-                self.error = Some(render_error(e));
+                self.error = Some(e);
                 event_loop.exit();
             }
         }

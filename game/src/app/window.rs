@@ -411,24 +411,10 @@ impl ApplicationHandler for App {
         if self.gpu.is_some() {
             return;
         }
-        let attrs = Window::default_attributes()
-            .with_title("Ossos")
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
-        let window = match event_loop.create_window(attrs) {
-            Ok(w) => Arc::new(w),
+        match open(event_loop, "Ossos", &self.loaded.models()) {
+            Ok(g) => self.gpu = Some(g),
             Err(e) => {
-                self.error = Some(vec![format!("ossos: cannot open a window: {e}")]);
-                event_loop.exit();
-                return;
-            }
-        };
-        match make_gpu(window, &self.loaded.models()) {
-            Ok(g) => {
-                g.window.request_redraw();
-                self.gpu = Some(g);
-            }
-            Err(e) => {
-                self.error = Some(render_error(e));
+                self.error = Some(e);
                 event_loop.exit();
             }
         }
@@ -537,9 +523,24 @@ impl ApplicationHandler for App {
     }
 }
 
+/// Opens a window titled `title`, 1280x720 logical pixels, with a renderer
+/// of `models` ([`make_gpu`]) and a redraw asked; errors as the command
+/// line prints them.
+pub(super) fn open(event_loop: &ActiveEventLoop, title: &str, models: &[&Model]) -> Result<Gpu, Messages> {
+    let attrs = Window::default_attributes()
+        .with_title(title)
+        .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+    let window = event_loop
+        .create_window(attrs)
+        .map_err(|e| vec![format!("ossos: cannot open a window: {e}")])?;
+    let g = make_gpu(Arc::new(window), models).map_err(render_error)?;
+    g.window.request_redraw();
+    Ok(g)
+}
+
 /// The surface of `window` and a renderer of `models` for it (vsync unless
 /// `OSSOS_PRESENT=immediate`).
-pub(super) fn make_gpu(window: Arc<Window>, models: &[&Model]) -> Result<Gpu, RenderError> {
+fn make_gpu(window: Arc<Window>, models: &[&Model]) -> Result<Gpu, RenderError> {
     let inst = instance();
     let surface = inst
         .create_surface(window.clone())

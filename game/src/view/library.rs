@@ -196,14 +196,8 @@ type Listed = (usize, usize, String);
 fn parse_keys(path: &str, text: &str) -> Result<(Vec<Listed>, bool), Messages> {
     let mut keys: Vec<Listed> = Vec::new();
     let mut interp: Option<(&str, usize)> = None;
-    for (n, raw) in text.lines().enumerate() {
-        let line = n + 1;
+    for (line, words) in super::word_lines(text) {
         let at = |m: String| vec![format!("{path}:{line}: {m}")];
-        let content = raw.split('#').next().unwrap_or("").trim();
-        if content.is_empty() {
-            continue;
-        }
-        let words: Vec<&str> = content.split_whitespace().collect();
         let [frame, file, form] = words[..] else {
             return Err(at(format!(
                 "expected FRAME FILE INTERP, found {} words",

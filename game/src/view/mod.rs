@@ -126,5 +126,14 @@ pub fn timeline(library: &Library, frame: f64, cells: usize) -> (String, String)
     (bar, format!("{}^", " ".repeat(at)))
 }
 
+/// The lines of a file of words (`keys.txt`, a name map): each line's
+/// number (from 1) and its words, blank lines and `#` comments skipped.
+fn word_lines(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(n, raw)| {
+        let words: Vec<&str> = raw.split('#').next().unwrap_or("").split_whitespace().collect();
+        (!words.is_empty()).then_some((n + 1, words))
+    })
+}
+
 #[cfg(test)]
 mod tests;

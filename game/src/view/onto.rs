@@ -164,14 +164,8 @@ fn parse_map(
 ) -> Result<Vec<Option<usize>>, Messages> {
     let mut from: Vec<Option<usize>> = vec![None; biped.len()];
     let mut lines = vec![0usize; biped.len()];
-    for (n, raw) in text.lines().enumerate() {
-        let line = n + 1;
+    for (line, words) in super::word_lines(text) {
         let at = |m: String| vec![format!("{path}:{line}: {m}")];
-        let content = raw.split('#').next().unwrap_or("").trim();
-        if content.is_empty() {
-            continue;
-        }
-        let words: Vec<&str> = content.split_whitespace().collect();
         let [source, target] = words[..] else {
             return Err(at(format!(
                 "expected LIBRARY_JOINT BIPED_JOINT, found {} words",
