@@ -6,11 +6,12 @@
 //! new size and that frames were presented at it. Then, as a player would
 //! (`tests/window_menu.sh`, keys sent by xdotool): Esc opens the pause menu
 //! and Esc closes it; another window covering the game makes it stop
-//! drawing and sleep (under 5 % of a core); uncovered it draws again; Esc,
+//! drawing and sleep (under 5 % of a core); uncovered it draws again;
+//! minimised by a window manager (openbox) it sleeps, restored it draws; Esc,
 //! Down, Enter takes the menu's Quit (status 0); and in a second run Ctrl+Q
 //! quits (status 0); then the viewer (`ossos view`) on the CMU walk,
 //! imported, with the knight by its map: Space pauses, Right steps a frame, Page Down goes to the next
-//! key, Esc quits (status 0). Needs `Xvfb` (package xvfb), `xdotool` and a
+//! key, Esc quits (status 0). Needs `Xvfb` (package xvfb), `xdotool`, `openbox` and a
 //! Vulkan or GL driver.
 
 use std::os::unix::process::CommandExt;
@@ -157,20 +158,25 @@ fn menu_cover_and_quit() {
     ] {
         assert!(log.contains(line), "no '{line}' in the log; {context}");
     }
-    let cpu: u32 = out
-        .lines()
-        .find_map(|l| l.strip_prefix("cpu covered "))
-        .and_then(|rest| rest.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no cpu line; {context}"));
+    let cpu = |state: &str| -> u32 {
+        out.lines()
+            .find_map(|l| l.strip_prefix(&format!("cpu {state} ")))
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no cpu {state} line; {context}"))
+    };
+    let (covered, minimised) = (cpu("covered"), cpu("minimised"));
     // Clock ticks (1/100 s) in 3 s: under 5 % of a core is under 15.
-    assert!(
-        cpu < 15,
-        "covered, the game used {cpu} of 300 clock ticks; {context}"
-    );
+    for (state, ticks) in [("covered", covered), ("minimised", minimised)] {
+        assert!(
+            ticks < 15,
+            "{state}, the game used {ticks} of 300 clock ticks; {context}"
+        );
+    }
     println!(
-        "window menu test: menu opened and closed, covered it slept ({cpu} of 300 clock ticks in 3 s), \
-         quit from the menu and by Ctrl+Q; the viewer paused, stepped a frame and a key, and quit, in {:.1} s",
+        "window menu test: menu opened and closed, covered and minimised it slept ({covered} and \
+         {minimised} of 300 clock ticks in 3 s), quit from the menu and by Ctrl+Q; the viewer paused, \
+         stepped a frame and a key, and quit, in {:.1} s",
         started.elapsed().as_secs_f32()
     );
 }

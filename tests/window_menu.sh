@@ -3,7 +3,7 @@
 # tests/window.rs under tests/xvfb.sh, with OSSOS the game's binary, LOG
 # its log file, LIBRARY a library imported from the BVH clip BVH, MAP its
 # name map onto the biped; needs
-# xdotool). Then the viewer's keys, on LIBRARY. Prints a "step ..." line before each step,
+# xdotool and openbox). Then the viewer's keys, on LIBRARY. Prints a "step ..." line before each step,
 # and the "cpu covered N", "status N" lines that the test reads. Every wait
 # is bounded: a step that fails says so and ends the script (status 1).
 set -u
@@ -60,6 +60,20 @@ step "uncover"
 mark
 kill "$cover"; wait "$cover" 2>/dev/null
 wait_for "window shown (Covered no more)"
+# Minimised by a window manager (openbox, from here on): it sleeps again.
+step "minimise"
+openbox >/dev/null 2>&1 &
+sleep 1.5
+mark
+timeout 10 xdotool windowminimize --sync "$wid" || fail "could not minimise the window"
+wait_for "window hidden"
+sleep 0.5
+before=$(cpu "$game"); sleep 3; after=$(cpu "$game")
+echo "cpu minimised $((after - before)) of 300"
+step "restore"
+mark
+timeout 10 xdotool windowactivate --sync "$wid" || fail "could not restore the window"
+wait_for "window shown"
 key Escape && wait_for "pause menu opened"
 key Down
 key Return
