@@ -545,9 +545,6 @@ struct Viewer {
     dragging: Option<(f64, f64)>,
     modifiers: ModifiersState,
     help: bool,
-    /// Close after this many frames presented (the smoke test's
-    /// `OSSOS_SMOKE`).
-    smoke: Option<u64>,
     presented: u64,
 }
 
@@ -586,7 +583,7 @@ impl Viewer {
         }
     }
 
-    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+    fn redraw(&mut self) {
         let now = Instant::now();
         let dt = now.duration_since(self.last).as_secs_f64();
         self.last = now;
@@ -620,9 +617,6 @@ impl Viewer {
         self.presented += 1;
         if self.presented == 1 {
             log::info!("view: first frame presented");
-        }
-        if self.smoke.is_some_and(|n| self.presented >= n) {
-            event_loop.exit();
         }
     }
 }
@@ -696,7 +690,7 @@ impl ApplicationHandler for Viewer {
                 self.scene.zoom_by(steps);
             }
             WindowEvent::RedrawRequested => {
-                self.redraw(event_loop);
+                self.redraw();
                 if let Some(g) = &self.gpu {
                     g.window.request_redraw();
                 }
@@ -724,7 +718,6 @@ pub fn run_view(scene: ViewScene) -> Result<(), Messages> {
         dragging: None,
         modifiers: ModifiersState::empty(),
         help: true,
-        smoke: std::env::var_os("OSSOS_SMOKE").map(|_| 120),
         presented: 0,
     };
     event_loop
