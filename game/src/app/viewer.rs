@@ -17,13 +17,13 @@ use engine::{Pose, Skeleton};
 use glam::{DVec3, Vec3};
 use sim::content::BodyDef;
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event::{ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
 use winit::window::WindowId;
 
 use super::loading::render_error;
-use super::window::{Gpu, open};
+use super::window::{Gpu, open, wheel_steps};
 use crate::output::Messages;
 use crate::view::{Capture, Library, Onto, Playhead, Scratch, timeline};
 
@@ -644,12 +644,7 @@ impl ApplicationHandler for Viewer {
             WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::Resized(size) => {
                 if let Some(g) = &mut self.gpu {
-                    g.config.width = size.width;
-                    g.config.height = size.height;
-                    if size.width > 0 && size.height > 0 {
-                        g.surface.configure(g.renderer.device(), &g.config);
-                        g.renderer.resize(size.width, size.height);
-                    }
+                    g.resize(size);
                 }
             }
             WindowEvent::KeyboardInput {
@@ -682,13 +677,7 @@ impl ApplicationHandler for Viewer {
                     self.dragging = Some((position.x, position.y));
                 }
             }
-            WindowEvent::MouseWheel { delta, .. } => {
-                let steps = match delta {
-                    MouseScrollDelta::LineDelta(_, lines) => lines,
-                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
-                };
-                self.scene.zoom_by(steps);
-            }
+            WindowEvent::MouseWheel { delta, .. } => self.scene.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested => {
                 self.redraw();
                 if let Some(g) = &self.gpu {

@@ -427,15 +427,10 @@ impl ApplicationHandler for App {
             WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::Resized(size) => {
                 self.set_hidden(Hidden::ZeroSize, size.width == 0 || size.height == 0);
-                if let Some(g) = &mut self.gpu {
-                    g.config.width = size.width;
-                    g.config.height = size.height;
-                    g.presented = 0;
-                    if size.width > 0 && size.height > 0 {
-                        g.surface.configure(g.renderer.device(), &g.config);
-                        g.renderer.resize(size.width, size.height);
-                        log::info!("surface resized to {}x{}", size.width, size.height);
-                    }
+                if let Some(g) = &mut self.gpu
+                    && g.resize(size)
+                {
+                    log::info!("surface resized to {}x{}", size.width, size.height);
                 }
             }
             WindowEvent::KeyboardInput {
@@ -477,13 +472,7 @@ impl ApplicationHandler for App {
                     self.dragging = Some((position.x, position.y));
                 }
             }
-            WindowEvent::MouseWheel { delta, .. } => {
-                let steps = match delta {
-                    MouseScrollDelta::LineDelta(_, lines) => lines,
-                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
-                };
-                self.orbit.zoom_by(steps);
-            }
+            WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested if self.hidden == 0 => {
                 self.redraw(event_loop);
                 if let Some(g) = &self.gpu {
@@ -520,6 +509,30 @@ impl ApplicationHandler for App {
         } else {
             ControlFlow::Poll
         });
+    }
+}
+
+impl Gpu {
+    /// Takes the window's new `size`: the surface and the renderer follow
+    /// unless it has no pixels (minimised). Returns whether they did.
+    pub(super) fn resize(&mut self, size: winit::dpi::PhysicalSize<u32>) -> bool {
+        self.config.width = size.width;
+        self.config.height = size.height;
+        self.presented = 0;
+        if size.width == 0 || size.height == 0 {
+            return false;
+        }
+        self.surface.configure(self.renderer.device(), &self.config);
+        self.renderer.resize(size.width, size.height);
+        true
+    }
+}
+
+/// A wheel's turn in clicks (40 pixels of a touchpad's scroll make one).
+pub(super) fn wheel_steps(delta: MouseScrollDelta) -> f32 {
+    match delta {
+        MouseScrollDelta::LineDelta(_, lines) => lines,
+        MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
     }
 }
 
