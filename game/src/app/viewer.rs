@@ -518,8 +518,10 @@ pub fn view_pixels(
         }
         head.frame = f;
     }
-    if let Some(o) = orbit {
-        scene.orbit = o;
+    if let Some((yaw, pitch, distance)) = orbit {
+        // Within the window's limits, as the demo's shot is.
+        let (near, far) = (DISTANCE.0 * scene.height, DISTANCE.1 * scene.height);
+        scene.orbit = (yaw, pitch.clamp(PITCH.0, PITCH.1), distance.clamp(near, far));
     }
     scene.pose(&head);
     let (mut renderer, target) = super::shot::headless(&scene.models(), size)?;
@@ -643,8 +645,12 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::Resized(size) => {
-                if let Some(g) = &mut self.gpu {
-                    g.resize(size);
+                // Of no size (minimised) it stops asking for frames; a
+                // size again asks anew.
+                if let Some(g) = &mut self.gpu
+                    && g.resize(size)
+                {
+                    g.window.request_redraw();
                 }
             }
             WindowEvent::KeyboardInput {
@@ -680,7 +686,10 @@ impl ApplicationHandler for Viewer {
             WindowEvent::MouseWheel { delta, .. } => self.scene.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested => {
                 self.redraw();
-                if let Some(g) = &self.gpu {
+                if let Some(g) = &self.gpu
+                    && g.config.width > 0
+                    && g.config.height > 0
+                {
                     g.window.request_redraw();
                 }
             }

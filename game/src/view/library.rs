@@ -84,7 +84,7 @@ impl Library {
             let pose = Skeleton::load(&dir.join(&file))
                 .and_then(|p| Pose::from_skeleton(&rest, &p))
                 .map_err(|e| vec![format!("{e} (the key of {shown}:{line})")])?;
-            let stem = file.trim_end_matches(".pts").to_owned();
+            let stem = file.strip_suffix(".pts").unwrap_or(&file).to_owned();
             keys.push(Key { frame, stem, pose });
         }
         let table = IndexTable::load(&dir.join("table.toml"), MAX_TABLE_BYTES).map_err(|e| fail(&e))?;

@@ -8,8 +8,10 @@
 //! bone follows the capture's direction between the joints its two ends
 //! are mapped to; a bone with an end unmapped (or the two ends at one
 //! point) turns with its parent. The root must be mapped: its ground
-//! position follows the capture's, scaled about the library's first frame
-//! by the ratio of the two rests' hip heights, and its height puts the lowest biped joint as far above
+//! position follows the joint it is mapped to, scaled about that joint's
+//! place at the library's first frame by the ratio of the two rests' hip
+//! heights (that joint's and the biped root's, over each rest's lowest
+//! joint; 1 where either is on the floor), and its height puts the lowest biped joint as far above
 //! the floor as the capture's lowest joint is above the capture's own
 //! floor (its lowest joint over the key poses), scaled alike.
 //!
@@ -69,12 +71,15 @@ impl Onto {
             )]);
         }
         let rest = library.rest();
-        let height = |s: &Skeleton| {
+        // The library's hips are the joint the biped's root follows (a
+        // BVH's own root may be a joint on the floor).
+        let hips = from[root].unwrap_or(rest.root());
+        let height = |s: &Skeleton, hips: usize| {
             let low = s.joints().iter().map(|j| j.rest.y).fold(f64::MAX, f64::min);
-            (s.joints()[s.root()].rest.y - low, low)
+            (s.joints()[hips].rest.y - low, low)
         };
-        let ((hl, _), (hb, lowest)) = (height(rest), height(&biped));
-        let scale = if hl > 1e-6 { hb / hl } else { 1.0 };
+        let ((hl, _), (hb, lowest)) = (height(rest, hips), height(&biped, root));
+        let scale = if hl > 1e-6 && hb > 1e-6 { hb / hl } else { 1.0 };
         let mut scratch = Scratch::new(rest.len());
         let mut at = vec![DVec3::ZERO; rest.len()];
         let floor = library
@@ -87,7 +92,7 @@ impl Onto {
             .fold(f64::MAX, f64::min);
         let first = library.frames().0 as f64;
         library.positions(first, &mut scratch, &mut at);
-        let origin = at[rest.root()].with_y(0.0);
+        let origin = at[hips].with_y(0.0);
         let n = biped.len();
         Ok(Onto {
             biped,

@@ -158,3 +158,39 @@ fn a_table_that_does_not_chain_the_keys_is_refused_by_name() {
     let e = Library::load(&dir).unwrap_err().join("\n");
     assert!(e.contains("keys.txt:0:"), "{e}");
 }
+
+/// A BVH's root on the floor (a "Reference" joint) with the hips above
+/// it: the map's hips set the scale and the origin, not the file's root.
+#[test]
+fn the_mapped_hips_not_the_files_root_scale_the_ground() {
+    let dir = std::env::temp_dir().join(format!("ossos-view-unit-{}-floor-root", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let pts = |x: f64| format!("root - {x} 0 0\nhips root {x} 1 0\nfoot hips {x} 0 0.2\n");
+    std::fs::write(dir.join("rest.pts"), pts(0.0)).unwrap();
+    std::fs::write(dir.join("k0000.pts"), pts(0.0)).unwrap();
+    std::fs::write(dir.join("k0010.pts"), pts(2.0)).unwrap();
+    std::fs::write(dir.join("keys.txt"), "0 k0000.pts linear\n10 k0010.pts linear\n").unwrap();
+    std::fs::write(
+        dir.join("table.toml"),
+        "rest = \"rest\"\n[[transition]]\nfrom = \"k0000\"\nto = \"k0010\"\nticks = 5\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("map.txt"), "hips hip\nfoot foot\n").unwrap();
+    let lib = Library::load(&dir).unwrap();
+    let biped = engine::Skeleton::parse("biped.pts", b"hip - 0 0.5 0\nfoot hip 0 0 0.1\n").unwrap();
+    let mut onto = Onto::load(&dir.join("map.txt"), &lib, biped.clone()).unwrap();
+    // Hip heights: the biped's 0.5 m over the hips' 1 m.
+    assert!((onto.scale() - 0.5).abs() < 1e-12, "{}", onto.scale());
+    let mut scratch = Scratch::new(3);
+    let mut at = [DVec3::ZERO; 3];
+    lib.positions(10.0, &mut scratch, &mut at);
+    let mut pose = engine::Pose::rest(&biped);
+    onto.pose(&at, &mut pose);
+    // The hips went 2 m along x: the biped's hip goes 1 m, and stays up.
+    assert!(
+        (pose.root_offset - DVec3::X).length() < 1e-9,
+        "{}",
+        pose.root_offset
+    );
+}
