@@ -20,7 +20,11 @@ wait_for() { # a line in the log since the last mark, for up to 30 s
 window() { # the window named $1, once it exists (30 s at most)
   timeout 30 xdotool search --sync --name "^$1\$" | head -1
 }
-cpu() { awk '{ print $14 + $15 }' "/proc/$1/stat"; }
+alive() { # the game $1 still runs (not ended, not a zombie)
+  [ -r "/proc/$1/stat" ] && [ "$(awk '{ print $3 }' "/proc/$1/stat")" != Z ] ||
+    fail "the game ($1) is gone"
+}
+cpu() { awk '{ print $14 + $15 }' "/proc/$1/stat"; } # clock ticks used by $1
 key() {
   step "key $*"
   mark
@@ -54,7 +58,7 @@ mark
 cover=$!
 wait_for "window hidden (Covered)"
 sleep 0.5
-before=$(cpu "$game"); sleep 3; after=$(cpu "$game")
+alive "$game"; before=$(cpu "$game"); sleep 3; alive "$game"; after=$(cpu "$game")
 echo "cpu covered $((after - before)) of 300"
 step "uncover"
 mark
@@ -63,12 +67,19 @@ wait_for "window shown (Covered no more)"
 # Minimised by a window manager (openbox, from here on): it sleeps again.
 step "minimise"
 openbox >/dev/null 2>&1 &
-sleep 1.5
+# Until openbox manages the window: it then gives it a desktop.
+managed=no
+for _ in $(seq 100); do
+  xdotool get_desktop_for_window "$wid" >/dev/null 2>&1 && { managed=yes; break; }
+  sleep 0.1
+done
+[ $managed = yes ] || fail "openbox did not manage the window within 10 s"
+sleep 0.5
 mark
 timeout 10 xdotool windowminimize --sync "$wid" || fail "could not minimise the window"
 wait_for "window hidden"
 sleep 0.5
-before=$(cpu "$game"); sleep 3; after=$(cpu "$game")
+alive "$game"; before=$(cpu "$game"); sleep 3; alive "$game"; after=$(cpu "$game")
 echo "cpu minimised $((after - before)) of 300"
 step "restore"
 mark
