@@ -1,13 +1,11 @@
-//! Deterministic replays: golden replays reproduce their hashes, runs repeat
-//! across runs and builds, an altered input fails at exactly its tick, and
-//! bad replay files are refused cleanly.
+//! Deterministic replays: golden replays reproduce their hashes, an altered
+//! input fails at exactly its tick, and bad replay files are refused
+//! cleanly (runs repeating across runs and builds: `game/sim/tests/hashes.rs`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use sim::Content;
-use sim::World;
-use sim::autopilot::Autopilot;
 use sim::replay::{InputRecord, Replay, assets_hash, verify};
 
 fn root() -> PathBuf {
@@ -54,45 +52,6 @@ fn golden_replays_reproduce_their_stored_hashes() {
             "{name}"
         );
     }
-}
-
-fn autopilot_hash(content: &Content, seed: u64, ticks: u64) -> u64 {
-    let mut world = World::new(content, seed).unwrap();
-    let mut pilot = Autopilot::default();
-    for _ in 0..ticks {
-        let input = pilot.input(&world);
-        world.step(content, input);
-    }
-    world.state_hash()
-}
-
-/// 20 seeds x 2,000 ticks: twice in this (debug) build, and against the
-/// hashes of the release build committed in `tests/replays/release_hashes.txt`
-/// (regenerate: `for s in $(seq 1 20); do printf "%s " $s; cargo run
-/// --release -q -- play --headless --ticks 2000 --seed $s --autopilot | tail
-/// -1 | cut -d' ' -f2; done > tests/replays/release_hashes.txt`).
-#[test]
-fn twenty_seeds_repeat_across_runs_and_match_the_release_build() {
-    let content = content();
-    let release = std::fs::read_to_string(golden("release_hashes.txt")).unwrap();
-    let mut seen = std::collections::BTreeSet::new();
-    for line in release.lines() {
-        let (seed, hex) = line.split_once(' ').unwrap();
-        let seed: u64 = seed.parse().unwrap();
-        let first = autopilot_hash(&content, seed, 2000);
-        assert_eq!(
-            first,
-            autopilot_hash(&content, seed, 2000),
-            "seed {seed}: two runs differ"
-        );
-        assert_eq!(
-            format!("{first:016x}"),
-            hex,
-            "seed {seed}: debug and release differ"
-        );
-        seen.insert(first);
-    }
-    assert_eq!(seen.len(), 20, "different seeds must give different hashes");
 }
 
 #[test]
