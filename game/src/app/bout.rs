@@ -79,15 +79,10 @@ pub fn bout(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages>
         presenter.update(&loaded.bodies, &cur, &cur, 1.0, false);
         // From the side of the two, both in view.
         let camera = *camera.get_or_insert_with(|| orbit.camera(presenter.player_feet(), -1.2, ground));
-        let texts: Vec<ScreenText> = super::hud::bout_text(cur.bout.as_deref(), size.0 as f32 / scale)
+        let mut texts: Vec<ScreenText> = super::hud::bout_text(cur.bout.as_deref(), size.0 as f32 / scale)
             .into_iter()
-            .map(|mut t| {
-                t.x *= scale;
-                t.y *= scale;
-                t.size *= scale;
-                t
-            })
             .collect();
+        super::hud::scaled(&mut texts, scale);
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let frame = presenter.frame(&cur, camera, false, &texts, &mut draws, &mut skeletons);
         renderer.render(&frame, &target.view);

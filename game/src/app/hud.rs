@@ -33,6 +33,17 @@ const BOUT_SIZE: f32 = 24.0;
 /// The pause menu's text size, pixels.
 const MENU_SIZE: f32 = 26.0;
 
+/// Scales `texts` laid out in logical pixels by `by` physical pixels per
+/// logical one (a high-DPI window, a capture of another height): their
+/// places and their sizes.
+pub fn scaled(texts: &mut [ScreenText], by: f32) {
+    for t in texts {
+        t.x *= by;
+        t.y *= by;
+        t.size *= by;
+    }
+}
+
 /// The bout's line, centred near the top of a screen `width` wide.
 pub fn bout_text(bout: Option<&str>, width: f32) -> Option<ScreenText> {
     let bout = bout?;

@@ -23,7 +23,7 @@ use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
 use winit::window::WindowId;
 
 use super::loading::render_error;
-use super::window::{Gpu, open, wheel_steps};
+use super::window::{Drag, Gpu, open, wheel_steps};
 use crate::output::Messages;
 use crate::view::{Capture, Library, Onto, Playhead, Scratch, timeline};
 
@@ -116,8 +116,9 @@ pub struct ViewScene {
     /// The rest's middle height above its root.
     middle: f32,
     /// The camera's yaw (radians; 0 looks along -Z), pitch (radians above
-    /// the horizon) and distance (metres).
-    pub orbit: (f32, f32, f32),
+    /// the horizon, within [`PITCH`]) and distance (metres, within
+    /// [`DISTANCE`] skeleton heights): [`set_orbit`](Self::set_orbit).
+    orbit: (f32, f32, f32),
     /// The ghost beside the skeleton (else over it).
     pub beside: bool,
 }
@@ -222,14 +223,21 @@ impl ViewScene {
 
     /// Orbits by a drag of `(x, y)` radians.
     pub fn orbit_by(&mut self, yaw: f32, pitch: f32) {
-        self.orbit.0 += yaw;
-        self.orbit.1 = (self.orbit.1 + pitch).clamp(PITCH.0, PITCH.1);
+        let (y, p, d) = self.orbit;
+        self.set_orbit((y + yaw, p + pitch, d));
     }
 
     /// Zooms by `steps` (a wheel's clicks): each 12 % nearer (positive).
     pub fn zoom_by(&mut self, steps: f32) {
+        let (y, p, d) = self.orbit;
+        self.set_orbit((y, p, d * 0.88f32.powf(steps)));
+    }
+
+    /// Puts the camera at yaw, pitch and distance, the last two within
+    /// their limits.
+    pub fn set_orbit(&mut self, (yaw, pitch, distance): (f32, f32, f32)) {
         let (near, far) = (DISTANCE.0 * self.height, DISTANCE.1 * self.height);
-        self.orbit.2 = (self.orbit.2 * 0.88f32.powf(steps)).clamp(near, far);
+        self.orbit = (yaw, pitch.clamp(PITCH.0, PITCH.1), distance.clamp(near, far));
     }
 
     /// The camera: about the middle of the two skeletons at the library's
@@ -358,11 +366,7 @@ impl ViewScene {
             },
             color: WHITE,
         });
-        for t in &mut texts {
-            t.x *= scale;
-            t.y *= scale;
-            t.size *= scale;
-        }
+        super::hud::scaled(&mut texts, scale);
         texts
     }
 
@@ -518,10 +522,9 @@ pub fn view_pixels(
         }
         head.frame = f;
     }
-    if let Some((yaw, pitch, distance)) = orbit {
+    if let Some(o) = orbit {
         // Within the window's limits, as the demo's shot is.
-        let (near, far) = (DISTANCE.0 * scene.height, DISTANCE.1 * scene.height);
-        scene.orbit = (yaw, pitch.clamp(PITCH.0, PITCH.1), distance.clamp(near, far));
+        scene.set_orbit(o);
     }
     scene.pose(&head);
     let (mut renderer, target) = super::shot::headless(&scene.models(), size)?;
@@ -544,7 +547,7 @@ struct Viewer {
     gpu: Option<Gpu>,
     error: Option<Messages>,
     last: Instant,
-    dragging: Option<(f64, f64)>,
+    drag: Drag,
     modifiers: ModifiersState,
     help: bool,
     presented: u64,
@@ -670,17 +673,11 @@ impl ApplicationHandler for Viewer {
                 button: MouseButton::Left | MouseButton::Right,
                 ..
             } => {
-                self.dragging = (state == ElementState::Pressed).then_some((f64::NAN, f64::NAN));
+                self.drag.button(state);
             }
             WindowEvent::CursorMoved { position, .. } => {
-                if let Some((x, y)) = self.dragging {
-                    if x.is_finite() {
-                        self.scene.orbit_by(
-                            ((position.x - x) * -0.008) as f32,
-                            ((position.y - y) * 0.006) as f32,
-                        );
-                    }
-                    self.dragging = Some((position.x, position.y));
+                if let Some((yaw, pitch)) = self.drag.moved(position) {
+                    self.scene.orbit_by(yaw, pitch);
                 }
             }
             WindowEvent::MouseWheel { delta, .. } => self.scene.zoom_by(wheel_steps(delta)),
@@ -713,7 +710,7 @@ pub fn run_view(scene: ViewScene) -> Result<(), Messages> {
         gpu: None,
         error: None,
         last: Instant::now(),
-        dragging: None,
+        drag: Drag::default(),
         modifiers: ModifiersState::empty(),
         help: true,
         presented: 0,

@@ -88,7 +88,7 @@ struct App {
     frames: u32,
     fps: f32,
     fps_since: Instant,
-    dragging: Option<(f64, f64)>,
+    drag: Drag,
     /// The camera's pitch and distance (the yaw is the controls').
     orbit: Orbit,
     max_ticks: Option<u64>,
@@ -364,11 +364,7 @@ impl App {
             notices: self.notices.iter().map(|(n, _)| n.as_str()),
             help: self.help,
         });
-        for t in &mut texts {
-            t.x *= scale;
-            t.y *= scale;
-            t.size *= scale;
-        }
+        super::hud::scaled(&mut texts, scale);
         let frame = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
@@ -457,19 +453,12 @@ impl ApplicationHandler for App {
                 button: MouseButton::Left | MouseButton::Right,
                 ..
             } => {
-                if state == ElementState::Released {
-                    self.dragging = None;
-                } else {
-                    self.dragging = Some((f64::NAN, f64::NAN));
-                }
+                self.drag.button(state);
             }
             WindowEvent::CursorMoved { position, .. } => {
-                if let Some((x, y)) = self.dragging {
-                    if x.is_finite() {
-                        self.handle(Action::OrbitBy(((position.x - x) * -0.008) as f32));
-                        self.orbit.tilt_by(((position.y - y) * 0.006) as f32);
-                    }
-                    self.dragging = Some((position.x, position.y));
+                if let Some((yaw, pitch)) = self.drag.moved(position) {
+                    self.handle(Action::OrbitBy(yaw));
+                    self.orbit.tilt_by(pitch);
                 }
             }
             WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
@@ -525,6 +514,34 @@ impl Gpu {
         self.surface.configure(self.renderer.device(), &self.config);
         self.renderer.resize(size.width, size.height);
         true
+    }
+}
+
+/// A mouse drag, held by either button, that orbits a camera.
+#[derive(Debug, Default)]
+pub(super) struct Drag {
+    /// The pointer's last place while a button is held (NaN until it
+    /// first moves).
+    last: Option<(f64, f64)>,
+}
+
+impl Drag {
+    /// A button pressed starts a drag, released ends it.
+    pub(super) fn button(&mut self, state: ElementState) {
+        self.last = (state == ElementState::Pressed).then_some((f64::NAN, f64::NAN));
+    }
+
+    /// The pointer moved to `position`: while dragging, the yaw and the
+    /// pitch (radians) the move asks for (none for the first move).
+    pub(super) fn moved(&mut self, position: winit::dpi::PhysicalPosition<f64>) -> Option<(f32, f32)> {
+        let (x, y) = self.last?;
+        self.last = Some((position.x, position.y));
+        x.is_finite().then(|| {
+            (
+                ((position.x - x) * -0.008) as f32,
+                ((position.y - y) * 0.006) as f32,
+            )
+        })
     }
 }
 
@@ -654,7 +671,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         frames: 0,
         fps: 0.0,
         fps_since: Instant::now(),
-        dragging: None,
+        drag: Drag::default(),
         orbit: Orbit::default(),
         max_ticks,
         smoke: std::env::var_os("OSSOS_SMOKE").is_some(),

@@ -38,6 +38,8 @@ pub struct Capture {
     first: usize,
     /// Each frame's error.
     errors: Vec<FrameError>,
+    /// [`summary`](Capture::summary), computed once.
+    summary: (f64, FrameError, usize),
 }
 
 impl Capture {
@@ -83,7 +85,7 @@ impl Capture {
             .collect();
         let mut scratch = Scratch::new(rest.len());
         let mut at = vec![DVec3::ZERO; rest.len()];
-        let errors = frames
+        let errors: Vec<FrameError> = frames
             .iter()
             .enumerate()
             .map(|(i, captured)| {
@@ -91,12 +93,17 @@ impl Capture {
                 farthest(&at, captured)
             })
             .collect();
+        let mean = errors.iter().map(|e| e.distance).sum::<f64>() / errors.len() as f64;
+        let (worst, e) = errors.iter().enumerate().fold((0, errors[0]), |(wi, w), (i, e)| {
+            if e.distance > w.distance { (i, *e) } else { (wi, w) }
+        });
         Ok(Capture {
             path: shown,
             frame_time: bvh.frame_time(),
             frames,
             first,
             errors,
+            summary: (mean, e, first + worst),
         })
     }
 
@@ -117,15 +124,7 @@ impl Capture {
     /// the largest.
     #[must_use]
     pub fn summary(&self) -> (f64, FrameError, usize) {
-        let mean = self.errors.iter().map(|e| e.distance).sum::<f64>() / self.errors.len() as f64;
-        let (worst, e) = self
-            .errors
-            .iter()
-            .enumerate()
-            .fold((0, self.errors[0]), |(wi, w), (i, e)| {
-                if e.distance > w.distance { (i, *e) } else { (wi, w) }
-            });
-        (mean, e, self.first + worst)
+        self.summary
     }
 
     fn index(&self, frame: usize) -> usize {
