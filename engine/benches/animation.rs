@@ -49,8 +49,9 @@ fn character_poses(n: usize, seed: u64) -> (Skeleton, [Pose; 3]) {
     let (mut a, mut b) = (vec![DVec3::Y], vec![DVec3::Y]);
     for i in 1..n {
         // Chains like limbs: mostly the previous joint, sometimes a branch
-        // from any earlier one (the 20-joint character is 7 deep, the
-        // 67-joint one 14, as a biped's hands are 6 to 8 deep).
+        // from any earlier one (the 20-joint character is 13 deep, the
+        // 67-joint one 26: deeper than a biped, whose hands are 6 to 8
+        // deep; the ozz harness builds the same skeletons).
         let p = if g.next() < 0.7 {
             i - 1
         } else {

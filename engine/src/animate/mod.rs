@@ -9,10 +9,13 @@
 //! CPU; or the palette goes to the GPU.
 
 mod body;
+pub mod lanes;
 mod rig;
 pub mod skin;
 
-use glam::{Affine3A, Mat3A, Quat, Vec3, Vec3A};
+use glam::{Affine3A, Quat, Vec3, Vec3A};
+
+use lanes::{F4, LANES};
 
 pub use crate::retarget::joint_map;
 pub use body::{Body, Figure, SkinMode};
@@ -44,13 +47,20 @@ impl JobError {
     }
 }
 
-/// Local rotations to model space (ozz's `LocalToModelJob`): one pass over
-/// the rig's parents-first order.
+/// Local rotations to model space (ozz's `LocalToModelJob`), in two passes.
 ///
 /// For each joint: `W(j) = W(parent) · L(j)`; `pos(j) = pos(parent) +
 /// W(j) · bone(j)`, the root at `rest(root) + root_offset`; and the matrix
 /// that moves the bone's parts (D5), `M(j) v = pos(parent) + W(j) · (v −
 /// rest(parent))` (for the root, its own position and rest).
+///
+/// Since `M(j) = M(parent) · X(j)` with the local transform `X(j) v =
+/// rest(parent) + L(j) · (v − rest(parent))`, the first pass computes every
+/// `X(j)` independently into the palette, [`LANES`] joints at a time
+/// (compiled for AVX2 where the processor has it, never FMA); the second
+/// walks the rig's parents-first order, replacing each `X(j)` by `M(parent)
+/// · X(j)`, with one quaternion product and one matrix-vector product per
+/// joint.
 #[derive(Debug)]
 pub struct LocalToModel<'a> {
     /// The model's compiled skeleton.
@@ -80,32 +90,62 @@ impl LocalToModel<'_> {
             self.locals.iter().all(|q| (q.length() - 1.0).abs() < 1e-4),
             "local rotations must be unit quaternions"
         );
-        let (parents, rest, bones) = (self.rig.parents(), self.rig.rest(), self.rig.bones());
+        to_model(self);
+        Ok(())
+    }
+}
+
+lanes::dispatched! {
+    /// [`LocalToModel::run`]'s two passes, its inputs checked.
+    fn to_model(job: LocalToModel<'_>) {
+        let LocalToModel {
+            rig,
+            locals,
+            root_offset,
+            worlds,
+            positions,
+            matrices,
+        } = job;
+        local_transforms(rig, locals, matrices);
+        let (parents, rest) = (rig.parents(), rig.rest());
         // The order starts at the root (a preorder), so the loop over the
         // rest has no branch.
-        let root = self.rig.root();
-        self.worlds[root] = self.locals[root];
-        self.positions[root] = rest[root] + self.root_offset;
-        let rotation = Mat3A::from_quat(self.worlds[root]);
-        self.matrices[root] = Affine3A {
-            matrix3: rotation,
-            translation: Vec3A::from(self.positions[root]) - rotation * Vec3A::from(rest[root]),
-        };
-        for &j in &self.rig.order()[1..] {
+        let root = rig.root();
+        worlds[root] = locals[root];
+        positions[root] = rest[root] + root_offset;
+        matrices[root].translation += Vec3A::from(root_offset);
+        for &j in &rig.order()[1..] {
             let j = usize::from(j);
             let p = usize::from(parents[j]);
-            let world = self.worlds[p] * self.locals[j];
-            // One rotation matrix serves the bone and the palette.
-            let rotation = Mat3A::from_quat(world);
-            let pivot = Vec3A::from(self.positions[p]);
-            self.worlds[j] = world;
-            self.positions[j] = (pivot + rotation * Vec3A::from(bones[j])).into();
-            self.matrices[j] = Affine3A {
-                matrix3: rotation,
-                translation: pivot - rotation * Vec3A::from(rest[p]),
-            };
+            let m = matrices[p] * matrices[j];
+            matrices[j] = m;
+            worlds[j] = worlds[p] * locals[j];
+            // `M(j) · rest(j)`, not `pos(parent) + W(j) · bone(j)`: a
+            // position is stored in 12 bytes, and reading it back for the
+            // child stalls the store buffer.
+            positions[j] = m.transform_point3(rest[j]);
         }
-        Ok(())
+    }
+}
+
+/// The first pass of [`LocalToModel`]: `X(j)` of every joint into `out`,
+/// block by block, from the local rotations and the rig's pivots.
+#[inline(always)]
+fn local_transforms(rig: &Rig, locals: &[Quat], out: &mut [Affine3A]) {
+    for ((o, q), pivot) in out.chunks_mut(LANES).zip(locals.chunks(LANES)).zip(rig.pivots()) {
+        let r = lanes::quat_to_matrix(lanes::quat_lanes(q));
+        let [px, py, pz] = *pivot;
+        let turned = |k: usize| r[k] * px + r[3 + k] * py + r[6 + k] * pz;
+        let t = [px - turned(0), py - turned(1), pz - turned(2)];
+        let zero = F4::ZERO;
+        let c0 = lanes::transpose([r[0], r[1], r[2], zero]);
+        let c1 = lanes::transpose([r[3], r[4], r[5], zero]);
+        let c2 = lanes::transpose([r[6], r[7], r[8], zero]);
+        let c3 = lanes::transpose([t[0], t[1], t[2], zero]);
+        for (l, o) in o.iter_mut().enumerate() {
+            let c = |v: F4| Vec3A::from_vec4(v);
+            *o = Affine3A::from_cols(c(c0[l]), c(c1[l]), c(c2[l]), c(c3[l]));
+        }
     }
 }
 

@@ -6,6 +6,7 @@ use std::num::NonZeroU32;
 use glam::{Quat, Vec3};
 
 use super::JobError;
+use super::lanes::{F4, LANES, Lane, Q, blocks, dispatched, quat_mul, store_quats};
 use crate::Transition;
 use crate::retarget::Retarget;
 use crate::skeleton::Skeleton;
@@ -23,6 +24,8 @@ pub struct Rig {
     parents: Vec<u16>,
     rest: Vec<Vec3>,
     bones: Vec<Vec3>,
+    /// Each joint's pivot, its parent's rest (the root's own), in blocks.
+    pivots: Vec<[F4; 3]>,
     root: u16,
 }
 
@@ -32,7 +35,9 @@ impl Rig {
     #[must_use]
     pub fn new(skeleton: &Skeleton) -> Rig {
         let joints = skeleton.joints();
+        let pivot = |j: &crate::skeleton::Joint| joints[j.parent.unwrap_or(skeleton.root())].rest.as_vec3();
         Rig {
+            pivots: vec_blocks(joints.iter().map(pivot).collect::<Vec<_>>().into_iter()),
             order: skeleton.order().iter().map(|&j| j as u16).collect(),
             parents: joints
                 .iter()
@@ -80,6 +85,13 @@ impl Rig {
         &self.bones
     }
 
+    /// Each joint's pivot (its parent's rest position, the root's own) in
+    /// blocks of [`LANES`] joints, the padding zero.
+    #[must_use]
+    pub(super) fn pivots(&self) -> &[[F4; 3]] {
+        &self.pivots
+    }
+
     /// The root joint.
     #[must_use]
     pub fn root(&self) -> usize {
@@ -94,23 +106,66 @@ impl Rig {
 }
 
 /// The key frames of one transition handed to a model's joints (the
-/// paper's structure creation), as flat f32 arrays indexed by the model's
-/// [`JointId`](crate::JointId)s. A smooth transition (D9) also brings its
-/// cubics' coefficients.
+/// paper's structure creation), as f32 arrays indexed by the model's
+/// [`JointId`](crate::JointId)s and, for sampling, as blocks of
+/// [`LANES`] joints (structure of arrays; the last block padded with
+/// identities). A smooth transition (D9) brings its cubics' coefficients
+/// instead of axes and angles.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Keys {
-    from: Vec<Quat>,
     to: Vec<Quat>,
-    axes: Vec<Vec3>,
-    half_angles: Vec<f32>,
+    blocks: Blocks,
     root_from: Vec3,
     root_to: Vec3,
     divisor: NonZeroU32,
-    /// Per joint `[a, b, c]` of `h(s) = a·s³ + b·s² + c·s`; empty for a
-    /// linear transition.
-    cubics: Vec<[Vec3; 3]>,
     /// The root offset's `[a, b, c]`; `None` for a linear transition.
     root_cubic: Option<[Vec3; 3]>,
+}
+
+/// [`Keys`]' per-joint data in blocks.
+#[derive(Debug, Clone, PartialEq)]
+enum Blocks {
+    Linear(Vec<LinearBlock>),
+    Smooth(Vec<SmoothBlock>),
+}
+
+/// [`LANES`] joints of a linear transition: `L(j) = L_A(j) · rot(axis,
+/// t·angle)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct LinearBlock {
+    from: Q<F4>,
+    axis: [F4; 3],
+    half_angle: F4,
+}
+
+/// [`LANES`] joints of a smooth transition: `L(j) = L_A(j) · exp(h_j(t))`,
+/// `h(s) = a·s³ + b·s² + c·s`, each coefficient `[x, y, z]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct SmoothBlock {
+    from: Q<F4>,
+    cubic: [[F4; 3]; 3],
+}
+
+/// The quaternions `q` in blocks of lanes, the padding the identity.
+fn quat_blocks(q: &[Quat]) -> Vec<Q<F4>> {
+    let mut out = vec![[F4::splat(0.0), F4::splat(0.0), F4::splat(0.0), F4::splat(1.0)]; blocks(q.len())];
+    for (j, q) in q.iter().enumerate() {
+        for (c, v) in q.to_array().into_iter().enumerate() {
+            out[j / LANES][c][j % LANES] = v;
+        }
+    }
+    out
+}
+
+/// The vectors `v` in blocks of lanes, the padding zero.
+fn vec_blocks(v: impl ExactSizeIterator<Item = Vec3>) -> Vec<[F4; 3]> {
+    let mut out = vec![[F4::splat(0.0); 3]; blocks(v.len())];
+    for (j, v) in v.enumerate() {
+        for (c, x) in v.to_array().into_iter().enumerate() {
+            out[j / LANES][c][j % LANES] = x;
+        }
+    }
+    out
 }
 
 impl Keys {
@@ -124,26 +179,64 @@ impl Keys {
     #[must_use]
     pub fn new(transition: &Transition, retarget: &Retarget) -> Keys {
         let kf = transition.keyframes();
+        let from: Vec<Quat> = retarget
+            .gather(transition.from_locals())
+            .map(|q| q.as_quat())
+            .collect();
+        let from_blocks = quat_blocks(&from);
+        let blocks = match transition.cubics() {
+            None => {
+                let axes = vec_blocks(
+                    retarget
+                        .gather(kf)
+                        .map(|k| k.axis.as_vec3())
+                        .collect::<Vec<_>>()
+                        .into_iter(),
+                );
+                let mut out: Vec<LinearBlock> = from_blocks
+                    .iter()
+                    .zip(axes)
+                    .map(|(&from, axis)| LinearBlock {
+                        from,
+                        axis,
+                        half_angle: F4::splat(0.0),
+                    })
+                    .collect();
+                for (j, k) in retarget.gather(kf).enumerate() {
+                    out[j / LANES].half_angle[j % LANES] = (k.angle * 0.5) as f32;
+                }
+                Blocks::Linear(out)
+            }
+            Some(c) => {
+                let coefficient = |f: fn(&crate::transition::Cubic) -> glam::DVec3| {
+                    vec_blocks(
+                        retarget
+                            .gather(c)
+                            .map(|c| f(c).as_vec3())
+                            .collect::<Vec<_>>()
+                            .into_iter(),
+                    )
+                };
+                let (a, b, c) = (coefficient(|c| c.a), coefficient(|c| c.b), coefficient(|c| c.c));
+                Blocks::Smooth(
+                    (0..from_blocks.len())
+                        .map(|i| SmoothBlock {
+                            from: from_blocks[i],
+                            cubic: [a[i], b[i], c[i]],
+                        })
+                        .collect(),
+                )
+            }
+        };
         Keys {
-            from: retarget
-                .gather(transition.from_locals())
-                .map(|q| q.as_quat())
-                .collect(),
             to: retarget
                 .gather(transition.to_locals())
                 .map(|q| q.as_quat())
                 .collect(),
-            axes: retarget.gather(kf).map(|k| k.axis.as_vec3()).collect(),
-            half_angles: retarget.gather(kf).map(|k| (k.angle * 0.5) as f32).collect(),
+            blocks,
             root_from: retarget.root_offset(transition.root_offset_at(0.0)).as_vec3(),
             root_to: retarget.root_offset(transition.root_offset_at(1.0)).as_vec3(),
             divisor: transition.divisor(),
-            cubics: transition.cubics().map_or_else(Vec::new, |c| {
-                retarget
-                    .gather(c)
-                    .map(|c| [c.a, c.b, c.c].map(|v| v.as_vec3()))
-                    .collect()
-            }),
             root_cubic: transition
                 .root_cubic()
                 .map(|c| [c.a, c.b, c.c].map(|v| retarget.root_offset(v).as_vec3())),
@@ -153,13 +246,13 @@ impl Keys {
     /// Number of joints.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.from.len()
+        self.to.len()
     }
 
     /// Always false for keys of a real skeleton. Present for clippy.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.from.is_empty()
+        self.to.is_empty()
     }
 
     /// The paper's divisor.
@@ -172,8 +265,12 @@ impl Keys {
     /// 0) into `out`; returns the root offset. Linear: `L(j) = L_A(j) ·
     /// rot(axis, t·angle)`; smooth: `L(j) = L_A(j) · exp(h_j(t))` (D9). `t = 1`
     /// is exactly B's rotations (D4, D7). Allocates nothing.
+    ///
+    /// [`LANES`] joints at a time, compiled for AVX2 where the processor
+    /// has it ([`lanes::dispatch`](super::lanes::dispatch)): the same bits
+    /// on every target.
     pub fn sample(&self, t: f32, out: &mut [Quat]) -> Result<Vec3, JobError> {
-        JobError::check("locals", self.from.len(), out.len())?;
+        JobError::check("locals", self.to.len(), out.len())?;
         // The shared clamp, in f64: f32 → f64 → f32 is exact. The start is
         // computed at t = 0 rather than copied, as it always has been.
         let t = match clamp_fraction(f64::from(t)) {
@@ -183,22 +280,11 @@ impl Keys {
             }
             f => f.value() as f32,
         };
-        if let Some([ra, rb, rc]) = self.root_cubic {
-            for ((o, a), [ca, cb, cc]) in out.iter_mut().zip(&self.from).zip(&self.cubics) {
-                *o = *a * exp(((*ca * t + *cb) * t + *cc) * t);
-            }
-            return Ok(self.root_from + ((ra * t + rb) * t + rc) * t);
-        }
-        for (((o, a), axis), &h) in out
-            .iter_mut()
-            .zip(&self.from)
-            .zip(&self.axes)
-            .zip(&self.half_angles)
-        {
-            let (s, c) = sin_cos_quarter_turn(t * h);
-            *o = *a * Quat::from_xyzw(axis.x * s, axis.y * s, axis.z * s, c);
-        }
-        Ok(self.root_from.lerp(self.root_to, t))
+        sample_blocks(&self.blocks, t, out);
+        Ok(match self.root_cubic {
+            Some([ra, rb, rc]) => self.root_from + ((ra * t + rb) * t + rc) * t,
+            None => self.root_from.lerp(self.root_to, t),
+        })
     }
 
     /// [`sample`](Self::sample) at step `k` of the divisor (the paper's
@@ -211,6 +297,53 @@ impl Keys {
     }
 }
 
+dispatched! {
+    /// [`Keys::sample`]'s rotations, `t` in `[0, 1)`.
+    fn sample_blocks(blocks: &Blocks, t: f32, out: &mut [Quat]) {
+        let tt = F4::splat(t);
+        match blocks {
+            Blocks::Linear(blocks) => {
+                for (b, o) in blocks.iter().zip(out.chunks_mut(LANES)) {
+                    let (s, c) = sin_cos(tt * b.half_angle);
+                    let [x, y, z] = b.axis;
+                    store_quats(quat_mul(b.from, [x * s, y * s, z * s, c]), o);
+                }
+            }
+            Blocks::Smooth(blocks) => {
+                for (b, o) in blocks.iter().zip(out.chunks_mut(LANES)) {
+                    let [ca, cb, cc] = b.cubic;
+                    let at = |k: usize| ((ca[k] * tt + cb[k]) * tt + cc[k]) * tt;
+                    store_quats(quat_mul(b.from, exp([at(0), at(1), at(2)])), o);
+                }
+            }
+        }
+    }
+}
+
+/// [`exp_one`] over a block: the polynomials of [`sinc_cos_of_square`] in
+/// lanes when every lane's half angle is at most π/2 (no curve of a
+/// walking body turns a joint by more than a half turn between two keys),
+/// else [`exp_one`] lane by lane. The same bits as [`exp_one`] either way.
+#[inline(always)]
+fn exp(h: [F4; 3]) -> Q<F4> {
+    use std::f32::consts::FRAC_PI_2;
+    let [x, y, z] = h;
+    let x2 = F4::splat(0.25) * (x * x + y * y + z * z);
+    if x2.cmpgt(F4::splat(FRAC_PI_2 * FRAC_PI_2)).any() {
+        let mut q = [F4::splat(0.0); 4];
+        for l in 0..LANES {
+            let one = exp_one(Vec3::new(x[l], y[l], z[l])).to_array();
+            for c in 0..4 {
+                q[c][l] = one[c];
+            }
+        }
+        return q;
+    }
+    let (s_over_x, c) = sinc_cos_of_square(x2);
+    let k = F4::splat(0.5) * s_over_x;
+    [x * k, y * k, z * k, c]
+}
+
 /// The unit quaternion of the rotation vector `h` (axis `h/|h|`, angle
 /// `|h|`, any size; D9's `exp(h(s))`), by [`sin_cos_quarter_turn`]'s
 /// polynomials. A smooth curve's `|h|` may pass π: the half angle is then
@@ -220,7 +353,7 @@ impl Keys {
 /// take the half angle's square, `|h|²/4`: no square root.
 #[must_use]
 #[inline]
-fn exp(h: Vec3) -> Quat {
+fn exp_one(h: Vec3) -> Quat {
     use std::f32::consts::{FRAC_PI_2, PI};
     let x2 = 0.25 * h.length_squared();
     let (s_over_x, c) = if x2 <= FRAC_PI_2 * FRAC_PI_2 {
@@ -252,6 +385,13 @@ pub fn sin_cos_quarter_turn(x: f32) -> (f32, f32) {
         (0.0..=std::f32::consts::FRAC_PI_2).contains(&x),
         "{x} is outside [0, π/2]"
     );
+    sin_cos(x)
+}
+
+/// [`sin_cos_quarter_turn`] of one joint or of a block.
+#[must_use]
+#[inline(always)]
+fn sin_cos<T: Lane>(x: T) -> (T, T) {
     let (s, c) = sinc_cos_of_square(x * x);
     (x * s, c)
 }
@@ -260,24 +400,21 @@ pub fn sin_cos_quarter_turn(x: f32) -> (f32, f32) {
 /// [`sin_cos_quarter_turn`]'s polynomials, the sine's without its factor
 /// `x` (1 at 0).
 #[must_use]
-#[inline]
-fn sinc_cos_of_square(x2: f32) -> (f32, f32) {
-    use std::f32::consts::FRAC_PI_2;
-    debug_assert!(
-        (0.0..=FRAC_PI_2 * FRAC_PI_2).contains(&x2),
-        "{x2} is outside [0, (π/2)²]"
-    );
-    let s = 1.0
-        + x2 * (-1.0 / 6.0
-            + x2 * (1.0 / 120.0
-                + x2 * (-1.0 / 5040.0
-                    + x2 * (1.0 / 362_880.0 + x2 * (-1.0 / 39_916_800.0 + x2 / 6_227_020_800.0)))));
-    let c = 1.0
-        + x2 * (-0.5
-            + x2 * (1.0 / 24.0
-                + x2 * (-1.0 / 720.0
-                    + x2 * (1.0 / 40_320.0
-                        + x2 * (-1.0 / 3_628_800.0 + x2 * (1.0 / 479_001_600.0 - x2 / 87_178_291_200.0))))));
+#[inline(always)]
+fn sinc_cos_of_square<T: Lane>(x2: T) -> (T, T) {
+    let k = T::splat;
+    let s = k(1.0)
+        + x2 * (k(-1.0 / 6.0)
+            + x2 * (k(1.0 / 120.0)
+                + x2 * (k(-1.0 / 5040.0)
+                    + x2 * (k(1.0 / 362_880.0) + x2 * (k(-1.0 / 39_916_800.0) + x2 / k(6_227_020_800.0))))));
+    let c = k(1.0)
+        + x2 * (k(-0.5)
+            + x2 * (k(1.0 / 24.0)
+                + x2 * (k(-1.0 / 720.0)
+                    + x2 * (k(1.0 / 40_320.0)
+                        + x2 * (k(-1.0 / 3_628_800.0)
+                            + x2 * (k(1.0 / 479_001_600.0) - x2 / k(87_178_291_200.0)))))));
     (s, c)
 }
 
@@ -312,6 +449,82 @@ mod tests {
         }
     }
 
+    /// Joint `j`'s local rotation at `t` by the formulas on one `f32` at a
+    /// time (compiled for the baseline, wherever the job ran).
+    fn one_at_a_time(tr: &Transition, j: usize, t: f32) -> [u32; 4] {
+        let a = tr.from_locals()[j].as_quat().to_array();
+        let r = match tr.cubics() {
+            None => {
+                let k = &tr.keyframes()[j];
+                let (s, c) = sin_cos(t * (k.angle * 0.5) as f32);
+                let axis = k.axis.as_vec3();
+                [axis.x * s, axis.y * s, axis.z * s, c]
+            }
+            Some(cubics) => {
+                let [ca, cb, cc] = [cubics[j].a, cubics[j].b, cubics[j].c].map(|v| v.as_vec3());
+                exp_one(((ca * t + cb) * t + cc) * t).to_array()
+            }
+        };
+        crate::animate::lanes::quat_mul(a, r).map(f32::to_bits)
+    }
+
+    /// The blocks give the bits of the one-joint formulas, in every lane
+    /// (two blocks and a padded third here), on the linear path and on the
+    /// smooth one, also where a lane's `|h|` passes π.
+    #[test]
+    fn blocks_give_the_bits_of_one_joint_at_a_time() {
+        use crate::transition::Velocity;
+        use glam::DVec3;
+        let mut rest = String::new();
+        let mut pose = String::new();
+        for j in 0..11 {
+            let parent = if j == 0 {
+                "-".to_owned()
+            } else {
+                format!("j{}", j - 1)
+            };
+            let f = f64::from(j);
+            rest.push_str(&format!("j{j} {parent} {} {} 0\n", 0.1 * f, f));
+            pose.push_str(&format!(
+                "j{j} {parent} {} {} {}\n",
+                (0.7 * f).sin(),
+                f,
+                (1.3 * f).cos()
+            ));
+        }
+        let rest = Skeleton::parse("r.pts", rest.as_bytes()).unwrap();
+        let pose =
+            crate::Pose::from_skeleton(&rest, &Skeleton::parse("p.pts", pose.as_bytes()).unwrap()).unwrap();
+        let n = NonZeroU32::new(12).unwrap();
+        let linear = Transition::between(&crate::Pose::rest(&rest), &pose, n);
+        let (arm, a, b) = crate::transition::tests::folding_arm();
+        let axis = Transition::between(&a, &b, n).keyframes()[2].axis;
+        let start = Velocity {
+            angular: vec![DVec3::ZERO, DVec3::new(0.02, 0.0, 0.05), axis * 0.45],
+            root: DVec3::ZERO,
+        };
+        let end = Velocity {
+            angular: vec![DVec3::ZERO, DVec3::Z * 0.05, axis * -0.15],
+            root: DVec3::ZERO,
+        };
+        let smooth = Transition::hermite(&a.locals, a.root_offset, &start, &b, &end, n);
+        for (tr, joints) in [(&linear, 11), (&smooth, arm.len())] {
+            let keys = Keys::new(tr, &Retarget::identity(joints));
+            let mut out = vec![Quat::IDENTITY; joints];
+            for i in 0..120 {
+                let t = i as f32 / 120.0;
+                keys.sample(t, &mut out).unwrap();
+                for (j, q) in out.iter().enumerate() {
+                    assert_eq!(
+                        q.to_array().map(f32::to_bits),
+                        one_at_a_time(tr, j, t),
+                        "joint {j} at {t}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn rig_mirrors_the_skeleton() {
         let s = Skeleton::parse("r.pts", b"b a 0 2 0\na - 0 1 0\n").unwrap();
@@ -327,14 +540,14 @@ mod tests {
     /// identity at 0.
     #[test]
     fn exp_of_a_rotation_vector_covers_every_angle() {
-        assert_eq!(exp(Vec3::ZERO), Quat::IDENTITY);
+        assert_eq!(exp_one(Vec3::ZERO), Quat::IDENTITY);
         let axis = glam::DVec3::new(0.2, -0.9, 0.4).normalize();
         let v = glam::DVec3::new(0.3, 0.5, -0.8);
         let mut worst = 0.0f64;
         for i in 0..=20_000 {
             let angle = 7.0 * f64::from(i) / 20_000.0;
             let h = axis * angle;
-            let q = exp(h.as_vec3());
+            let q = exp_one(h.as_vec3());
             assert!((q.length() - 1.0).abs() < 1e-6, "{angle}: |q| = {}", q.length());
             let want = crate::rotation::exp(h);
             worst = worst.max((q.as_dquat() * v - want * v).length());
