@@ -8,6 +8,7 @@ use std::ops::Range;
 
 use super::MAX_PARTS;
 use super::buffers;
+use super::cull::{Bounds, Planes};
 use super::depth;
 use super::frame::{DrawCharacter, FrameDesc};
 use super::pipeline::{self, Layouts, PipelineDesc, Pipelines};
@@ -55,6 +56,8 @@ pub(super) struct GpuBody {
     index_count: u32,
     /// Joints of its skeleton (its palette's length).
     pub(super) joints: usize,
+    /// The sphere that holds it in every pose.
+    bounds: Bounds,
     /// Its vertices, for posing on the CPU.
     cpu_template: Vec<Vertex>,
 }
@@ -112,6 +115,7 @@ impl GpuBody {
             ),
             index_count: indices.len() as u32,
             joints: m.skeleton.len(),
+            bounds: Bounds::of(m),
             cpu_template: vertices,
         }
     }
@@ -174,61 +178,134 @@ fn rigid_vertices(model: &Model) -> Vec<Vertex> {
     v
 }
 
-/// The order characters are drawn in (and their instance slots): the
-/// GPU-skinned first, grouped by body, then the CPU-skinned.
-pub(super) fn draw_order(characters: &[DrawCharacter<'_>]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..characters.len()).collect();
-    order.sort_by_key(|&i| (characters[i].cpu_skinned.is_some(), characters[i].body));
+/// The passes that draw a character, in the order of its slot within its
+/// body's run: those only the camera sees, then those both see, then those
+/// only the light's box holds (shadows of characters out of view).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(super) enum Passes {
+    /// The main pass only.
+    Main,
+    /// The main pass and the shadow pass.
+    Both,
+    /// The shadow pass only.
+    Shadow,
+}
+
+impl Passes {
+    fn main(self) -> bool {
+        self != Passes::Shadow
+    }
+
+    fn shadow(self) -> bool {
+        self != Passes::Main
+    }
+}
+
+/// The characters to draw, in slot order, and the passes that draw each:
+/// the GPU-skinned first, grouped by body, then the CPU-skinned. A
+/// character whose bounding sphere is outside both the camera's frustum
+/// (`view`) and the light's box (`light`) is left out; one whose palette
+/// lacks its root is kept in both.
+pub(super) fn draw_order(
+    characters: &[DrawCharacter<'_>],
+    bodies: &[GpuBody],
+    view: &Planes,
+    light: &Planes,
+) -> Vec<(usize, Passes)> {
+    let mut order: Vec<(usize, Passes)> = characters
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let b = &bodies.get(c.body)?.bounds;
+            let Some(root) = c.palette.get(b.root) else {
+                return Some((i, Passes::Both));
+            };
+            let centre = root.transform_point3(b.root_rest);
+            match (view.touch(centre, b.reach), light.touch(centre, b.reach)) {
+                (true, false) => Some((i, Passes::Main)),
+                (true, true) => Some((i, Passes::Both)),
+                (false, true) => Some((i, Passes::Shadow)),
+                (false, false) => None,
+            }
+        })
+        .collect();
+    order.sort_by_key(|&(i, passes)| (characters[i].cpu_skinned.is_some(), characters[i].body, passes));
     order
 }
 
 /// A frame's body draws.
 pub(super) struct DrawPlan {
-    /// Runs of one body, GPU-skinned: (body, first slot, end slot).
-    runs: Vec<(usize, u32, u32)>,
-    /// CPU-skinned characters: (body, slot, posed vertices).
-    cpu: Vec<(usize, u32, wgpu::Buffer)>,
+    /// Runs of one body, GPU-skinned: (body, the main pass's slots, the
+    /// shadow pass's slots).
+    runs: Vec<(usize, Range<u32>, Range<u32>)>,
+    /// CPU-skinned characters: (body, slot, passes, posed vertices).
+    cpu: Vec<(usize, u32, Passes, wgpu::Buffer)>,
 }
 
 impl DrawPlan {
-    /// The draws of `frame`'s characters in `order` (uploading the
-    /// CPU-skinned ones' vertices).
+    /// The draws of `frame`'s characters in `order` (from [`draw_order`];
+    /// uploading the CPU-skinned ones' vertices).
     pub(super) fn new(
         device: &wgpu::Device,
         bodies: &[GpuBody],
         frame: &FrameDesc<'_>,
-        order: &[usize],
+        order: &[(usize, Passes)],
     ) -> DrawPlan {
         let mut plan = DrawPlan {
             runs: Vec::new(),
             cpu: Vec::new(),
         };
-        for (slot, &i) in order.iter().enumerate() {
+        for (slot, &(i, passes)) in order.iter().enumerate() {
+            let slot = slot as u32;
             let c = &frame.characters[i];
             if let Some(skinned) = c.cpu_skinned {
                 plan.cpu
-                    .push((c.body, slot as u32, bodies[c.body].cpu_buffer(device, skinned)));
+                    .push((c.body, slot, passes, bodies[c.body].cpu_buffer(device, skinned)));
                 continue;
             }
-            match plan.runs.last_mut() {
-                Some((b, _, end)) if *b == c.body => *end = slot as u32 + 1,
-                _ => plan.runs.push((c.body, slot as u32, slot as u32 + 1)),
+            let (main, shadow) = match plan.runs.last_mut() {
+                Some((b, main, shadow)) if *b == c.body => (main, shadow),
+                _ => {
+                    plan.runs.push((c.body, slot..slot, slot..slot));
+                    let (_, main, shadow) = plan.runs.last_mut().expect("just pushed");
+                    (main, shadow)
+                }
+            };
+            // Within a body's run the slots go Main, Both, Shadow: the
+            // main pass's are a prefix, the shadow pass's a suffix.
+            if passes.main() {
+                main.end = slot + 1;
+            }
+            if passes.shadow() {
+                if shadow.start == shadow.end {
+                    shadow.start = slot;
+                }
+                shadow.end = slot + 1;
             }
         }
         plan
     }
 
-    /// Draws every body (a pipeline and the scene group bound). Returns
-    /// the draw calls.
-    pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, bodies: &[GpuBody]) -> usize {
-        for &(b, start, end) in &self.runs {
-            let body = &bodies[b];
-            draw_body(pass, body, &body.vertices, start..end);
+    /// Draws every body the pass draws (`shadow`: the shadow pass, else
+    /// the main pass; a pipeline and the scene group bound). Returns the
+    /// draw calls.
+    pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, bodies: &[GpuBody], shadow: bool) -> usize {
+        let mut calls = 0;
+        for (b, main, shadows) in &self.runs {
+            let slots = if shadow { shadows } else { main };
+            if slots.start < slots.end {
+                let body = &bodies[*b];
+                draw_body(pass, body, &body.vertices, slots.clone());
+                calls += 1;
+            }
         }
-        for (b, slot, vertices) in &self.cpu {
-            draw_body(pass, &bodies[*b], vertices, *slot..*slot + 1);
+        for (b, slot, passes, vertices) in &self.cpu {
+            if (shadow && passes.shadow()) || (!shadow && passes.main()) {
+                draw_body(pass, &bodies[*b], vertices, *slot..*slot + 1);
+                calls += 1;
+            }
         }
-        self.runs.len() + self.cpu.len()
+        calls
     }
 }
 

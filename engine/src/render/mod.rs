@@ -8,7 +8,11 @@
 //! cap) and one small instance record each (palette offset, which parts
 //! show); every body is then one instanced draw, however many characters
 //! use it. A character may instead come CPU-skinned (the fast path of
-//! [`crate::animate`]), for comparing the two.
+//! [`crate::animate`]), for comparing the two. Characters are culled
+//! first: one whose bounding sphere (about its root, holding every pose)
+//! is outside the camera's frustum is left out of the main pass, one
+//! outside the light's box out of the shadow pass, and one outside both
+//! gets no slot and no palette upload.
 //!
 //! Logging (the `log` facade): the adapter chosen, at info level; the
 //! bodies uploaded, at debug level. A device from [`device`] ends the
@@ -16,13 +20,14 @@
 //! `log::error!`) instead of panicking.
 
 // The parts: `frame` (what a frame shows), `characters` (the bodies on
-// the GPU and their draws), `scene` (the per-frame globals, palettes and
+// the GPU and their draws), `cull` (bounding spheres and planes), `scene` (the per-frame globals, palettes and
 // instances), `shadow` (the shadow map and its pass), `ground`, `overlay`
 // (skeleton lines), `text`, `pipeline` (layouts and the pipeline builder),
 // `depth`, `buffers`, `record` (a frame's uploads and passes) and `gpu`
 // (devices, offscreen targets, PNGs).
 mod buffers;
 mod characters;
+mod cull;
 mod depth;
 mod frame;
 mod gpu;

@@ -4,8 +4,10 @@
 
 use super::Renderer;
 use super::characters::{self, DrawPlan};
+use super::cull::Planes;
 use super::depth;
 use super::frame::{FrameDesc, FrameStats};
+use super::shadow;
 
 /// The sky: the main pass's clear colour.
 const SKY: wgpu::Color = wgpu::Color {
@@ -25,7 +27,17 @@ impl Renderer {
         // Palettes and instance records, characters grouped by body so that
         // each body is one instanced draw. CPU-skinned characters get an
         // identity palette and a draw of their own.
-        let order = characters::draw_order(frame.characters);
+        let light_view_proj = shadow::light_view_proj(
+            frame.light_dir.normalize(),
+            frame.shadow_focus.0,
+            frame.shadow_focus.1,
+        );
+        let order = characters::draw_order(
+            frame.characters,
+            &self.bodies,
+            &Planes::of(view_proj),
+            &Planes::of(light_view_proj),
+        );
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
         stats.upload_bytes +=
             self.scene
@@ -92,7 +104,7 @@ impl Renderer {
         let mut draw_calls = 0;
         if frame.meshes {
             pass.set_pipeline(&self.body_pipeline);
-            draw_calls += plan.draw(&mut pass, &self.bodies);
+            draw_calls += plan.draw(&mut pass, &self.bodies, false);
         }
         draw_calls += self.ground.draw(&mut pass);
         if frame.marker.is_some() {

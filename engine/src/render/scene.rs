@@ -7,6 +7,7 @@ use glam::{Affine3A, Mat4, Vec4};
 
 use super::MAX_PARTS;
 use super::buffers::{self, GrowBuffer};
+use super::characters::Passes;
 use super::frame::{DrawCharacter, Flash, FrameDesc, Look};
 use super::shadow;
 
@@ -171,7 +172,7 @@ impl Scene {
         queue: &wgpu::Queue,
         frame: &FrameDesc<'_>,
         view_proj: Mat4,
-        order: &[usize],
+        order: &[(usize, Passes)],
         max_joints: usize,
     ) -> usize {
         let globals = Globals::new(frame, view_proj);
@@ -182,7 +183,7 @@ impl Scene {
         let identity_base = 0u32;
         self.palette_scratch
             .extend(std::iter::repeat_n(mat(&Affine3A::IDENTITY), max_joints));
-        for &i in order {
+        for &(i, _) in order {
             let c = &frame.characters[i];
             let base = if c.cpu_skinned.is_some() {
                 identity_base

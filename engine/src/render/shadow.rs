@@ -121,6 +121,6 @@ impl ShadowMap {
         let Some(plan) = plan else { return 0 };
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, scene_group, &[]);
-        plan.draw(&mut pass, bodies)
+        plan.draw(&mut pass, bodies, true)
     }
 }
