@@ -38,9 +38,11 @@ impl Planes {
     }
 
     /// Whether the sphere at `centre` of `radius` may touch the volume:
-    /// false only when it lies wholly outside one plane.
+    /// false only when it lies wholly outside one plane. A NaN anywhere (a
+    /// degenerate camera or light) keeps the sphere: never cull what
+    /// cannot be placed.
     pub(super) fn touch(&self, centre: Vec3, radius: f32) -> bool {
-        self.0.iter().all(|p| p.truncate().dot(centre) + p.w >= -radius)
+        !self.0.iter().any(|p| p.truncate().dot(centre) + p.w < -radius)
     }
 }
 
@@ -124,6 +126,9 @@ mod tests {
         let centre = Vec3::new(hw, 1.0, 0.0) + outward * 0.5;
         assert!(planes.touch(centre, 0.51));
         assert!(!planes.touch(centre, 0.49));
+        // A matrix of NaNs (a degenerate light) has no volume: nothing is
+        // culled.
+        assert!(Planes::of(Mat4::NAN).touch(Vec3::new(60.0, 1.0, 0.0), 1.0));
     }
 
     /// Every vertex of the assets' bodies, in poses far from the rest
