@@ -107,10 +107,19 @@ pub fn store_quats(q: Q<F4>, out: &mut [glam::Quat]) {
     }
 }
 
-/// Blocks needed for `n` joints.
+/// `values` in blocks of [`LANES`] (structures of arrays: component `c`
+/// of value `l` of a block in lane `l` of its `c`-th [`F4`]), the last block
+/// padded with `pad`. For data built once, not per frame.
 #[must_use]
-pub const fn blocks(n: usize) -> usize {
-    n.div_ceil(LANES)
+pub fn lanes_of<T, const N: usize>(values: &[T], pad: T, parts: impl Fn(&T) -> [f32; N]) -> Vec<[F4; N]> {
+    values
+        .chunks(LANES)
+        .map(|chunk| {
+            let at = |l: usize| parts(chunk.get(l).unwrap_or(&pad));
+            let lanes = [at(0), at(1), at(2), at(3)];
+            std::array::from_fn(|c| F4::new(lanes[0][c], lanes[1][c], lanes[2][c], lanes[3][c]))
+        })
+        .collect()
 }
 
 /// Defines a function whose body is compiled twice, for AVX2 (blocks then
@@ -169,8 +178,28 @@ mod tests {
             assert_eq!(p.map(|v| v[l].to_bits()), p1.map(f32::to_bits));
             assert_eq!(m.map(|v| v[l].to_bits()), m1.map(f32::to_bits));
         }
-        assert_eq!(blocks(0), 0);
-        assert_eq!(blocks(4), 1);
-        assert_eq!(blocks(5), 2);
+        // Five vectors: one full block, one padded.
+        let v: Vec<glam::Vec3> = (0..5)
+            .map(|i| glam::Vec3::new(i as f32, 10.0 + i as f32, -1.0))
+            .collect();
+        let b = lanes_of(&v, glam::Vec3::ZERO, glam::Vec3::to_array);
+        assert_eq!(b.len(), 2);
+        assert_eq!(
+            b[0],
+            [
+                Vec4::new(0.0, 1.0, 2.0, 3.0),
+                Vec4::new(10.0, 11.0, 12.0, 13.0),
+                Vec4::splat(-1.0)
+            ]
+        );
+        assert_eq!(
+            b[1],
+            [
+                Vec4::new(4.0, 0.0, 0.0, 0.0),
+                Vec4::new(14.0, 0.0, 0.0, 0.0),
+                Vec4::new(-1.0, 0.0, 0.0, 0.0)
+            ]
+        );
+        assert!(lanes_of(&[] as &[f32], 0.0, |&x| [x]).is_empty());
     }
 }

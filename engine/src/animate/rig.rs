@@ -6,7 +6,7 @@ use std::num::NonZeroU32;
 use glam::{Quat, Vec3};
 
 use super::JobError;
-use super::lanes::{F4, LANES, Lane, Q, blocks, dispatched, quat_mul, store_quats};
+use super::lanes::{F4, LANES, Lane, Q, dispatched, lanes_of, quat_mul, store_quats};
 use crate::Transition;
 use crate::retarget::Retarget;
 use crate::skeleton::Skeleton;
@@ -35,9 +35,12 @@ impl Rig {
     #[must_use]
     pub fn new(skeleton: &Skeleton) -> Rig {
         let joints = skeleton.joints();
-        let pivot = |j: &crate::skeleton::Joint| joints[j.parent.unwrap_or(skeleton.root())].rest.as_vec3();
+        let pivots: Vec<Vec3> = joints
+            .iter()
+            .map(|j| joints[j.parent.unwrap_or(skeleton.root())].rest.as_vec3())
+            .collect();
         Rig {
-            pivots: vec_blocks(joints.iter().map(pivot).collect::<Vec<_>>().into_iter()),
+            pivots: lanes_of(&pivots, Vec3::ZERO, Vec3::to_array),
             order: skeleton.order().iter().map(|&j| j as u16).collect(),
             parents: joints
                 .iter()
@@ -146,28 +149,6 @@ struct SmoothBlock {
     cubic: [[F4; 3]; 3],
 }
 
-/// The quaternions `q` in blocks of lanes, the padding the identity.
-fn quat_blocks(q: &[Quat]) -> Vec<Q<F4>> {
-    let mut out = vec![[F4::splat(0.0), F4::splat(0.0), F4::splat(0.0), F4::splat(1.0)]; blocks(q.len())];
-    for (j, q) in q.iter().enumerate() {
-        for (c, v) in q.to_array().into_iter().enumerate() {
-            out[j / LANES][c][j % LANES] = v;
-        }
-    }
-    out
-}
-
-/// The vectors `v` in blocks of lanes, the padding zero.
-fn vec_blocks(v: impl ExactSizeIterator<Item = Vec3>) -> Vec<[F4; 3]> {
-    let mut out = vec![[F4::splat(0.0); 3]; blocks(v.len())];
-    for (j, v) in v.enumerate() {
-        for (c, x) in v.to_array().into_iter().enumerate() {
-            out[j / LANES][c][j % LANES] = x;
-        }
-    }
-    out
-}
-
 impl Keys {
     /// The key frames of `transition` (over the skeleton's joints) for a
     /// model retargeted by `retarget` (D6): its joint `j` takes the
@@ -183,46 +164,38 @@ impl Keys {
             .gather(transition.from_locals())
             .map(|q| q.as_quat())
             .collect();
-        let from_blocks = quat_blocks(&from);
+        let from = lanes_of(&from, Quat::IDENTITY, Quat::to_array);
+        // Build time, not per frame: each input gathered into a Vec of
+        // the model's joints, then into blocks.
+        let blocks_of = |v: Vec<Vec3>| lanes_of(&v, Vec3::ZERO, Vec3::to_array);
         let blocks = match transition.cubics() {
             None => {
-                let axes = vec_blocks(
-                    retarget
-                        .gather(kf)
-                        .map(|k| k.axis.as_vec3())
-                        .collect::<Vec<_>>()
-                        .into_iter(),
-                );
-                let mut out: Vec<LinearBlock> = from_blocks
-                    .iter()
-                    .zip(axes)
-                    .map(|(&from, axis)| LinearBlock {
-                        from,
-                        axis,
-                        half_angle: F4::splat(0.0),
-                    })
-                    .collect();
-                for (j, k) in retarget.gather(kf).enumerate() {
-                    out[j / LANES].half_angle[j % LANES] = (k.angle * 0.5) as f32;
-                }
-                Blocks::Linear(out)
+                let axes = blocks_of(retarget.gather(kf).map(|k| k.axis.as_vec3()).collect());
+                let halves: Vec<f32> = retarget.gather(kf).map(|k| (k.angle * 0.5) as f32).collect();
+                let halves = lanes_of(&halves, 0.0, |&h| [h]);
+                Blocks::Linear(
+                    from.into_iter()
+                        .zip(axes)
+                        .zip(halves)
+                        .map(|((from, axis), [half_angle])| LinearBlock {
+                            from,
+                            axis,
+                            half_angle,
+                        })
+                        .collect(),
+                )
             }
             Some(c) => {
                 let coefficient = |f: fn(&crate::transition::Cubic) -> glam::DVec3| {
-                    vec_blocks(
-                        retarget
-                            .gather(c)
-                            .map(|c| f(c).as_vec3())
-                            .collect::<Vec<_>>()
-                            .into_iter(),
-                    )
+                    blocks_of(retarget.gather(c).map(|c| f(c).as_vec3()).collect())
                 };
                 let (a, b, c) = (coefficient(|c| c.a), coefficient(|c| c.b), coefficient(|c| c.c));
                 Blocks::Smooth(
-                    (0..from_blocks.len())
-                        .map(|i| SmoothBlock {
-                            from: from_blocks[i],
-                            cubic: [a[i], b[i], c[i]],
+                    from.into_iter()
+                        .zip(a.into_iter().zip(b).zip(c))
+                        .map(|(from, ((a, b), c))| SmoothBlock {
+                            from,
+                            cubic: [a, b, c],
                         })
                         .collect(),
                 )
@@ -267,8 +240,7 @@ impl Keys {
     /// is exactly B's rotations (D4, D7). Allocates nothing.
     ///
     /// [`LANES`] joints at a time, compiled for AVX2 where the processor
-    /// has it ([`lanes::dispatch`](super::lanes::dispatch)): the same bits
-    /// on every target.
+    /// has it (`lanes::dispatched!`): the same bits on every target.
     pub fn sample(&self, t: f32, out: &mut [Quat]) -> Result<Vec3, JobError> {
         JobError::check("locals", self.to.len(), out.len())?;
         // The shared clamp, in f64: f32 → f64 → f32 is exact. The start is
