@@ -192,12 +192,9 @@ pub(super) enum Passes {
 }
 
 impl Passes {
-    fn main(self) -> bool {
-        self != Passes::Shadow
-    }
-
-    fn shadow(self) -> bool {
-        self != Passes::Main
+    /// Whether the shadow pass (`shadow`) or the main pass draws it.
+    fn draws(self, shadow: bool) -> bool {
+        self != if shadow { Passes::Main } else { Passes::Shadow }
     }
 }
 
@@ -273,10 +270,10 @@ impl DrawPlan {
             };
             // Within a body's run the slots go Main, Both, Shadow: the
             // main pass's are a prefix, the shadow pass's a suffix.
-            if passes.main() {
+            if passes.draws(false) {
                 main.end = slot + 1;
             }
-            if passes.shadow() {
+            if passes.draws(true) {
                 if shadow.start == shadow.end {
                     shadow.start = slot;
                 }
@@ -300,7 +297,7 @@ impl DrawPlan {
             }
         }
         for (b, slot, passes, vertices) in &self.cpu {
-            if (shadow && passes.shadow()) || (!shadow && passes.main()) {
+            if passes.draws(shadow) {
                 draw_body(pass, &bodies[*b], vertices, *slot..*slot + 1);
                 calls += 1;
             }

@@ -39,9 +39,14 @@ impl Renderer {
             &Planes::of(light_view_proj),
         );
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
-        stats.upload_bytes +=
-            self.scene
-                .upload(&self.device, &self.queue, frame, view_proj, &order, max_joints);
+        stats.upload_bytes += self.scene.upload(
+            &self.device,
+            &self.queue,
+            frame,
+            (view_proj, light_view_proj),
+            &order,
+            max_joints,
+        );
         let plan = DrawPlan::new(&self.device, &self.bodies, frame, &order);
         stats.upload_bytes += self.overlay.upload(&self.device, &self.queue, frame.skeletons);
         self.text.queue(

@@ -9,7 +9,6 @@ use super::MAX_PARTS;
 use super::buffers::{self, GrowBuffer};
 use super::characters::Passes;
 use super::frame::{DrawCharacter, Flash, FrameDesc, Look};
-use super::shadow;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -35,12 +34,11 @@ struct Instance {
 type Matrix = [[f32; 4]; 4];
 
 impl Globals {
-    fn new(frame: &FrameDesc<'_>, view_proj: Mat4) -> Globals {
+    fn new(frame: &FrameDesc<'_>, view_proj: Mat4, light_view_proj: Mat4) -> Globals {
         let light = frame.light_dir.normalize();
-        let (focus, half) = frame.shadow_focus;
         Globals {
             view_proj: view_proj.to_cols_array_2d(),
-            light_view_proj: shadow::light_view_proj(light, focus, half).to_cols_array_2d(),
+            light_view_proj: light_view_proj.to_cols_array_2d(),
             light_dir: Vec4::from((light, 0.32)).to_array(),
             eye: Vec4::from((frame.camera.eye, 1.0)).to_array(),
             marker: frame.marker.map_or([0.0; 4], |m| Vec4::from((m, 1.0)).to_array()),
@@ -162,7 +160,8 @@ impl Scene {
         }
     }
 
-    /// Uploads the globals, and the palettes and instance records of
+    /// Uploads the globals (with the camera's and the light's view-projections,
+    /// computed once by the caller), and the palettes and instance records of
     /// `frame`'s characters in `order` (each instance slot its place in
     /// `order`). CPU-skinned characters share an identity palette of
     /// `max_joints` matrices. Returns the bytes uploaded.
@@ -171,11 +170,11 @@ impl Scene {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         frame: &FrameDesc<'_>,
-        view_proj: Mat4,
+        (view_proj, light_view_proj): (Mat4, Mat4),
         order: &[(usize, Passes)],
         max_joints: usize,
     ) -> usize {
-        let globals = Globals::new(frame, view_proj);
+        let globals = Globals::new(frame, view_proj, light_view_proj);
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
 
         self.palette_scratch.clear();
