@@ -12,6 +12,7 @@
 //! `placed.rs`; blows and bouts are `combat.rs`, the fence and pillars
 //! `arena.rs`.
 
+mod apart;
 pub mod arena;
 pub mod combat;
 pub mod feet;
@@ -205,6 +206,8 @@ pub struct World {
     pub bouts: Vec<combat::Bout>,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
+    /// The separation pass's scratch (no state: rebuilt every tick).
+    apart: apart::Apart,
 }
 
 /// Errors building the world from content that lacks what the arena needs,

@@ -166,6 +166,7 @@ impl World {
             smooth: true,
             plant: true,
             speeds,
+            apart: Default::default(),
         })
     }
 }

@@ -2,6 +2,7 @@
 
 use glam::DVec3;
 
+use super::apart::Disc;
 use super::motion::{advance, arrived_base, arrived_upper, compose, interrupt};
 use super::{ARMOURS, Character, NEAR, TICK_HZ, WEAPONS, World};
 use crate::content::Content;
@@ -129,24 +130,20 @@ impl World {
         self.characters[i].since_hit = 0;
     }
 
-    /// Keeps characters from walking through each other and, in a fenced
-    /// world, out of the pillars and inside the fence
-    /// ([`super::arena::confine`]).
+    /// Keeps characters from walking through each other
+    /// ([`super::apart`]) and, in a fenced world, out of the pillars and
+    /// inside the fence ([`super::arena::confine`]).
     fn separate(&mut self, content: &Content) {
-        let n = self.characters.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let (a, b) = (&self.characters[i], &self.characters[j]);
-                let min = 0.45
-                    * (content.bodies[a.body].retarget.root_scale
-                        + content.bodies[b.body].retarget.root_scale);
-                let d = super::locomotion::flat(b.position - a.position);
-                let len = d.length();
-                if len < min && len > 1e-9 {
-                    let push = d / len * ((min - len) * 0.5);
-                    self.characters[i].position -= push;
-                    self.characters[j].position += push;
-                }
+        let apart = &mut self.apart;
+        apart.discs.clear();
+        apart.discs.extend(self.characters.iter().map(|c| Disc {
+            at: c.position,
+            scale: content.bodies[c.body].retarget.root_scale,
+        }));
+        apart.push();
+        for (c, push) in self.characters.iter_mut().zip(&apart.pushes) {
+            if let Some(p) = push {
+                c.position += *p;
             }
         }
         if self.fenced {

@@ -1,0 +1,198 @@
+//! Keeping characters apart: every pair standing closer over the ground
+//! than `0.45 · (sₐ + s_b)` (their bodies' root scales) is pushed apart
+//! along the line between them, each by half the overlap.
+//!
+//! The pushes are found from where everyone stands at the start of the
+//! pass and applied together (a Jacobi pass), so that no character's push
+//! depends on the order of the others'. Only pairs that can overlap are
+//! looked at: the discs are sorted into square cells twice the largest
+//! overlap distance wide, and each disc meets the discs of the nine cells
+//! around its own. A disc's pushes are summed in the order of the pairs
+//! `(i, j)`, `i < j`, taken lexicographically, as a loop over every pair
+//! would: the grid changes the cost, never a bit ([`Apart::push`]'s test
+//! holds it to that loop). Nothing is allocated once the scratch has grown
+//! to the crowd.
+
+use glam::DVec3;
+
+/// A character for the pass: where it stands and its body's root scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Disc {
+    /// Position (only x and z are read).
+    pub(super) at: DVec3,
+    /// Root scale of its body.
+    pub(super) scale: f64,
+}
+
+/// The pass's scratch and its result, kept between ticks.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Apart {
+    /// The discs, filled by the caller before [`Apart::push`].
+    pub(super) discs: Vec<Disc>,
+    /// Each disc's push, after [`Apart::push`]; `None` for a disc no pair
+    /// pushed.
+    pub(super) pushes: Vec<Option<DVec3>>,
+    /// (cell x, cell z, disc), sorted.
+    cells: Vec<(i64, i64, u32)>,
+    /// The discs after the current one that share its neighbourhood.
+    near: Vec<u32>,
+}
+
+impl Apart {
+    /// Computes every disc's push into [`Apart::pushes`].
+    pub(super) fn push(&mut self) {
+        let discs = &self.discs;
+        self.pushes.clear();
+        self.pushes.resize(discs.len(), None);
+        let largest = discs.iter().map(|d| d.scale).fold(0.0, f64::max);
+        // Twice the largest overlap distance: two discs that overlap are in
+        // the same or neighbouring cells however their coordinates round.
+        // An infinite width puts everyone in one cell; a zero one (no
+        // positive scale) leaves nothing to push.
+        let width = 2.0 * (0.45 * (largest + largest));
+        let cell = |v: f64| {
+            let k = (v / width).floor();
+            // NaN and out-of-range coordinates saturate; a NaN disc never
+            // overlaps anything, wherever it is filed.
+            k as i64
+        };
+        self.cells.clear();
+        self.cells.extend(
+            discs
+                .iter()
+                .enumerate()
+                .map(|(i, d)| (cell(d.at.x), cell(d.at.z), i as u32)),
+        );
+        self.cells.sort_unstable();
+        for (i, a) in discs.iter().enumerate() {
+            let (cx, cz) = (cell(a.at.x), cell(a.at.z));
+            self.near.clear();
+            for dx in -1..=1 {
+                for dz in -1..=1 {
+                    let (Some(x), Some(z)) = (cx.checked_add(dx), cz.checked_add(dz)) else {
+                        continue;
+                    };
+                    let start = self.cells.partition_point(|e| (e.0, e.1) < (x, z));
+                    let run = self.cells[start..].iter().take_while(|e| (e.0, e.1) == (x, z));
+                    self.near.extend(run.map(|e| e.2).filter(|&j| j as usize > i));
+                }
+            }
+            self.near.sort_unstable();
+            for &j in &self.near {
+                let j = j as usize;
+                if let Some(push) = pair_push(a, &discs[j]) {
+                    add(&mut self.pushes[i], -push);
+                    add(&mut self.pushes[j], push);
+                }
+            }
+        }
+    }
+}
+
+/// The push `b` takes from `a` (and `a` its opposite), or `None` when they
+/// do not overlap (or stand on one point, where no direction is defined).
+fn pair_push(a: &Disc, b: &Disc) -> Option<DVec3> {
+    let min = 0.45 * (a.scale + b.scale);
+    let d = DVec3::new(b.at.x - a.at.x, 0.0, b.at.z - a.at.z);
+    let len = d.length();
+    (len < min && len > 1e-9).then(|| d / len * ((min - len) * 0.5))
+}
+
+fn add(sum: &mut Option<DVec3>, push: DVec3) {
+    *sum = Some(sum.map_or(push, |s| s + push));
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// Every pair in order, the loop the grid stands in for.
+    fn every_pair(discs: &[Disc]) -> Vec<Option<DVec3>> {
+        let mut pushes = vec![None; discs.len()];
+        for i in 0..discs.len() {
+            for j in i + 1..discs.len() {
+                if let Some(push) = pair_push(&discs[i], &discs[j]) {
+                    add(&mut pushes[i], -push);
+                    add(&mut pushes[j], push);
+                }
+            }
+        }
+        pushes
+    }
+
+    #[test]
+    fn the_grid_gives_the_bits_of_every_pair() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut apart = Apart::default();
+        for round in 0..40 {
+            let n = rng.next_u32() as usize % 300;
+            // Crowds from packed (most discs overlap several) to sparse.
+            let spread = 0.5 + f64::from(round) * 0.4;
+            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+            apart.discs = (0..n)
+                .map(|_| Disc {
+                    at: DVec3::new(unit() * spread * 10.0, unit(), unit() * spread * 10.0),
+                    scale: 0.6 + unit().abs(),
+                })
+                .collect();
+            apart.push();
+            assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
+            if n > 10 && spread < 3.0 {
+                assert!(
+                    apart.pushes.iter().any(Option::is_some),
+                    "round {round} pushes someone"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_pair_is_pushed_apart_by_half_the_overlap_each() {
+        let mut apart = Apart {
+            discs: vec![
+                Disc {
+                    at: DVec3::new(0.0, 0.0, 0.0),
+                    scale: 1.0,
+                },
+                Disc {
+                    at: DVec3::new(0.5, 3.0, 0.0),
+                    scale: 1.0,
+                },
+                // Standing exactly on the first: no direction, no push.
+                Disc {
+                    at: DVec3::new(0.0, 0.0, 0.0),
+                    scale: 1.0,
+                },
+                // Far off, and one with a NaN position.
+                Disc {
+                    at: DVec3::new(50.0, 0.0, 0.0),
+                    scale: 1.0,
+                },
+                Disc {
+                    at: DVec3::NAN,
+                    scale: 1.0,
+                },
+            ],
+            ..Apart::default()
+        };
+        apart.push();
+        // Overlap 0.9 − 0.5 = 0.4 between the second and each of the first
+        // and third, which stand on one point: 0.2 for each of those, 0.4
+        // for the second.
+        let p = apart.pushes.clone();
+        assert!(
+            (p[1].unwrap() - DVec3::new(0.4, 0.0, 0.0)).length() < 1e-12,
+            "{p:?}"
+        );
+        assert!(
+            (p[0].unwrap() + DVec3::new(0.2, 0.0, 0.0)).length() < 1e-12,
+            "{p:?}"
+        );
+        assert_eq!(p[2], p[0]);
+        assert_eq!(p[3], None);
+        assert_eq!(p[4], None);
+    }
+}
