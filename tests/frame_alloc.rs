@@ -1,28 +1,20 @@
-//! The game's per-frame path without a GPU, under a counting allocator: the
-//! autopilot plays the arena (seed 1) for 600 ticks of warm-up, then 2,400
-//! more, each tick stepping the simulation ([`World::step`]), copying the
-//! snapshot ([`Snapshot::capture`]) and posing every character between the
-//! last two snapshots ([`Presenter::update`], without the overlay's labels).
+//! The game's per-frame path without a GPU, under a counting allocator.
 //!
-//! What it proves, and what it does not:
-//! - the presenter allocates nothing, on any frame;
-//! - the tick allocates nothing where no character begins a motion (a tick
-//!   on which every track steps on within the transition it had), and such
-//!   ticks are a good share of the run. A tick on which some track begins a
-//!   motion does allocate today: the pose names cloned into the new
-//!   [`sim::world::Motion`] (`sim/src/world/motion.rs`: `start`,
-//!   `arrived_base`, `arrived_upper`, `start_upper`, `interrupt`), the
-//!   table's lookup by an owned pair (`IndexTable::index`,
-//!   `sim/src/table.rs`), a transition of its own boxed with its rotations
-//!   and velocities (`own`, `velocity_of`; the engine's
-//!   `Transition::from_current`, `Transition::hermite`, `Velocity::zero`
-//!   and its clone), the upper layer's fade copying the rotations
-//!   (`start_upper`), and the list of strikes in `World::step`
-//!   (`sim/src/world/tick.rs`). Those ticks are not counted here;
-//! - the snapshot is not counted either: it allocates every tick, the
-//!   overlay's label (`format!` in `Snapshot::capture`) and the list of
-//!   worn parts (`Character::wears`); and with the overlay's labels on,
-//!   the presenter clones each label.
+//! - The arena (seed 1, the autopilot playing): 600 ticks of warm-up, then
+//!   2,400 more, each stepping the simulation ([`World::step`]), copying the
+//!   snapshot ([`Snapshot::capture`]) and posing every character between
+//!   the last two snapshots ([`Presenter::update`], without the overlay's
+//!   labels). Neither the tick nor the presenter allocates, on any tick.
+//! - A crowd of 1,000 characters on one thread: no tick allocates, nor a
+//!   hit (an interruption from the current rotations and velocity, D7 +
+//!   D9), while hundreds of motions begin: decisions through the index
+//!   table, transitions of their own, the upper layer starting and fading.
+//!
+//! Not counted: the snapshot, which allocates every tick (the overlay's
+//! label, `format!` in `Snapshot::capture`, and the list of worn parts,
+//! `Character::wears`); and with the overlay's labels on, the presenter
+//! clones each label. A world on more than one thread starts its helper
+//! threads every tick, which allocates ([`World::threads`]).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -33,6 +25,7 @@ use game::app::{Loaded, Presenter, Snapshot};
 use glam::{Affine3A, Vec3};
 use sim::World;
 use sim::autopilot::Autopilot;
+use sim::world::Motion;
 
 struct Counting;
 
@@ -77,46 +70,35 @@ fn allocations(f: impl FnOnce()) -> usize {
 const WARM_UP: u32 = 600;
 const TICKS: u32 = 2_400;
 
-/// Each track's transition (from, to) and step, and whether the upper layer
-/// plays and fades: equal from one tick to the next but for the steps, no
-/// track began a motion.
-type Tracks = Vec<(String, String, u32, Option<(String, String, u32)>, bool)>;
+/// The motions begun from one tick to the next: tracks whose transition
+/// (from, to, curve) changed or started again, and upper layers starting.
+fn begun(before: &[(Motion, Option<Motion>)], world: &World) -> usize {
+    let again =
+        |a: &Motion, b: &Motion| b.step < a.step || (&a.from, &a.to, &a.curve) != (&b.from, &b.to, &b.curve);
+    before
+        .iter()
+        .zip(&world.characters)
+        .map(|((base, upper), c)| {
+            usize::from(again(base, &c.base.motion))
+                + match (upper, &c.upper) {
+                    (Some(a), Some(b)) => usize::from(again(a, &b.motion)),
+                    (None, Some(_)) => 1,
+                    _ => 0,
+                }
+        })
+        .sum()
+}
 
-fn tracks(world: &World) -> Tracks {
+fn motions(world: &World) -> Vec<(Motion, Option<Motion>)> {
     world
         .characters
         .iter()
-        .map(|c| {
-            let m = &c.base.motion;
-            let upper = c.upper.as_ref().map(|u| &u.motion);
-            (
-                m.from.clone(),
-                m.to.clone(),
-                m.step,
-                upper.map(|u| (u.from.clone(), u.to.clone(), u.step)),
-                c.fade.is_some(),
-            )
-        })
+        .map(|c| (c.base.motion.clone(), c.upper.as_ref().map(|u| u.motion.clone())))
         .collect()
 }
 
-/// Whether every track of `after` steps on (by one, or stays at its end)
-/// within the transition it had in `before`.
-fn steady(before: &Tracks, after: &Tracks) -> bool {
-    let on = |a: u32, b: u32| b == a || b == a + 1;
-    before.iter().zip(after).all(|(a, b)| {
-        (&a.0, &a.1, a.4) == (&b.0, &b.1, b.4)
-            && on(a.2, b.2)
-            && match (&a.3, &b.3) {
-                (None, None) => true,
-                (Some(u), Some(v)) => (&u.0, &u.1) == (&v.0, &v.1) && on(u.2, v.2),
-                _ => false,
-            }
-    })
-}
-
 #[test]
-fn the_presenter_and_the_steady_ticks_allocate_nothing() {
+fn the_presenter_and_the_ticks_allocate_nothing() {
     let loaded = Loaded::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap();
     let content = &loaded.content;
     let mut world = loaded.world(1).unwrap();
@@ -129,19 +111,17 @@ fn the_presenter_and_the_steady_ticks_allocate_nothing() {
         target: Vec3::ZERO,
         fov_y: 1.0,
     };
-    let (mut steady_ticks, mut presented) = (0, 0);
+    let (mut begun_motions, mut presented) = (0, 0);
     let mut last_palette: Vec<Affine3A> = Vec::new();
     let mut palettes_moved = 0;
     for tick in 0..WARM_UP + TICKS {
         let counted = tick >= WARM_UP;
         let input = pilot.input(&world);
         std::mem::swap(&mut prev, &mut cur);
-        let before = tracks(&world);
+        let before = motions(&world);
         let stepped = allocations(|| world.step(content, input));
-        if counted && steady(&before, &tracks(&world)) {
-            steady_ticks += 1;
-            assert_eq!(stepped, 0, "tick {tick}: a steady tick allocated");
-        }
+        assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
+        begun_motions += begun(&before, &world);
         cur.capture(&world, content);
         // A frame between the two ticks, as the window draws one.
         let alpha = (tick % 7) as f32 / 7.0;
@@ -157,14 +137,37 @@ fn the_presenter_and_the_steady_ticks_allocate_nothing() {
         palettes_moved += u32::from(counted && palette != last_palette.as_slice());
         last_palette = palette.to_vec();
     }
-    println!("{steady_ticks} steady ticks of {TICKS}, {presented} frames, palette moved on {palettes_moved}");
+    println!("{begun_motions} motions begun, {presented} frames, palette moved on {palettes_moved}");
     assert_eq!(presented, TICKS);
-    assert!(
-        steady_ticks >= TICKS / 3,
-        "only {steady_ticks} of {TICKS} ticks were steady: the check covers too little"
-    );
+    assert!(begun_motions >= 200, "only {begun_motions} motions began");
     assert!(
         palettes_moved >= TICKS * 9 / 10,
         "the player's palette moved on {palettes_moved} frames"
+    );
+}
+
+#[test]
+fn a_crowd_of_a_thousand_ticks_without_allocating() {
+    let content = sim::Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap();
+    let mut world = World::crowd(&content, 11, 1_000).unwrap();
+    let mut pilot = Autopilot::default();
+    let (mut begun_motions, mut uppers, mut hits) = (0, 0, 0);
+    for tick in 0..300 {
+        let input = pilot.input(&world);
+        let before = motions(&world);
+        let stepped = allocations(|| world.step(&content, input));
+        assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
+        begun_motions += begun(&before, &world);
+        uppers += world.characters.iter().filter(|c| c.upper.is_some()).count();
+        let i = (tick * 37) % 1_000;
+        let hit = allocations(|| world.hit(i, &content));
+        assert_eq!(hit, 0, "tick {tick}: the hit on {i} allocated");
+        hits += 1;
+    }
+    println!("{begun_motions} motions begun, {uppers} upper layers playing (summed over ticks), {hits} hits");
+    assert!(begun_motions >= 5_000, "only {begun_motions} motions began");
+    assert!(
+        uppers >= 1_000,
+        "the upper layer played on {uppers} character-ticks"
     );
 }

@@ -161,3 +161,32 @@ fn ten_simulated_minutes_keep_every_bone() {
 fn a_simulated_hour_keeps_every_bone_and_no_nan() {
     soak(216_000, 1);
 }
+
+/// The passes that run on several threads (each character reading only
+/// itself) give the same bits at any thread count, in smooth motion and
+/// the paper's form, with hits landing from outside.
+#[test]
+fn a_crowd_keeps_its_bits_on_any_number_of_threads() {
+    let content = content();
+    for smooth in [true, false] {
+        let hashes: Vec<u64> = [1, 2, 3]
+            .into_iter()
+            .map(|threads| {
+                let mut world = World::crowd(&content, 3, 300).unwrap();
+                world.smooth = smooth;
+                world.threads = std::num::NonZeroUsize::new(threads).unwrap();
+                let mut pilot = Autopilot::default();
+                for t in 0..600 {
+                    let input = pilot.input(&world);
+                    world.step(&content, input);
+                    if t % 97 == 5 {
+                        world.hit((t * 7) % 300, &content);
+                    }
+                }
+                world.state_hash()
+            })
+            .collect();
+        assert_eq!(hashes[1], hashes[0], "smooth {smooth}: 2 threads");
+        assert_eq!(hashes[2], hashes[0], "smooth {smooth}: 3 threads");
+    }
+}

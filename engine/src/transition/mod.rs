@@ -27,14 +27,6 @@ pub struct KeyFrame {
     pub divisor: NonZeroU32,
 }
 
-/// The curves of a smooth transition (D9): one per joint and one for the
-/// root offset.
-#[derive(Debug, Clone, PartialEq)]
-struct Smooth {
-    joints: Vec<Cubic>,
-    root: Cubic,
-}
-
 /// A transition A → B of one skeleton: per-joint key frames plus what they
 /// start from, so that any step can be computed from the reference
 /// coordinates (never from the previous frame).
@@ -45,6 +37,12 @@ struct Smooth {
 /// (D4, the paper's: constant angular speed) or *smooth*
 /// ([`Transition::hermite`], D9: a cubic Hermite curve per joint in the
 /// tangent space of A, with given velocities at both ends).
+///
+/// [`set_from_current`](Self::set_from_current) and
+/// [`set_hermite`](Self::set_hermite) rewrite a transition in place,
+/// reusing its storage: a character's transitions of its own cost no
+/// allocation once its storage has held one of as many joints
+/// ([`with_capacity`](Self::with_capacity)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transition {
     from: Vec<DQuat>,
@@ -53,8 +51,12 @@ pub struct Transition {
     root_from: DVec3,
     root_to: DVec3,
     divisor: NonZeroU32,
-    /// `None` for linear in-betweens, evaluated exactly as D4 always was.
-    smooth: Option<Smooth>,
+    /// The smooth form's curves (D9), one per joint; empty for linear
+    /// in-betweens (its storage kept).
+    cubics: Vec<Cubic>,
+    /// The smooth form's root curve; `None` for linear in-betweens,
+    /// evaluated exactly as D4 always was.
+    root_cubic: Option<Cubic>,
 }
 
 impl Transition {
@@ -66,6 +68,23 @@ impl Transition {
     #[must_use]
     pub fn between(from: &Pose, to: &Pose, divisor: NonZeroU32) -> Transition {
         Transition::from_current(&from.locals, from.root_offset, to, divisor)
+    }
+
+    /// A transition of no joints and one step, with storage for `joints`:
+    /// what [`set_from_current`](Self::set_from_current) and
+    /// [`set_hermite`](Self::set_hermite) then fill without allocating.
+    #[must_use]
+    pub fn with_capacity(joints: usize) -> Transition {
+        Transition {
+            from: Vec::with_capacity(joints),
+            to: Vec::with_capacity(joints),
+            keyframes: Vec::with_capacity(joints),
+            root_from: DVec3::ZERO,
+            root_to: DVec3::ZERO,
+            divisor: NonZeroU32::MIN,
+            cubics: Vec::with_capacity(joints),
+            root_cubic: None,
+        }
     }
 
     /// The transition from a character's current local rotations and root
@@ -81,28 +100,43 @@ impl Transition {
         to: &Pose,
         divisor: NonZeroU32,
     ) -> Transition {
+        let mut tr = Transition::with_capacity(current.len());
+        tr.set_from_current(current, current_root, to, divisor);
+        tr
+    }
+
+    /// Makes this transition [`from_current`](Self::from_current)'s, in
+    /// place.
+    ///
+    /// # Panics
+    /// If `current.len()` differs from `to.locals.len()`.
+    pub fn set_from_current(
+        &mut self,
+        current: &[DQuat],
+        current_root: DVec3,
+        to: &Pose,
+        divisor: NonZeroU32,
+    ) {
         assert_eq!(current.len(), to.locals.len(), "poses of different skeletons");
-        let keyframes = current
-            .iter()
-            .zip(&to.locals)
-            .map(|(a, b)| {
+        self.keyframes.clear();
+        self.keyframes
+            .extend(current.iter().zip(&to.locals).map(|(a, b)| {
                 let delta = AxisAngle::from_quat(a.conjugate() * *b);
                 KeyFrame {
                     axis: delta.axis,
                     angle: delta.angle,
                     divisor,
                 }
-            })
-            .collect();
-        Transition {
-            from: current.to_vec(),
-            to: to.locals.clone(),
-            keyframes,
-            root_from: current_root,
-            root_to: to.root_offset,
-            divisor,
-            smooth: None,
-        }
+            }));
+        self.from.clear();
+        self.from.extend_from_slice(current);
+        self.to.clear();
+        self.to.extend_from_slice(&to.locals);
+        self.root_from = current_root;
+        self.root_to = to.root_offset;
+        self.divisor = divisor;
+        self.cubics.clear();
+        self.root_cubic = None;
     }
 
     /// A smooth transition (D9) from local rotations `from` and root offset
@@ -133,23 +167,44 @@ impl Transition {
         end: &Velocity,
         divisor: NonZeroU32,
     ) -> Transition {
-        let mut tr = Transition::from_current(from, from_root, to, divisor);
+        let mut tr = Transition::with_capacity(from.len());
+        tr.set_hermite(from, from_root, start, to, end, divisor);
+        tr
+    }
+
+    /// Makes this transition [`hermite`](Self::hermite)'s, in place.
+    ///
+    /// # Panics
+    /// As [`hermite`](Self::hermite).
+    pub fn set_hermite(
+        &mut self,
+        from: &[DQuat],
+        from_root: DVec3,
+        start: &Velocity,
+        to: &Pose,
+        end: &Velocity,
+        divisor: NonZeroU32,
+    ) {
+        self.set_from_current(from, from_root, to, divisor);
         assert_eq!(start.angular.len(), from.len(), "one start velocity per joint");
         assert_eq!(end.angular.len(), from.len(), "one end velocity per joint");
         let n = f64::from(divisor.get());
-        let joints = tr
-            .keyframes
-            .iter()
-            .zip(&start.angular)
-            .zip(&end.angular)
-            .map(|((kf, w0), w1)| {
-                let delta = kf.axis * kf.angle;
-                Cubic::hermite(delta, *w0 * n, right_jacobian_inverse(delta, *w1 * n))
-            })
-            .collect();
-        let root = Cubic::hermite(to.root_offset - from_root, start.root * n, end.root * n);
-        tr.smooth = Some(Smooth { joints, root });
-        tr
+        self.cubics
+            .extend(
+                self.keyframes
+                    .iter()
+                    .zip(&start.angular)
+                    .zip(&end.angular)
+                    .map(|((kf, w0), w1)| {
+                        let delta = kf.axis * kf.angle;
+                        Cubic::hermite(delta, *w0 * n, right_jacobian_inverse(delta, *w1 * n))
+                    }),
+            );
+        self.root_cubic = Some(Cubic::hermite(
+            to.root_offset - from_root,
+            start.root * n,
+            end.root * n,
+        ));
     }
 
     /// The same transition for a model of other proportions (D6): joint `j`
@@ -168,10 +223,11 @@ impl Transition {
             root_from: retarget.root_offset(self.root_from),
             root_to: retarget.root_offset(self.root_to),
             divisor: self.divisor,
-            smooth: self.smooth.as_ref().map(|sm| Smooth {
-                joints: retarget.gather(&sm.joints).copied().collect(),
-                root: sm.root.scaled(retarget.root_scale),
-            }),
+            cubics: match self.root_cubic {
+                Some(_) => retarget.gather(&self.cubics).copied().collect(),
+                None => Vec::new(),
+            },
+            root_cubic: self.root_cubic.map(|c| c.scaled(retarget.root_scale)),
         }
     }
 
@@ -179,7 +235,7 @@ impl Transition {
     /// [`between`](Self::between) or [`from_current`](Self::from_current)).
     #[must_use]
     pub fn is_linear(&self) -> bool {
-        self.smooth.is_none()
+        self.root_cubic.is_none()
     }
 
     /// A smooth transition's curves (D9), one per joint, indexed by
@@ -187,14 +243,14 @@ impl Transition {
     /// would be `s · axis · angle`).
     #[must_use]
     pub fn cubics(&self) -> Option<&[Cubic]> {
-        self.smooth.as_ref().map(|sm| sm.joints.as_slice())
+        self.root_cubic.map(|_| self.cubics.as_slice())
     }
 
     /// A smooth transition's root curve: the root offset at `s` is A's plus
     /// this cubic at `s`. `None` for a linear one.
     #[must_use]
     pub fn root_cubic(&self) -> Option<&Cubic> {
-        self.smooth.as_ref().map(|sm| &sm.root)
+        self.root_cubic.as_ref()
     }
 
     /// One key frame per joint, indexed by [`JointId`](crate::JointId).
@@ -219,11 +275,11 @@ impl Transition {
     /// A's plus the root's Hermite curve (D9).
     #[must_use]
     pub fn root_offset_at(&self, t: f64) -> DVec3 {
-        match (clamp_fraction(t), &self.smooth) {
+        match (clamp_fraction(t), &self.root_cubic) {
             (Fraction::Start, _) => self.root_from,
             (Fraction::End, _) => self.root_to,
             (Fraction::Between(t), None) => self.root_from.lerp(self.root_to, t),
-            (Fraction::Between(t), Some(sm)) => self.root_from + sm.root.at(t),
+            (Fraction::Between(t), Some(root)) => self.root_from + root.at(t),
         }
     }
 
@@ -245,7 +301,7 @@ impl Transition {
     /// If `locals.len()` is not the joint count.
     pub fn sample(&self, t: f64, locals: &mut [DQuat]) -> DVec3 {
         assert_eq!(locals.len(), self.from.len());
-        match (clamp_fraction(t), &self.smooth) {
+        match (clamp_fraction(t), self.cubics()) {
             (Fraction::Start, _) => locals.copy_from_slice(&self.from),
             (Fraction::End, _) => locals.copy_from_slice(&self.to),
             (Fraction::Between(t), None) => {
@@ -253,8 +309,8 @@ impl Transition {
                     *out = positive_w((*a * DQuat::from_axis_angle(kf.axis, t * kf.angle)).normalize());
                 }
             }
-            (Fraction::Between(t), Some(sm)) => {
-                for ((out, a), h) in locals.iter_mut().zip(&self.from).zip(&sm.joints) {
+            (Fraction::Between(t), Some(cubics)) => {
+                for ((out, a), h) in locals.iter_mut().zip(&self.from).zip(cubics) {
                     *out = positive_w((*a * exp(h.at(t))).normalize());
                 }
             }
@@ -275,18 +331,18 @@ impl Transition {
         assert_eq!(angular_out.len(), self.from.len());
         let s = clamp_fraction(t).value();
         let n = f64::from(self.divisor.get());
-        match &self.smooth {
+        match &self.root_cubic {
             None => {
                 for (out, kf) in angular_out.iter_mut().zip(&self.keyframes) {
                     *out = kf.axis * kf.angle / n;
                 }
                 (self.root_to - self.root_from) / n
             }
-            Some(sm) => {
-                for (out, h) in angular_out.iter_mut().zip(&sm.joints) {
+            Some(root) => {
+                for (out, h) in angular_out.iter_mut().zip(&self.cubics) {
                     *out = right_jacobian(h.at(s), h.slope(s)) / n;
                 }
-                sm.root.slope(s) / n
+                root.slope(s) / n
             }
         }
     }

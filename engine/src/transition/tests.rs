@@ -370,3 +370,29 @@ fn retargeting_carries_the_tangents() {
     );
     assert_eq!(linear.retarget(&map), want);
 }
+
+/// Rewriting a transition in place gives what building one gives, the
+/// smooth form's curves gone when it is made linear again, and keeps its
+/// storage.
+#[test]
+fn a_transition_rewritten_in_place_is_the_one_built() {
+    let (_, a, b) = folding_arm();
+    let v = velocity([DVec3::new(0.1, -0.2, 0.05); 3], DVec3::new(0.0, 0.01, 0.0));
+    let mut tr = Transition::with_capacity(3);
+    assert_eq!(tr.keyframes().len(), 0);
+    tr.set_hermite(&a.locals, a.root_offset, &v, &b, &v, n(7));
+    assert_eq!(
+        tr,
+        Transition::hermite(&a.locals, a.root_offset, &v, &b, &v, n(7))
+    );
+    let storage = tr.from_locals().as_ptr();
+    tr.set_from_current(&b.locals, b.root_offset, &a, n(4));
+    assert_eq!(tr, Transition::from_current(&b.locals, b.root_offset, &a, n(4)));
+    assert!(tr.is_linear() && tr.cubics().is_none());
+    tr.set_hermite(&b.locals, b.root_offset, &v, &a, &v, n(5));
+    assert_eq!(
+        tr,
+        Transition::hermite(&b.locals, b.root_offset, &v, &a, &v, n(5))
+    );
+    assert_eq!(tr.from_locals().as_ptr(), storage, "the storage is kept");
+}

@@ -307,7 +307,7 @@ fn state_sequences(
                 })?;
                 divisors.push(table.rows[row].ticks);
             }
-            let list: Vec<&Pose> = s.poses.iter().map(|p| &poses[p]).collect();
+            let list: Vec<&Pose> = s.poses.iter().map(|p| &poses[&**p]).collect();
             let end = |ease: bool| if ease { End::Ease } else { End::Natural };
             Sequence::new(
                 &list,

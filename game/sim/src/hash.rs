@@ -37,7 +37,7 @@ use glam::{DQuat, DVec3};
 
 use crate::fnv::Fnv1a;
 use crate::world::combat::{Blow, Bout};
-use crate::world::{Character, Curve, Motion, Track, World};
+use crate::world::{Character, Curve, Track, World};
 
 /// The field groups of a character, in hash order; replays fingerprint
 /// each at their checkpoints.
@@ -115,10 +115,10 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
             }
         }
         3 => {
-            motion(h, &c.base.motion);
+            motion(h, &c.base);
             h.bytes(&[u8::from(c.upper.is_some())]);
             if let Some(u) = &c.upper {
-                motion(h, &u.motion);
+                motion(h, u);
             }
             h.bytes(&[u8::from(c.fade.is_some())]);
             if let Some(f) = &c.fade {
@@ -195,17 +195,19 @@ fn quats(h: &mut Fnv1a, qs: &[DQuat]) {
     }
 }
 
-fn motion(h: &mut Fnv1a, m: &Motion) {
+fn motion(h: &mut Fnv1a, t: &Track) {
+    let m = &t.motion;
     h.str(&m.from);
     h.str(&m.to);
     let (kind, index) = match &m.curve {
         Curve::Row(r) => (0, *r as u64),
         Curve::Segment(k) => (1, *k as u64),
-        Curve::Own(_) => (2, 0),
+        Curve::Own => (2, 0),
     };
     h.bytes(&[kind]);
     h.u64(index);
-    if let Curve::Own(tr) = &m.curve {
+    if m.curve == Curve::Own {
+        let tr = &t.own;
         // A transition of its own shapes every tick to come: what it starts
         // from, where it goes, and its curves.
         quats(h, tr.from_locals());

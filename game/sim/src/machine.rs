@@ -52,6 +52,8 @@
 //! entering it ends the upper layer, and it takes every joint; one that
 //! walks (a step) leaves the upper layer playing.
 
+use std::sync::Arc;
+
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -241,8 +243,9 @@ pub struct Exit {
 pub struct State {
     /// Its name.
     pub name: String,
-    /// Pose stems, in order.
-    pub poses: Vec<String>,
+    /// Pose stems, in order (shared: a motion names its poses by these
+    /// without copying them).
+    pub poses: Vec<Arc<str>>,
     /// Loops (else plays once).
     pub looping: bool,
     /// Ground speed.
@@ -428,7 +431,7 @@ impl Machine {
             }
             states.push(State {
                 name: s.name.get_ref().clone(),
-                poses: s.poses.iter().map(|p| p.get_ref().clone()).collect(),
+                poses: s.poses.iter().map(|p| Arc::from(p.get_ref().as_str())).collect(),
                 looping: s.looping,
                 gait: s.gait,
                 interp: s.interp,
@@ -559,12 +562,16 @@ impl Machine {
         let mut out = Vec::new();
         for s in &self.states {
             for w in s.poses.windows(2) {
-                out.push((w[0].clone(), w[1].clone(), s.line));
+                out.push((w[0].to_string(), w[1].to_string(), s.line));
             }
             if s.looping && s.poses.len() > 1 {
-                out.push((s.poses[s.poses.len() - 1].clone(), s.poses[0].clone(), s.line));
+                out.push((
+                    s.poses[s.poses.len() - 1].to_string(),
+                    s.poses[0].to_string(),
+                    s.line,
+                ));
             }
-            let leaving: Vec<&String> = if s.looping {
+            let leaving: Vec<&Arc<str>> = if s.looping {
                 s.poses.iter().collect()
             } else {
                 s.poses.last().into_iter().collect()
@@ -575,7 +582,7 @@ impl Machine {
             }
             for &t in &targets {
                 for from in &leaving {
-                    out.push(((*from).clone(), self.states[t].poses[0].clone(), s.line));
+                    out.push((from.to_string(), self.states[t].poses[0].to_string(), s.line));
                 }
             }
         }

@@ -59,7 +59,9 @@ pub struct IndexTable {
     pub rest_line: usize,
     /// Rows in file order; a row's index is its position.
     pub rows: Vec<Row>,
-    by_pair: BTreeMap<(String, String), usize>,
+    /// Row index by from pose, then to pose: looked up by `&str`, no key
+    /// built.
+    by_pair: BTreeMap<String, BTreeMap<String, usize>>,
 }
 
 impl IndexTable {
@@ -82,7 +84,7 @@ impl IndexTable {
             ));
         }
         let mut rows = Vec::with_capacity(file.transition.len());
-        let mut by_pair = BTreeMap::new();
+        let mut by_pair: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
         for r in file.transition {
             for pose in [&r.from, &r.to] {
                 if !pose_exists(pose.get_ref()) {
@@ -96,7 +98,7 @@ impl IndexTable {
             let ticks = NonZeroU32::new(ticks).unwrap_or(NonZeroU32::MIN);
             let line = line_of(text, r.from.span().start);
             let pair = (r.from.into_inner(), r.to.into_inner());
-            if let Some(&first) = by_pair.get(&pair) {
+            if let Some(&first) = by_pair.get(&pair.0).and_then(|to| to.get(&pair.1)) {
                 let first: &Row = &rows[first];
                 return Err(FileError::new(
                     path,
@@ -107,7 +109,10 @@ impl IndexTable {
                     ),
                 ));
             }
-            by_pair.insert(pair.clone(), rows.len());
+            by_pair
+                .entry(pair.0.clone())
+                .or_default()
+                .insert(pair.1.clone(), rows.len());
             rows.push(Row {
                 from: pair.0,
                 to: pair.1,
@@ -149,7 +154,7 @@ impl IndexTable {
     /// The row index of (from, to): the paper's table lookup.
     #[must_use]
     pub fn index(&self, from: &str, to: &str) -> Option<usize> {
-        self.by_pair.get(&(from.to_owned(), to.to_owned())).copied()
+        self.by_pair.get(from)?.get(to).copied()
     }
 
     /// Every pose stem the table names, the rest pose included, sorted.

@@ -39,6 +39,17 @@ pub(super) struct Apart {
 }
 
 impl Apart {
+    /// Scratch for a crowd of `n`: no pass over `n` discs or fewer
+    /// allocates.
+    pub(super) fn with_capacity(n: usize) -> Apart {
+        Apart {
+            discs: Vec::with_capacity(n),
+            pushes: Vec::with_capacity(n),
+            cells: Vec::with_capacity(n),
+            near: Vec::with_capacity(n),
+        }
+    }
+
     /// Computes every disc's push into [`Apart::pushes`].
     pub(super) fn push(&mut self) {
         let discs = &self.discs;

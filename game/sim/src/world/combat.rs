@@ -97,6 +97,7 @@ impl World {
                 content,
                 crate::machine::VICTORY,
                 self.smooth,
+                &mut self.velocities,
             );
         }
     }

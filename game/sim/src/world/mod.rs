@@ -26,6 +26,9 @@ mod tick;
 pub use placed::Placer;
 pub use terrain::ground_height;
 
+use std::num::NonZeroUsize;
+use std::sync::Arc;
+
 use engine::Transition;
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
@@ -53,19 +56,19 @@ pub enum Curve {
     /// Segment `k` of the current state's smooth sequence (D9), from its
     /// pose `k` to the next.
     Segment(usize),
-    /// A transition of its own: from the rotations (and, for smooth
-    /// motion, the velocities) the character had when it began, to the
-    /// pose `to` (D7, D9).
-    Own(Box<Transition>),
+    /// A transition of its own, the track's [`Track::own`]: from the
+    /// rotations (and, for smooth motion, the velocities) the character
+    /// had when it began, to the pose `to` (D7, D9).
+    Own,
 }
 
 /// What the current transition is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     /// The pose it started from (or the pose being left when interrupted).
-    pub from: String,
+    pub from: Arc<str>,
     /// The pose it goes to.
-    pub to: String,
+    pub to: Arc<str>,
     /// Its curve.
     pub curve: Curve,
     /// Steps taken, 0..=divisor.
@@ -94,6 +97,20 @@ pub struct Track {
     pub root_offset: DVec3,
     /// Ticks in the current state (saturating).
     pub ticks: u32,
+    /// The track's transition of its own while its curve is
+    /// [`Curve::Own`]; else what was last there, its storage kept so that
+    /// the next costs no allocation.
+    pub own: Transition,
+}
+
+/// What a character keeps of its upper layer and of its fade while they do
+/// not play, so that starting them again allocates nothing: the track (its
+/// rotations and its own transition) and the fade's rotations. Not state:
+/// never hashed, never read but for its storage.
+#[derive(Debug, Clone, Default)]
+struct Spare {
+    track: Option<Track>,
+    fade: Vec<DQuat>,
 }
 
 /// The upper layer blending back into the body's motion after its action
@@ -161,6 +178,8 @@ pub struct Character {
     pub knock: DVec3,
     /// The last blow it took.
     pub struck: Option<combat::Struck>,
+    /// Storage of the layers that do not play.
+    spare: Spare,
 }
 
 impl Character {
@@ -206,8 +225,18 @@ pub struct World {
     pub bouts: Vec<combat::Bout>,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
+    /// Threads for the passes in which each character reads only itself
+    /// and the content (stepping its layers, planting its feet): any count
+    /// gives the same bits. Not state: neither hashed nor recorded. The
+    /// helper threads are started every tick, which allocates; one thread
+    /// allocates nothing.
+    pub threads: NonZeroUsize,
     /// The separation pass's scratch (no state: rebuilt every tick).
     apart: apart::Apart,
+    /// The decisions' velocities (scratch).
+    velocities: motion::Velocities,
+    /// The effects of this tick's arrivals (scratch).
+    strikes: Vec<(usize, crate::machine::Effect)>,
 }
 
 /// Errors building the world from content that lacks what the arena needs,

@@ -4,6 +4,7 @@
 //! smooth form (D9) that carries the velocity across every pose.
 
 use std::num::NonZeroU32;
+use std::sync::Arc;
 
 use engine::rotation::{AxisAngle, right_jacobian, right_jacobian_inverse};
 use engine::transition::{Velocity, step_fraction};
@@ -13,6 +14,27 @@ use rand::RngExt;
 
 use super::tick::Context;
 use super::{Character, Curve, FADE_TICKS, Fade, Motion, Track};
+
+/// The velocities a decision reads (D9), kept between ticks so that none
+/// allocates: the motion's now, the upper layer's (for composing), and
+/// the one wanted at the pose reached.
+#[derive(Debug, Clone)]
+pub(super) struct Velocities {
+    now: Velocity,
+    upper: Velocity,
+    end: Velocity,
+}
+
+impl Velocities {
+    /// Scratch for skeletons of `joints` joints.
+    pub(super) fn new(joints: usize) -> Velocities {
+        Velocities {
+            now: Velocity::zero(joints),
+            upper: Velocity::zero(joints),
+            end: Velocity::zero(joints),
+        }
+    }
+}
 use crate::content::Content;
 use crate::input::bits;
 use crate::machine::{self, Condition, Effect, Gait, Interp, Layer};
@@ -54,7 +76,7 @@ pub(super) fn compose(c: &mut Character, content: &Content) {
             }
         }
         if f.step >= FADE_TICKS {
-            c.fade = None;
+            end_fade(c);
         }
     }
 }
@@ -67,7 +89,7 @@ fn curve_of<'a>(track: &'a Track, content: &'a Content, kind: usize) -> &'a Tran
             .as_ref()
             .expect("segments belong to smooth states")
             .transitions()[*k],
-        Curve::Own(tr) => tr,
+        Curve::Own => &track.own,
     }
 }
 
@@ -75,25 +97,26 @@ fn divisor(d: u32) -> NonZeroU32 {
     NonZeroU32::new(d).unwrap_or(NonZeroU32::MIN)
 }
 
-/// The velocity a track moves with now (per tick, body-frame angular).
-fn velocity_of(track: &Track, content: &Content, kind: usize) -> Velocity {
+/// The velocity a track moves with now (per tick, body-frame angular),
+/// into `out`.
+fn velocity_of(track: &Track, content: &Content, kind: usize, out: &mut Velocity) {
     let tr = curve_of(track, content, kind);
-    let mut angular = vec![DVec3::ZERO; track.locals.len()];
+    out.angular.resize(track.locals.len(), DVec3::ZERO);
     let t = step_fraction(track.motion.step, divisor(track.motion.divisor));
-    let root = tr.velocity(t, &mut angular);
-    Velocity { angular, root }
+    out.root = tr.velocity(t, &mut out.angular);
 }
 
-/// The velocity of the composed character: the body's, with the upper
-/// layer's on its subtree, or there the blend's own while it fades.
-fn composed_velocity(c: &Character, content: &Content) -> Velocity {
-    let mut v = velocity_of(&c.base, content, c.kind);
+/// The velocity of the composed character, into `out`: the body's, with
+/// the upper layer's (found in `upper`) on its subtree, or there the
+/// blend's own while it fades.
+fn composed_velocity(c: &Character, content: &Content, out: &mut Velocity, upper: &mut Velocity) {
+    velocity_of(&c.base, content, c.kind, out);
     let mask = &content.uppers[c.kind];
     if let Some(u) = &c.upper {
-        let up = velocity_of(u, content, c.kind);
-        for (j, w) in v.angular.iter_mut().enumerate() {
+        velocity_of(u, content, c.kind, upper);
+        for (j, w) in out.angular.iter_mut().enumerate() {
             if mask[j] {
-                *w = up.angular[j];
+                *w = upper.angular[j];
             }
         }
     } else if let Some(f) = &c.fade {
@@ -103,7 +126,7 @@ fn composed_velocity(c: &Character, content: &Content) -> Velocity {
         let x = f64::from(f.step) / f64::from(FADE_TICKS);
         let w = x * x * (3.0 - 2.0 * x);
         let dw = 6.0 * x * (1.0 - x) / f64::from(FADE_TICKS);
-        for (j, o) in v.angular.iter_mut().enumerate() {
+        for (j, o) in out.angular.iter_mut().enumerate() {
             if mask[j] {
                 let d = AxisAngle::from_quat(f.from[j].conjugate() * c.base.locals[j]);
                 let delta = d.axis * d.angle;
@@ -112,31 +135,31 @@ fn composed_velocity(c: &Character, content: &Content) -> Velocity {
             }
         }
     }
-    v
 }
 
-/// The velocity a state wants at its pose `k` (D9): its sequence's there;
-/// for a linear state, its first segment's constant speed (so that the
-/// way in joins it without a kink); at rest for a state of one pose.
-fn key_velocity(content: &Content, kind: usize, state: usize, k: usize, joints: usize) -> Velocity {
+/// The velocity a state wants at its pose `k` (D9), into `out`: its
+/// sequence's there; for a linear state, its first segment's constant
+/// speed (so that the way in joins it without a kink); at rest for a
+/// state of one pose.
+fn key_velocity(content: &Content, kind: usize, state: usize, k: usize, joints: usize, out: &mut Velocity) {
     if let Some(seq) = &content.sequences[kind][state] {
-        return seq.velocities()[k].clone();
+        let v = &seq.velocities()[k];
+        out.angular.clone_from(&v.angular);
+        out.root = v.root;
+        return;
     }
+    out.angular.clear();
+    out.angular.resize(joints, DVec3::ZERO);
+    out.root = DVec3::ZERO;
     let s = &content.machines[kind].states[state];
-    let rest = Velocity::zero(joints);
     let next = match s.poses.len() {
-        1 => return rest,
+        1 => return,
         n if k + 1 < n => k + 1,
         _ if s.looping => 0,
-        _ => return rest,
+        _ => return,
     };
-    match content.table.index(&s.poses[k], &s.poses[next]) {
-        Some(row) => {
-            let mut angular = vec![DVec3::ZERO; joints];
-            let root = content.transitions[row].velocity(0.0, &mut angular);
-            Velocity { angular, root }
-        }
-        None => rest,
+    if let Some(row) = content.table.index(&s.poses[k], &s.poses[next]) {
+        out.root = content.transitions[row].velocity(0.0, &mut out.angular);
     }
 }
 
@@ -149,22 +172,24 @@ fn key_velocity(content: &Content, kind: usize, state: usize, k: usize, joints: 
 /// layer took over or let go it stands elsewhere). Otherwise a transition
 /// of its own starts from where the track is: with its velocity in smooth
 /// motion (D7 + D9), the paper's from the current rotations (D7) else.
+/// `velocity` is given in smooth motion only; `end` is scratch.
 fn start(
     track: &mut Track,
     content: &Content,
     kind: usize,
-    from: &str,
+    from: Arc<str>,
     smooth: bool,
     velocity: Option<&Velocity>,
+    end: &mut Velocity,
 ) {
     let state = &content.machines[kind].states[track.state];
     let n = state.poses.len();
     let to = state.poses[track.seq].clone();
     let (curve, steps) = if from == to {
         // Already there (a state starting on the pose just reached).
-        (own(track, content, kind, &to, 1, smooth, velocity), 1)
+        (own(track, content, kind, &to, 1, velocity, end), 1)
     } else {
-        let row = content.table.index(from, &to);
+        let row = content.table.index(&from, &to);
         let steps = row.map_or(12, |r| content.table.rows[r].ticks.get());
         let within = (track.seq > 0 || state.looping) && from == state.poses[(track.seq + n - 1) % n];
         let on = |pose: &str| {
@@ -176,21 +201,21 @@ fn start(
                 && within
                 && state.interp == Interp::Smooth
                 && content.sequences[kind][track.state].is_some()
-                && on(from) =>
+                && on(&from) =>
             {
                 // Inside a smooth state: its sequence's segment from the
                 // pose before, which is exactly where the track stands.
                 Curve::Segment((track.seq + n - 1) % n)
             }
-            Some(r) if (!smooth || within) && on(from) => Curve::Row(r),
+            Some(r) if (!smooth || within) && on(&from) => Curve::Row(r),
             // `ossos check` refuses machines that ask for pairs the table
             // lacks; content that got past it blends from where it is.
-            _ => own(track, content, kind, &to, steps, smooth, velocity),
+            _ => own(track, content, kind, &to, steps, velocity, end),
         };
         (curve, steps)
     };
     track.motion = Motion {
-        from: from.to_owned(),
+        from,
         to,
         curve,
         step: 0,
@@ -199,27 +224,33 @@ fn start(
     };
 }
 
-/// A transition of the track's own from where it stands to pose `to`: the
-/// paper's (D7) from the current rotations, or with `smooth` a Hermite
-/// from the current rotations and velocity to the state's velocity there.
+/// A transition of the track's own from where it stands to pose `to`,
+/// written into [`Track::own`]: the paper's (D7) from the current
+/// rotations, or with `smooth` a Hermite from the current rotations and
+/// velocity (given in smooth motion only) to the state's velocity there
+/// (found in `end`).
 fn own(
-    track: &Track,
+    track: &mut Track,
     content: &Content,
     kind: usize,
     to: &str,
     steps: u32,
-    smooth: bool,
     velocity: Option<&Velocity>,
+    end: &mut Velocity,
 ) -> Curve {
     let target: &Pose = &content.poses[to];
-    let tr = match velocity.filter(|_| smooth) {
+    match velocity {
         Some(v) => {
-            let end = key_velocity(content, kind, track.state, track.seq, track.locals.len());
-            Transition::hermite(&track.locals, track.root_offset, v, target, &end, divisor(steps))
+            key_velocity(content, kind, track.state, track.seq, track.locals.len(), end);
+            track
+                .own
+                .set_hermite(&track.locals, track.root_offset, v, target, end, divisor(steps));
         }
-        None => Transition::from_current(&track.locals, track.root_offset, target, divisor(steps)),
-    };
-    Curve::Own(Box::new(tr))
+        None => track
+            .own
+            .set_from_current(&track.locals, track.root_offset, target, divisor(steps)),
+    }
+    Curve::Own
 }
 
 /// The body layer has reached its pose: the state's effect (on the first
@@ -232,6 +263,7 @@ pub(super) fn arrived_base(
     content: &Content,
     context: &Context,
     smooth: bool,
+    v: &mut Velocities,
 ) -> Option<Effect> {
     let machine = &content.machines[c.kind];
     let state = &machine.states[c.base.state];
@@ -254,7 +286,7 @@ pub(super) fn arrived_base(
     if let Some(s) = next
         && machine.states[s].layer == Layer::Upper
     {
-        start_upper(c, content, s, smooth);
+        start_upper(c, content, s, smooth, v);
         // The body goes on: round its loop, or from a one-shot to the
         // machine's start.
         next = if state.looping { None } else { Some(machine.start) };
@@ -266,27 +298,31 @@ pub(super) fn arrived_base(
             // starts from the composed rotations and their velocity; any
             // other state from the body's own.
             let whole = !machine.states[s].looping && machine.states[s].gait == Gait::None;
-            let velocity = smooth.then(|| {
+            if smooth {
                 if whole {
-                    composed_velocity(c, content)
+                    composed_velocity(c, content, &mut v.now, &mut v.upper);
                 } else {
-                    velocity_of(&c.base, content, c.kind)
+                    velocity_of(&c.base, content, c.kind, &mut v.now);
                 }
-            });
+            }
             if whole {
                 take_whole_body(c);
             }
             c.base.state = s;
             c.base.seq = 0;
             c.base.ticks = 0;
-            start(&mut c.base, content, c.kind, &from, smooth, velocity.as_ref());
+            let velocity = smooth.then_some(&v.now);
+            start(&mut c.base, content, c.kind, from, smooth, velocity, &mut v.end);
         }
         None if state.looping && state.poses.len() == 1 => {}
         None => {
             let from = c.base.motion.to.clone();
-            let velocity = smooth.then(|| velocity_of(&c.base, content, c.kind));
+            if smooth {
+                velocity_of(&c.base, content, c.kind, &mut v.now);
+            }
             c.base.seq = (c.base.seq + 1) % state.poses.len();
-            start(&mut c.base, content, c.kind, &from, smooth, velocity.as_ref());
+            let velocity = smooth.then_some(&v.now);
+            start(&mut c.base, content, c.kind, from, smooth, velocity, &mut v.end);
         }
     }
     effect
@@ -299,6 +335,7 @@ pub(super) fn arrived_upper(
     content: &Content,
     context: &Context,
     smooth: bool,
+    v: &mut Velocities,
 ) -> Option<Effect> {
     let machine = &content.machines[c.kind];
     let mut upper = c.upper.take()?;
@@ -316,23 +353,30 @@ pub(super) fn arrived_upper(
     }
     if let Some(k) = onward {
         let from = upper.motion.to.clone();
-        let velocity = smooth.then(|| velocity_of(&upper, content, c.kind));
+        if smooth {
+            velocity_of(&upper, content, c.kind, &mut v.now);
+        }
         upper.state = state.exits[k].to;
         upper.seq = 0;
         upper.ticks = 0;
-        start(&mut upper, content, c.kind, &from, smooth, velocity.as_ref());
+        let velocity = smooth.then_some(&v.now);
+        start(&mut upper, content, c.kind, from, smooth, velocity, &mut v.end);
     } else if chosen.is_some() || (!state.looping && last) {
         // Released: blend back into the body's motion.
-        c.fade = Some(Fade {
-            from: upper.locals,
-            step: 0,
-        });
+        end_fade(c);
+        let mut from = std::mem::take(&mut c.spare.fade);
+        from.clone_from(&upper.locals);
+        c.fade = Some(Fade { from, step: 0 });
+        c.spare.track = Some(upper);
         return effect;
     } else if !(state.looping && state.poses.len() == 1) {
         let from = upper.motion.to.clone();
-        let velocity = smooth.then(|| velocity_of(&upper, content, c.kind));
+        if smooth {
+            velocity_of(&upper, content, c.kind, &mut v.now);
+        }
         upper.seq = (upper.seq + 1) % state.poses.len();
-        start(&mut upper, content, c.kind, &from, smooth, velocity.as_ref());
+        let velocity = smooth.then_some(&v.now);
+        start(&mut upper, content, c.kind, from, smooth, velocity, &mut v.end);
     }
     c.upper = Some(upper);
     effect
@@ -383,38 +427,43 @@ fn first_effect(track: &mut Track, state: &machine::State) -> Option<Effect> {
 }
 
 /// Starts upper state `s` from the character's composed rotations (and
-/// velocity), so nothing pops where the layer takes over.
-fn start_upper(c: &mut Character, content: &Content, s: usize, smooth: bool) {
-    let velocity = smooth.then(|| composed_velocity(c, content));
-    let mut track = Track {
-        state: s,
-        seq: 0,
-        // Replaced by `start` below.
-        motion: Motion {
-            from: String::new(),
-            to: String::new(),
-            curve: Curve::Row(0),
-            step: 0,
-            divisor: 1,
-            arrived: true,
-        },
-        locals: c.locals.clone(),
-        root_offset: c.root_offset,
-        ticks: 0,
-    };
+/// velocity), so nothing pops where the layer takes over. The track is
+/// the spare one ([`super::Spare`]), rewritten.
+fn start_upper(c: &mut Character, content: &Content, s: usize, smooth: bool, v: &mut Velocities) {
+    if smooth {
+        composed_velocity(c, content, &mut v.now, &mut v.upper);
+    }
+    // Every character is spawned with its spare track; should it lack one,
+    // the body's serves as storage (its every field is rewritten below).
+    let mut track = c.spare.track.take().unwrap_or_else(|| c.base.clone());
+    track.state = s;
+    track.seq = 0;
+    track.locals.clone_from(&c.locals);
+    track.root_offset = c.root_offset;
+    track.ticks = 0;
     let from = c.base.motion.to.clone();
-    start(&mut track, content, c.kind, &from, smooth, velocity.as_ref());
-    c.fade = None;
+    let velocity = smooth.then_some(&v.now);
+    start(&mut track, content, c.kind, from, smooth, velocity, &mut v.end);
+    end_fade(c);
     c.upper = Some(track);
 }
 
 /// A whole-body action takes every joint: the upper layer ends, and the
 /// body continues from the composed rotations.
 fn take_whole_body(c: &mut Character) {
-    c.upper = None;
-    c.fade = None;
+    if let Some(track) = c.upper.take() {
+        c.spare.track = Some(track);
+    }
+    end_fade(c);
     c.base.locals.copy_from_slice(&c.locals);
     c.base.root_offset = c.root_offset;
+}
+
+/// The fade ends; its rotations' storage is kept for the next.
+fn end_fade(c: &mut Character) {
+    if let Some(f) = c.fade.take() {
+        c.spare.fade = f.from;
+    }
 }
 
 /// The exit (its index) a track standing on pose `seq` of `state` takes:
@@ -461,12 +510,14 @@ fn choose(c: &mut Character, stay: u32, holds: u32, state: &machine::State, play
 /// Interrupts whatever runs with the whole-body state `state` (D7: from
 /// the current rotations, and in smooth motion the current velocity, so
 /// nothing pops or kinks).
-pub(super) fn interrupt(c: &mut Character, content: &Content, state: &str, smooth: bool) {
+pub(super) fn interrupt(c: &mut Character, content: &Content, state: &str, smooth: bool, v: &mut Velocities) {
     let machine = &content.machines[c.kind];
     let Some(s) = machine.find(state) else {
         return;
     };
-    let velocity = smooth.then(|| composed_velocity(c, content));
+    if smooth {
+        composed_velocity(c, content, &mut v.now, &mut v.upper);
+    }
     take_whole_body(c);
     c.base.state = s;
     c.base.seq = 0;
@@ -477,7 +528,8 @@ pub(super) fn interrupt(c: &mut Character, content: &Content, state: &str, smoot
         .table
         .index(&from, &to)
         .map_or(12, |r| content.table.rows[r].ticks.get());
-    let curve = own(&c.base, content, c.kind, &to, steps, smooth, velocity.as_ref());
+    let velocity = smooth.then_some(&v.now);
+    let curve = own(&mut c.base, content, c.kind, &to, steps, velocity, &mut v.end);
     c.base.motion = Motion {
         from,
         to,

@@ -2,13 +2,19 @@
 //! benchmarks.
 
 use std::f64::consts::PI;
+use std::num::NonZeroUsize;
+use std::sync::Arc;
+
+use engine::Transition;
 
 use glam::{DQuat, DVec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::apart::Apart;
 use super::locomotion::stride_speed;
-use super::{ARMOURS, Character, Curve, MissingContent, Motion, Track, WEAPONS, World};
+use super::motion::Velocities;
+use super::{ARMOURS, Character, Curve, MissingContent, Motion, Spare, Track, WEAPONS, World};
 use crate::content::{Content, TABLE};
 use crate::input::TickInput;
 
@@ -78,6 +84,8 @@ impl World {
         fenced: bool,
     ) -> Result<World, MissingContent> {
         let speeds = (stride_speed(content, "walk")?, stride_speed(content, "run")?);
+        let joints = content.skeleton.len();
+        let rest: Arc<str> = Arc::from(content.table.rest.as_str());
         let mut characters = Vec::new();
         for (id, (name, body, kind, [x, z], heading, partner)) in specs.iter().enumerate() {
             let body_index = content
@@ -107,7 +115,7 @@ impl World {
             let first = start.poses[0].clone();
             let row = content
                 .table
-                .index("rest", &first)
+                .index(&content.table.rest, &first)
                 .ok_or_else(|| MissingContent::new(content, TABLE, format!("a row rest -> {first}")))?;
             let def = &content.bodies[body_index];
             let pick =
@@ -124,20 +132,21 @@ impl World {
                     state: machine.start,
                     seq: 0,
                     motion: Motion {
-                        from: "rest".to_owned(),
+                        from: rest.clone(),
                         to: first,
                         curve: Curve::Row(row),
                         step: 0,
                         divisor: content.table.rows[row].ticks.get(),
                         arrived: false,
                     },
-                    locals: vec![DQuat::IDENTITY; content.skeleton.len()],
+                    locals: vec![DQuat::IDENTITY; joints],
                     root_offset: DVec3::ZERO,
                     ticks: 0,
+                    own: Transition::with_capacity(joints),
                 },
                 upper: None,
                 fade: None,
-                locals: vec![DQuat::IDENTITY; content.skeleton.len()],
+                locals: vec![DQuat::IDENTITY; joints],
                 root_offset: DVec3::ZERO,
                 rng,
                 weapon: pick(&WEAPONS, 0),
@@ -153,7 +162,17 @@ impl World {
                 drop: 0.0,
                 knock: DVec3::ZERO,
                 struck: None,
+                spare: Spare::default(),
             });
+            // The upper layer's storage: a clone keeps no spare capacity,
+            // so its own transition's is reserved again.
+            let c = characters.last_mut().expect("just pushed");
+            let mut upper = c.base.clone();
+            upper.own = Transition::with_capacity(joints);
+            c.spare = Spare {
+                track: Some(upper),
+                fade: Vec::with_capacity(joints),
+            };
         }
         let bouts = super::combat::opening_bouts(&characters, content);
         Ok(World {
@@ -166,7 +185,10 @@ impl World {
             smooth: true,
             plant: true,
             speeds,
-            apart: Default::default(),
+            threads: NonZeroUsize::MIN,
+            apart: Apart::with_capacity(specs.len()),
+            velocities: Velocities::new(joints),
+            strikes: Vec::with_capacity(2 * specs.len()),
         })
     }
 }

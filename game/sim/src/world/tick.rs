@@ -10,7 +10,13 @@ use crate::input::{TickInput, bits};
 use crate::machine::{Condition, Effect};
 
 impl World {
-    /// One tick with the player's `input`.
+    /// One tick with the player's `input`, in four passes: every
+    /// character steps its layers and composes them (reading only itself);
+    /// then, in character order, each decides on arrival and moves over the
+    /// ground (reading where the others stand), and the blows land; the
+    /// crowd is kept apart and the bouts settled; last every character
+    /// plants its feet (reading only itself). The first and last passes run
+    /// on [`World::threads`] threads.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.input = input;
         if input.has(bits::INTERP) {
@@ -24,11 +30,7 @@ impl World {
         }
         self.characters[0].pending |=
             input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET | bits::CHALLENGE);
-        let smooth = self.smooth;
-        let mut strikes = Vec::new();
-        for i in 0..self.characters.len() {
-            let context = self.context(i, content);
-            let c = &mut self.characters[i];
+        self.each(content, |c, content| {
             c.since_hit = c.since_hit.saturating_add(1);
             c.base.ticks = c.base.ticks.saturating_add(1);
             advance(&mut c.base, content, c.kind);
@@ -37,33 +39,65 @@ impl World {
                 advance(u, content, c.kind);
             }
             compose(c, content);
+        });
+        let smooth = self.smooth;
+        let mut strikes = std::mem::take(&mut self.strikes);
+        for i in 0..self.characters.len() {
+            let context = self.context(i, content);
+            let c = &mut self.characters[i];
+            let v = &mut self.velocities;
             if c.base.motion.step >= c.base.motion.divisor
-                && let Some(effect) = arrived_base(c, content, &context, smooth)
+                && let Some(effect) = arrived_base(c, content, &context, smooth, v)
             {
                 strikes.push((i, effect));
             }
             if c.upper
                 .as_ref()
                 .is_some_and(|u| u.motion.step >= u.motion.divisor)
-                && let Some(effect) = arrived_upper(c, content, &context, smooth)
+                && let Some(effect) = arrived_upper(c, content, &context, smooth, v)
             {
                 strikes.push((i, effect));
             }
             self.locomote(i, content, input);
         }
-        for (i, effect) in strikes {
+        for &(i, effect) in &strikes {
             self.apply_effect(i, effect, content);
         }
+        strikes.clear();
+        self.strikes = strikes;
         self.separate(content);
         self.settle_bouts(content);
-        for c in &mut self.characters {
-            if self.plant {
+        let plant = self.plant;
+        self.each(content, |c, content| {
+            if plant {
                 super::feet::plant(c, content);
             } else {
                 super::feet::release(c);
             }
-        }
+        });
         self.tick += 1;
+    }
+
+    /// Runs `f` on every character, on [`World::threads`] threads, each
+    /// taking a run of neighbouring characters.
+    fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
+        let threads = self.threads.get().min(self.characters.len());
+        if threads <= 1 {
+            for c in &mut self.characters {
+                f(c, content);
+            }
+            return;
+        }
+        let run = self.characters.len().div_ceil(threads);
+        let f = &f;
+        std::thread::scope(|scope| {
+            let mut runs = self.characters.chunks_mut(run);
+            let here = runs.next();
+            for part in runs {
+                scope.spawn(move || part.iter_mut().for_each(|c| f(c, content)));
+            }
+            here.into_iter().flatten().for_each(|c| f(c, content));
+        });
     }
 
     /// What character `i` knows for its decisions.
@@ -126,7 +160,13 @@ impl World {
     /// Character `i` is hit: whatever it does is interrupted by its `hit`
     /// state (if its machine has one), from its current rotations (D7).
     pub fn hit(&mut self, i: usize, content: &Content) {
-        interrupt(&mut self.characters[i], content, crate::machine::HIT, self.smooth);
+        interrupt(
+            &mut self.characters[i],
+            content,
+            crate::machine::HIT,
+            self.smooth,
+            &mut self.velocities,
+        );
         self.characters[i].since_hit = 0;
     }
 
@@ -224,10 +264,8 @@ mod tests {
         let c = &world.characters[1];
         assert_eq!(content.machines[c.kind].states[c.base.state].name, "hit");
         assert_eq!(c.since_hit, 0);
-        let Curve::Own(interrupt) = &c.base.motion.curve else {
-            panic!("the hit starts from where it is");
-        };
-        assert_eq!(interrupt.from_locals(), before.as_slice());
+        assert_eq!(c.base.motion.curve, Curve::Own, "the hit starts from where it is");
+        assert_eq!(c.base.own.from_locals(), before.as_slice());
         world.step(&content, TickInput::default());
         let after = &world.characters[1].locals;
         let step = largest_turn(&before, after);
