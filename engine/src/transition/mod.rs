@@ -9,8 +9,10 @@ use crate::pose::{Pose, positive_w};
 use crate::retarget::Retarget;
 use crate::rotation::{AxisAngle, exp, right_jacobian, right_jacobian_inverse};
 
+mod baked;
 mod hermite;
 
+pub use baked::Baked;
 pub use hermite::{Cubic, Velocity};
 
 /// One joint's key frame for one transition: the paper's *quadro_chave*

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use engine::sequence::{End, Sequence};
+use engine::transition::Baked;
 use engine::{Pose, Retarget, Skeleton, Transition};
 use serde::Deserialize;
 use toml::Spanned;
@@ -187,6 +188,51 @@ pub struct Content {
     pub sequences: Vec<Vec<Option<Sequence>>>,
     /// Per machine: which skeleton joints its upper layer drives (D11).
     pub uppers: Vec<Vec<bool>>,
+    /// Every step of each table row and of each smooth segment, sampled
+    /// once ([`Steps`]).
+    pub steps: Steps,
+}
+
+/// Every step of the transitions the machines play from the content (the
+/// table's rows and the smooth sequences' segments), sampled once at load
+/// ([`Baked`]: the bits of sampling as they play), so that stepping a
+/// crowd through them is a copy. A transition whose steps would pass
+/// [`Steps::EACH`] rotations, or that comes after the content's steps
+/// reached [`Steps::ALL`], is sampled as it plays.
+#[derive(Debug, Clone, Default)]
+pub struct Steps {
+    /// Per table row.
+    pub rows: Vec<Option<Baked>>,
+    /// Per machine, per state, per segment of its smooth sequence (none
+    /// for other states).
+    pub segments: Vec<Vec<Vec<Option<Baked>>>>,
+}
+
+impl Steps {
+    /// The most rotations one transition's steps may hold (2 MiB).
+    pub const EACH: usize = 1 << 16;
+    /// The most rotations the content's steps may hold in all (32 MiB).
+    pub const ALL: usize = 1 << 20;
+
+    fn of(transitions: &[Transition], sequences: &[Vec<Option<Sequence>>]) -> Steps {
+        let mut left = Steps::ALL;
+        let mut bake = |tr: &Transition| {
+            let baked = Baked::new(tr, Steps::EACH.min(left))?;
+            left -= baked.len();
+            Some(baked)
+        };
+        let rows = transitions.iter().map(&mut bake).collect();
+        let segments = sequences
+            .iter()
+            .map(|states| {
+                states
+                    .iter()
+                    .map(|seq| seq.iter().flat_map(|s| s.transitions()).map(&mut bake).collect())
+                    .collect()
+            })
+            .collect();
+        Steps { rows, segments }
+    }
 }
 
 impl Content {
@@ -256,6 +302,7 @@ impl Content {
             .iter()
             .map(|m| upper_joints(&dir, m, &skeleton))
             .collect::<Result<Vec<_>, _>>()?;
+        let steps = Steps::of(&transitions, &sequences);
         Ok(Content {
             root: assets.to_path_buf(),
             skeleton,
@@ -266,6 +313,7 @@ impl Content {
             machines,
             sequences,
             uppers,
+            steps,
         })
     }
 
@@ -345,4 +393,38 @@ fn upper_joints(dir: &Path, machine: &Machine, skeleton: &Skeleton) -> Result<Ve
             false
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_arena_plays_every_row_and_segment_from_its_steps() {
+        let content = Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+        let steps = &content.steps;
+        assert_eq!(steps.rows.len(), content.transitions.len());
+        for (baked, tr) in steps.rows.iter().zip(&content.transitions) {
+            assert_eq!(baked.as_ref().map(Baked::divisor), Some(tr.divisor().get()));
+        }
+        let mut segments = 0;
+        for (m, states) in content.sequences.iter().enumerate() {
+            for (s, seq) in states.iter().enumerate() {
+                let baked = &steps.segments[m][s];
+                let transitions = seq.as_ref().map_or(&[][..], Sequence::transitions);
+                assert_eq!(baked.len(), transitions.len());
+                assert!(baked.iter().all(Option::is_some));
+                segments += baked.len();
+            }
+        }
+        assert!(segments > 10, "{segments} smooth segments");
+        let held: usize = steps
+            .rows
+            .iter()
+            .chain(steps.segments.iter().flatten().flatten())
+            .flatten()
+            .map(Baked::len)
+            .sum();
+        assert!(held <= Steps::ALL, "{held} rotations");
+    }
 }

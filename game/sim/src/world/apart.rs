@@ -5,9 +5,9 @@
 //! The pushes are found from where everyone stands at the start of the
 //! pass and applied together (a Jacobi pass), so that no character's push
 //! depends on the order of the others'. Only pairs that can overlap are
-//! looked at: the discs are sorted into square cells twice the largest
-//! overlap distance wide, and each disc meets the discs of the nine cells
-//! around its own. A disc's pushes are summed in the order of the pairs
+//! looked at: the discs are filed into square cells twice the largest
+//! overlap distance wide (hashed into buckets, sorted by counting), and
+//! each disc meets the discs of the nine cells around its own. A disc's pushes are summed in the order of the pairs
 //! `(i, j)`, `i < j`, taken lexicographically, as a loop over every pair
 //! would: the grid changes the cost, never a bit ([`Apart::push`]'s test
 //! holds it to that loop). Nothing is allocated once the scratch has grown
@@ -32,9 +32,14 @@ pub(super) struct Apart {
     /// Each disc's push, after [`Apart::push`]; `None` for a disc no pair
     /// pushed.
     pub(super) pushes: Vec<Option<DVec3>>,
-    /// (cell x, cell z, disc), sorted.
-    cells: Vec<(i64, i64, u32)>,
-    /// The discs after the current one that share its neighbourhood.
+    /// Each disc's cell.
+    cells: Vec<(i64, i64)>,
+    /// Where each bucket's discs start in `order` (one more than buckets).
+    starts: Vec<u32>,
+    /// The discs by bucket, each bucket's in increasing order.
+    order: Vec<u32>,
+    /// The discs after the current one that share its neighbourhood (and
+    /// while filing, each bucket's next free slot in `order`).
     near: Vec<u32>,
 }
 
@@ -46,46 +51,74 @@ impl Apart {
             discs: Vec::with_capacity(n),
             pushes: Vec::with_capacity(n),
             cells: Vec::with_capacity(n),
-            near: Vec::with_capacity(n),
+            starts: Vec::with_capacity(buckets(n) + 1),
+            order: Vec::with_capacity(n),
+            // Also each bucket's next free slot while filing.
+            near: Vec::with_capacity(buckets(n)),
         }
     }
 
     /// Computes every disc's push into [`Apart::pushes`].
     pub(super) fn push(&mut self) {
         let discs = &self.discs;
+        let n = discs.len();
         self.pushes.clear();
-        self.pushes.resize(discs.len(), None);
+        self.pushes.resize(n, None);
         let largest = discs.iter().map(|d| d.scale).fold(0.0, f64::max);
         // Twice the largest overlap distance: two discs that overlap are in
         // the same or neighbouring cells however their coordinates round.
         // An infinite width puts everyone in one cell; a zero one (no
         // positive scale) leaves nothing to push.
         let width = 2.0 * (0.45 * (largest + largest));
-        let cell = |v: f64| {
-            let k = (v / width).floor();
-            // NaN and out-of-range coordinates saturate; a NaN disc never
-            // overlaps anything, wherever it is filed.
-            k as i64
-        };
+        // NaN and out-of-range coordinates saturate; a NaN disc never
+        // overlaps anything, wherever it is filed.
+        let cell = |v: f64| (v / width).floor() as i64;
         self.cells.clear();
-        self.cells.extend(
-            discs
-                .iter()
-                .enumerate()
-                .map(|(i, d)| (cell(d.at.x), cell(d.at.z), i as u32)),
-        );
-        self.cells.sort_unstable();
+        self.cells
+            .extend(discs.iter().map(|d| (cell(d.at.x), cell(d.at.z))));
+        // The cells hashed into buckets, the discs sorted by bucket by
+        // counting (stable: each bucket's discs in increasing order).
+        let mask = buckets(n) - 1;
+        let bucket = |(x, z): (i64, i64)| {
+            let h = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (z as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+            (h >> 32) as usize & mask
+        };
+        self.starts.clear();
+        self.starts.resize(mask + 2, 0);
+        for &c in &self.cells {
+            self.starts[bucket(c) + 1] += 1;
+        }
+        for b in 1..self.starts.len() {
+            self.starts[b] += self.starts[b - 1];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        // `near` lends its storage as each bucket's next free slot.
+        self.near.clear();
+        self.near.extend_from_slice(&self.starts[..=mask]);
+        for (i, &c) in self.cells.iter().enumerate() {
+            let slot = &mut self.near[bucket(c)];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
         for (i, a) in discs.iter().enumerate() {
-            let (cx, cz) = (cell(a.at.x), cell(a.at.z));
+            let (cx, cz) = self.cells[i];
             self.near.clear();
             for dx in -1..=1 {
                 for dz in -1..=1 {
                     let (Some(x), Some(z)) = (cx.checked_add(dx), cz.checked_add(dz)) else {
                         continue;
                     };
-                    let start = self.cells.partition_point(|e| (e.0, e.1) < (x, z));
-                    let run = self.cells[start..].iter().take_while(|e| (e.0, e.1) == (x, z));
-                    self.near.extend(run.map(|e| e.2).filter(|&j| j as usize > i));
+                    let b = bucket((x, z));
+                    let run = &self.order[self.starts[b] as usize..self.starts[b + 1] as usize];
+                    // A bucket may hold other cells: only this one's, and
+                    // only discs after `i` (each pair once).
+                    self.near.extend(
+                        run.iter()
+                            .copied()
+                            .filter(|&j| j as usize > i && self.cells[j as usize] == (x, z)),
+                    );
                 }
             }
             self.near.sort_unstable();
@@ -98,6 +131,11 @@ impl Apart {
             }
         }
     }
+}
+
+/// Buckets for `n` discs: a power of two, at least twice `n`.
+fn buckets(n: usize) -> usize {
+    (2 * n).max(1).next_power_of_two()
 }
 
 /// The push `b` takes from `a` (and `a` its opposite), or `None` when they

@@ -39,11 +39,22 @@ use crate::content::Content;
 use crate::input::bits;
 use crate::machine::{self, Condition, Effect, Gait, Interp, Layer};
 
-/// Steps a track's transition by one and writes the rotations it gives.
+/// Steps a track's transition by one and writes the rotations it gives:
+/// copied from the content's steps where they hold the curve at the
+/// motion's divisor (the same bits), sampled else.
 pub(super) fn advance(track: &mut Track, content: &Content, kind: usize) {
     let m = &mut track.motion;
     if m.step < m.divisor {
         m.step += 1;
+    }
+    let baked = match m.curve {
+        Curve::Row(r) => content.steps.rows[r].as_ref(),
+        Curve::Segment(k) => content.steps.segments[kind][track.state][k].as_ref(),
+        Curve::Own => None,
+    };
+    if let Some(b) = baked.filter(|b| b.divisor() == m.divisor) {
+        track.root_offset = b.step(m.step, &mut track.locals);
+        return;
     }
     let t = step_fraction(m.step, divisor(m.divisor));
     // The curve borrows the track; its rotations are written aside.

@@ -60,7 +60,41 @@ pub const PIECES: [Piece; 4] = [
 /// side (a step's riser is a jump in height).
 #[must_use]
 pub fn ground_height(x: f64, z: f64) -> f64 {
+    // Most of a crowd stands off every piece: one test for them all.
+    if !BOUNDS.contains(x, z) {
+        return 0.0;
+    }
     PIECES.iter().filter_map(|p| p.height(x, z)).fold(0.0, f64::max)
+}
+
+/// The smallest rectangle holding every piece.
+const BOUNDS: Bounds = Bounds::of(&PIECES);
+
+struct Bounds {
+    x: (f64, f64),
+    z: (f64, f64),
+}
+
+impl Bounds {
+    const fn of(pieces: &[Piece]) -> Bounds {
+        let mut b = Bounds {
+            x: (f64::INFINITY, f64::NEG_INFINITY),
+            z: (f64::INFINITY, f64::NEG_INFINITY),
+        };
+        let mut k = 0;
+        while k < pieces.len() {
+            let p = &pieces[k];
+            b.x = (b.x.0.min(p.x.0), b.x.1.max(p.x.1));
+            b.z = (b.z.0.min(p.z.0), b.z.1.max(p.z.1));
+            k += 1;
+        }
+        b
+    }
+
+    /// Whether `(x, z)` is inside or on the edge (where a piece may be).
+    fn contains(&self, x: f64, z: f64) -> bool {
+        (self.x.0..=self.x.1).contains(&x) && (self.z.0..=self.z.1).contains(&z)
+    }
 }
 
 #[cfg(test)]
@@ -85,5 +119,8 @@ mod tests {
         assert_eq!(ground_height(1.6, 11.0), 0.0);
         // A riser belongs to the upper step.
         assert_eq!(ground_height(1.0, 11.0), 0.16);
+        // The outer edges belong to the pieces too.
+        assert_eq!(ground_height(1.4, 12.0), 0.08);
+        assert_eq!(ground_height(1.4 + 1e-9, 12.0), 0.0);
     }
 }
