@@ -1,7 +1,8 @@
 //! Frame time of the demo scene, headless at 1280x720, with 12, 100 and
 //! 1,000 characters (more with `OSSOS_BENCH_COUNTS=12,100,1000,10000`), and
 //! the CPU cost per frame split into animation (simulation tick + posing
-//! every character's palette), upload + command recording (`render`), and
+//! the palettes of the characters the camera or the light may show, as
+//! the window does), upload + command recording (`render`), and
 //! the GPU's work (waiting for the frame to finish). `cargo bench -p game
 //! --bench frame`. Prints one table; a benchmark binary, not a test.
 
@@ -41,7 +42,7 @@ fn main() {
         info.name, info.backend, size.0, size.1
     );
     println!(
-        "characters | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB"
+        "characters | posed | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB"
     );
     for n in counts {
         let mut world = World::crowd(content, 7, n).expect("crowd");
@@ -55,9 +56,13 @@ fn main() {
             std::mem::swap(&mut prev, &mut cur);
             world.step(content, TickInput::default());
             cur.capture(&world, content);
-            presenter.update(&loaded.bodies, &prev, &cur, 0.5, false);
-            let t1 = Instant::now();
+            // As the window does: the player, then the others the camera or
+            // the light may show.
+            presenter.update_player(&loaded.bodies, &prev, &cur, 0.5, false);
             let camera = behind(cur_position(&world), 12.0 + (n as f32).sqrt());
+            let sight = Presenter::sight(&cur, camera, size.0 as f32 / size.1 as f32);
+            presenter.update_others(&loaded.bodies, &prev, &cur, 0.5, false, Some(&sight));
+            let t1 = Instant::now();
             let texts: [ScreenText; 0] = [];
             let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
             let frame = presenter.frame(&cur, camera, false, &texts, &mut draws, &mut skeletons);
@@ -77,7 +82,8 @@ fn main() {
         }
         let per = |x: f64| x * 1000.0 / f64::from(frames);
         println!(
-            "{n:>10} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1}",
+            "{n:>10} | {:>5} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1}",
+            presenter.posed(),
             per(total),
             f64::from(frames) / total,
             per(anim),

@@ -8,7 +8,7 @@ use std::ops::Range;
 
 use super::MAX_PARTS;
 use super::buffers;
-use super::cull::{Bounds, Planes};
+use super::cull::{Bounds, Sight};
 use super::depth;
 use super::frame::{DrawCharacter, FrameDesc};
 use super::pipeline::{self, Layouts, PipelineDesc, Pipelines};
@@ -201,13 +201,12 @@ impl Passes {
 /// The characters to draw, in slot order, and the passes that draw each:
 /// the GPU-skinned first, grouped by body, then the CPU-skinned. A
 /// character whose bounding sphere is outside both the camera's frustum
-/// (`view`) and the light's box (`light`) is left out; one whose palette
-/// lacks its root is kept in both.
+/// and the light's box (`sight`) is left out; one whose palette lacks its
+/// root is kept in both.
 pub(super) fn draw_order(
     characters: &[DrawCharacter<'_>],
     bodies: &[GpuBody],
-    view: &Planes,
-    light: &Planes,
+    sight: &Sight,
 ) -> Vec<(usize, Passes)> {
     let mut order: Vec<(usize, Passes)> = characters
         .iter()
@@ -218,7 +217,7 @@ pub(super) fn draw_order(
                 return Some((i, Passes::Both));
             };
             let centre = root.transform_point3(b.root_rest);
-            match (view.touch(centre, b.reach), light.touch(centre, b.reach)) {
+            match sight.passes(centre, b.reach) {
                 (true, false) => Some((i, Passes::Main)),
                 (true, true) => Some((i, Passes::Both)),
                 (false, true) => Some((i, Passes::Shadow)),

@@ -11,10 +11,61 @@
 //! vertex cannot be further from the root than its chain stretched out; a
 //! soft skin's vertex is a weighted mean of such points, so it stays inside
 //! too.
+//!
+//! [`Sight`] holds both volumes of a frame; the game asks it which
+//! characters to pose at all, the renderer which passes draw each.
 
 use glam::{Mat4, Vec3, Vec4};
 
+use super::frame::FrameDesc;
 use crate::model::Model;
+
+/// What a frame can show: the camera's frustum and the light's box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sight {
+    pub(super) view: Planes,
+    pub(super) light: Planes,
+    /// The matrices the planes come from.
+    pub(super) matrices: (Mat4, Mat4),
+}
+
+impl Sight {
+    /// The volumes of a frame of `frame`'s camera, light and shadow focus,
+    /// drawn at `aspect` (width over height).
+    #[must_use]
+    pub fn of(frame: &FrameDesc<'_>, aspect: f32) -> Sight {
+        Sight::looking(frame.camera, aspect, frame.light_dir, frame.shadow_focus)
+    }
+
+    /// [`Sight::of`] from its parts: the camera, the light's direction and
+    /// the shadow's focus (centre and half size of the light's box).
+    #[must_use]
+    pub fn looking(camera: super::Camera, aspect: f32, light_dir: Vec3, shadow_focus: (Vec3, f32)) -> Sight {
+        let view_proj = camera.view_proj(aspect);
+        let light_view_proj =
+            super::shadow::light_view_proj(light_dir.normalize(), shadow_focus.0, shadow_focus.1);
+        Sight {
+            view: Planes::of(view_proj),
+            light: Planes::of(light_view_proj),
+            matrices: (view_proj, light_view_proj),
+        }
+    }
+
+    /// Which passes the sphere at `centre` of `radius` may show in: the
+    /// main pass (the camera's frustum) and the shadow pass (the light's
+    /// box).
+    #[must_use]
+    pub fn passes(&self, centre: Vec3, radius: f32) -> (bool, bool) {
+        (self.view.touch(centre, radius), self.light.touch(centre, radius))
+    }
+
+    /// Whether anything of the sphere may show, in either pass.
+    #[must_use]
+    pub fn sees(&self, centre: Vec3, radius: f32) -> bool {
+        let (main, shadow) = self.passes(centre, radius);
+        main || shadow
+    }
+}
 
 /// The six planes of a view-projection's clip volume (depth 0 to 1), each
 /// `(n, d)` with `n · p + d ≥ 0` inside and `|n| = 1`.
@@ -48,18 +99,19 @@ impl Planes {
 
 /// Where a body's bounding sphere is centred and how large it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct Bounds {
+pub struct Bounds {
     /// The root joint.
-    pub(super) root: usize,
+    pub root: usize,
     /// The root's reference position.
-    pub(super) root_rest: Vec3,
+    pub root_rest: Vec3,
     /// The radius about the root that holds the body in every pose.
-    pub(super) reach: f32,
+    pub reach: f32,
 }
 
 impl Bounds {
     /// `model`'s bounds: its rigid parts' and soft skin's vertices.
-    pub(super) fn of(model: &Model) -> Bounds {
+    #[must_use]
+    pub fn of(model: &Model) -> Bounds {
         let s = &model.skeleton;
         // Each joint's chain to the root, stretched out.
         let mut chain = vec![0.0f32; s.len()];

@@ -42,6 +42,7 @@ mod text;
 
 use crate::model::Model;
 
+pub use cull::{Bounds, Sight};
 pub use frame::{Camera, DrawCharacter, Flash, FrameDesc, FrameStats, Look, SkeletonLines};
 pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, device, instance, write_png};
 pub use overlay::LineVertex;

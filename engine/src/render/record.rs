@@ -4,10 +4,9 @@
 
 use super::Renderer;
 use super::characters::{self, DrawPlan};
-use super::cull::Planes;
+use super::cull::Sight;
 use super::depth;
 use super::frame::{FrameDesc, FrameStats};
-use super::shadow;
 
 /// The sky: the main pass's clear colour.
 const SKY: wgpu::Color = wgpu::Color {
@@ -22,22 +21,13 @@ impl Renderer {
     pub fn render(&mut self, frame: &FrameDesc<'_>, target: &wgpu::TextureView) -> FrameStats {
         let (width, height) = (self.depth.width, self.depth.height);
         let mut stats = FrameStats::default();
-        let view_proj = frame.camera.view_proj(width as f32 / height as f32);
+        let sight = Sight::of(frame, width as f32 / height as f32);
+        let (view_proj, light_view_proj) = sight.matrices;
 
         // Palettes and instance records, characters grouped by body so that
         // each body is one instanced draw. CPU-skinned characters get an
         // identity palette and a draw of their own.
-        let light_view_proj = shadow::light_view_proj(
-            frame.light_dir.normalize(),
-            frame.shadow_focus.0,
-            frame.shadow_focus.1,
-        );
-        let order = characters::draw_order(
-            frame.characters,
-            &self.bodies,
-            &Planes::of(view_proj),
-            &Planes::of(light_view_proj),
-        );
+        let order = characters::draw_order(frame.characters, &self.bodies, &sight);
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
         stats.upload_bytes += self.scene.upload(
             &self.device,

@@ -3,15 +3,19 @@
 //! slerped between the last two ticks, [`LocalToModel`] through
 //! [`Figure::update_palette`], the matrix palette placed in the world, worn
 //! parts shown or hidden. It allocates nothing per frame but the labels.
+//! Given the frame's [`Sight`], it poses only the characters the camera or
+//! the light may show (and the player always).
 //!
 //! [`LocalToModel`]: engine::animate::LocalToModel
 
 use engine::animate::{Body, Figure};
-use engine::render::{Camera, DrawCharacter, FrameDesc, Label, Look, ScreenText, SkeletonLines};
+use engine::render::{
+    Bounds, Camera, DrawCharacter, FrameDesc, Label, Look, ScreenText, Sight, SkeletonLines,
+};
 use glam::{Affine3A, Quat, Vec3};
 use sim::world::{ARMOURS, WEAPONS};
 
-use super::snapshot::Snapshot;
+use super::snapshot::{CharacterShot, Snapshot};
 
 /// Per-character drawing state: figures, world palettes, overlay lines.
 pub struct Presenter {
@@ -20,6 +24,10 @@ pub struct Presenter {
     joints: Vec<Vec<Vec3>>,
     parents: Vec<Vec<u16>>,
     labels: Vec<Label>,
+    /// Each body's bounding sphere (what culling tests).
+    bounds: Vec<Bounds>,
+    /// Whether each character was posed for this frame (in sight).
+    shown: Vec<bool>,
     /// The terrain's body index ([`super::Loaded::models`] puts it last).
     terrain: usize,
     /// The overlay's marks of held feet (D10): a small cross per held
@@ -30,6 +38,15 @@ pub struct Presenter {
 
 /// Half the span of a held foot's cross, metres.
 const CROSS: f32 = 0.06;
+
+/// The sunlight's direction.
+const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
+
+/// The light's box: centred a little ahead of the player, 18 m each way.
+fn shadow_focus(cur: &Snapshot) -> (Vec3, f32) {
+    let focus = cur.characters.first().map_or(Vec3::ZERO, |c| c.position);
+    (focus + Vec3::Z * 2.0, 18.0)
+}
 
 /// The terrain's palette: its one joint never moves.
 const STILL: [Affine3A; 1] = [Affine3A::IDENTITY];
@@ -54,6 +71,8 @@ impl Presenter {
                 .map(|c| bodies[c.body].rig.parents().to_vec())
                 .collect(),
             labels: Vec::new(),
+            bounds: bodies.iter().map(|b| Bounds::of(&b.model)).collect(),
+            shown: vec![true; snapshot.characters.len()],
             terrain: bodies.len(),
             contacts: Vec::new(),
             contact_parents: Vec::new(),
@@ -62,8 +81,25 @@ impl Presenter {
     }
 
     /// Poses every character between two snapshots (`alpha` of the way from
-    /// `prev` to `cur`).
+    /// `prev` to `cur`): [`update_player`](Self::update_player), then
+    /// [`update_others`](Self::update_others) with no sight (all of them).
     pub fn update(&mut self, bodies: &[Body], prev: &Snapshot, cur: &Snapshot, alpha: f32, labels: bool) {
+        self.update_player(bodies, prev, cur, alpha, labels);
+        self.update_others(bodies, prev, cur, alpha, labels, None);
+    }
+
+    /// Starts a frame's posing: clears the labels and marks, and poses the
+    /// player (character 0) whatever the camera sees, so that a camera
+    /// following it ([`player_feet`](Self::player_feet)) can be placed
+    /// before the others are posed in its sight.
+    pub fn update_player(
+        &mut self,
+        bodies: &[Body],
+        prev: &Snapshot,
+        cur: &Snapshot,
+        alpha: f32,
+        labels: bool,
+    ) {
         self.labels.clear();
         self.contacts.clear();
         self.contact_parents.clear();
@@ -79,47 +115,99 @@ impl Presenter {
                 }
             }
         }
-        for (i, (a, b)) in prev.characters.iter().zip(&cur.characters).enumerate() {
-            let body = &bodies[b.body];
-            let f = &mut self.figures[i];
-            for ((l, qa), qb) in f.locals.iter_mut().zip(&a.locals).zip(&b.locals) {
-                *l = qa.slerp(*qb, alpha);
-            }
-            let root = a.root_offset.lerp(b.root_offset, alpha);
-            // Bodies come from the content; sizes always match.
-            let _ = f.update_palette(body, root);
-            for label in WEAPONS.iter().chain(&ARMOURS).chain(&["shield", "helmet"]) {
-                f.wear(body, label, b.wears.contains(label));
-            }
-            let position = a.position.lerp(b.position, alpha);
-            let turn = (b.heading - a.heading + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
-                - std::f32::consts::PI;
-            let place = Affine3A::from_rotation_translation(
-                Quat::from_rotation_y(a.heading + turn * alpha),
-                position,
-            );
-            for (w, m) in self.palettes[i].iter_mut().zip(&f.matrices) {
-                *w = place * *m;
-            }
-            for (w, p) in self.joints[i].iter_mut().zip(&f.positions) {
-                *w = place.transform_point3(*p);
-            }
-            if labels {
-                let head = body
-                    .model
-                    .skeleton
-                    .find("head")
-                    .map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
-                self.labels.push(Label {
-                    world: head + Vec3::Y * 0.35,
-                    text: b.label.clone(),
-                    color: if b.player {
-                        [1.0, 0.9, 0.4, 1.0]
-                    } else {
-                        [1.0, 1.0, 1.0, 1.0]
-                    },
-                });
-            }
+        if let (Some(a), Some(b)) = (prev.characters.first(), cur.characters.first()) {
+            self.pose(0, bodies, (a, b), alpha, labels, None);
+        }
+    }
+
+    /// Poses the characters but the player: those that `sight` may show
+    /// (their bounding spheres in the camera's frustum or the light's box,
+    /// [`Presenter::sight`]), or every one without a sight. The others keep
+    /// their last pose and are left out of the [`frame`](Self::frame) until
+    /// they come into sight again.
+    pub fn update_others(
+        &mut self,
+        bodies: &[Body],
+        prev: &Snapshot,
+        cur: &Snapshot,
+        alpha: f32,
+        labels: bool,
+        sight: Option<&Sight>,
+    ) {
+        for (i, pair) in prev.characters.iter().zip(&cur.characters).enumerate().skip(1) {
+            self.pose(i, bodies, pair, alpha, labels, sight);
+        }
+    }
+
+    /// How many characters were posed for this frame (in sight).
+    #[must_use]
+    pub fn posed(&self) -> usize {
+        self.shown.iter().filter(|&&s| s).count()
+    }
+
+    /// The frame's sight for a camera `camera` drawn at `aspect`: its
+    /// frustum and the light's box of [`frame`](Self::frame).
+    #[must_use]
+    pub fn sight(cur: &Snapshot, camera: Camera, aspect: f32) -> Sight {
+        Sight::looking(camera, aspect, LIGHT, shadow_focus(cur))
+    }
+
+    /// Poses character `i` `alpha` of the way from its shot `a` to `b`, if
+    /// `sight` (when given) may show it.
+    fn pose(
+        &mut self,
+        i: usize,
+        bodies: &[Body],
+        (a, b): (&CharacterShot, &CharacterShot),
+        alpha: f32,
+        labels: bool,
+        sight: Option<&Sight>,
+    ) {
+        let body = &bodies[b.body];
+        let position = a.position.lerp(b.position, alpha);
+        let turn = (b.heading - a.heading + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+            - std::f32::consts::PI;
+        let place =
+            Affine3A::from_rotation_translation(Quat::from_rotation_y(a.heading + turn * alpha), position);
+        let root = a.root_offset.lerp(b.root_offset, alpha);
+        // The root joint stands at its rest plus the root offset, before
+        // any joint turns: the centre of the body's sphere.
+        let bounds = &self.bounds[b.body];
+        let centre = place.transform_point3(bounds.root_rest + root);
+        self.shown[i] = sight.is_none_or(|s| s.sees(centre, bounds.reach));
+        if !self.shown[i] {
+            return;
+        }
+        let f = &mut self.figures[i];
+        for ((l, qa), qb) in f.locals.iter_mut().zip(&a.locals).zip(&b.locals) {
+            *l = qa.slerp(*qb, alpha);
+        }
+        // Bodies come from the content; sizes always match.
+        let _ = f.update_palette(body, root);
+        for label in WEAPONS.iter().chain(&ARMOURS).chain(&["shield", "helmet"]) {
+            f.wear(body, label, b.wears.contains(label));
+        }
+        for (w, m) in self.palettes[i].iter_mut().zip(&f.matrices) {
+            *w = place * *m;
+        }
+        for (w, p) in self.joints[i].iter_mut().zip(&f.positions) {
+            *w = place.transform_point3(*p);
+        }
+        if labels {
+            let head = body
+                .model
+                .skeleton
+                .find("head")
+                .map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
+            self.labels.push(Label {
+                world: head + Vec3::Y * 0.35,
+                text: b.label.clone(),
+                color: if b.player {
+                    [1.0, 0.9, 0.4, 1.0]
+                } else {
+                    [1.0, 1.0, 1.0, 1.0]
+                },
+            });
         }
     }
 
@@ -155,6 +243,9 @@ impl Presenter {
             .filter(|c| c.player)
             .map(|_| &self.joints[0]);
         for (i, c) in cur.characters.iter().enumerate() {
+            if !self.shown[i] {
+                continue;
+            }
             let faded = match player {
                 Some(p) if i > 0 => occludes(camera.eye, p, &self.joints[i]),
                 _ => false,
@@ -185,7 +276,7 @@ impl Presenter {
                 ghost: false,
             });
         }
-        // The terrain last, so a character's draw is at its index.
+        // The terrain after the characters.
         draws.push(DrawCharacter {
             body: self.terrain,
             palette: &STILL,
@@ -193,11 +284,10 @@ impl Presenter {
             look: Look::default(),
             cpu_skinned: None,
         });
-        let focus = cur.characters.first().map_or(Vec3::ZERO, |c| c.position);
         FrameDesc {
             camera,
-            light_dir: Vec3::new(-0.45, -1.0, -0.35),
-            shadow_focus: (focus + Vec3::Z * 2.0, 18.0),
+            light_dir: LIGHT,
+            shadow_focus: shadow_focus(cur),
             characters: draws,
             meshes: true,
             skeletons,
@@ -295,5 +385,52 @@ mod tests {
             !occludes(eye, &player, &behind),
             "behind the player is not in the way"
         );
+    }
+
+    /// In a crowd seen from behind the player, only the characters the
+    /// camera or the light may show are posed and drawn, the player always;
+    /// a culled one is posed again once in sight. The sphere's centre is
+    /// where posing puts the root joint.
+    #[test]
+    fn only_characters_in_sight_are_posed() {
+        let loaded = loaded();
+        let mut world = sim::World::crowd(&loaded.content, 1, 400).unwrap();
+        for _ in 0..30 {
+            world.step(&loaded.content, sim::input::TickInput::default());
+        }
+        let mut shot = Snapshot::default();
+        shot.capture(&world, &loaded.content);
+        let mut p = Presenter::new(&loaded.bodies, &shot);
+        p.update(&loaded.bodies, &shot, &shot, 1.0, false);
+        assert_eq!(p.posed(), 400);
+        for (i, c) in shot.characters.iter().enumerate() {
+            let b = &p.bounds[c.body];
+            let place = Affine3A::from_rotation_translation(Quat::from_rotation_y(c.heading), c.position);
+            let centre = place.transform_point3(b.root_rest + c.root_offset);
+            assert!(centre.distance(p.joints[i][b.root]) < 1e-4, "character {i}");
+        }
+        // Looking away from the crowd's middle, at its edge.
+        let camera = Camera {
+            eye: Vec3::new(0.0, 2.0, -40.0),
+            target: Vec3::new(0.0, 1.0, -80.0),
+            fov_y: 1.0,
+        };
+        let sight = Presenter::sight(&shot, camera, 16.0 / 9.0);
+        p.update_player(&loaded.bodies, &shot, &shot, 1.0, false);
+        p.update_others(&loaded.bodies, &shot, &shot, 1.0, false, Some(&sight));
+        let posed = p.posed();
+        assert!(posed > 1 && posed < 400, "{posed} posed");
+        assert!(p.shown[0], "the player is always posed");
+        for (i, c) in shot.characters.iter().enumerate() {
+            let b = &p.bounds[c.body];
+            let centre = p.joints[i][b.root];
+            assert_eq!(p.shown[i], i == 0 || sight.sees(centre, b.reach), "character {i}");
+        }
+        let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
+        let frame = p.frame(&shot, camera, true, &[], &mut draws, &mut skeletons);
+        assert_eq!(frame.characters.len(), posed + 1, "the posed, and the terrain");
+        assert_eq!(frame.skeletons.len(), posed);
+        p.update(&loaded.bodies, &shot, &shot, 1.0, false);
+        assert_eq!(p.posed(), 400);
     }
 }

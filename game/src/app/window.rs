@@ -338,19 +338,26 @@ impl App {
         } else {
             (self.accumulator * f64::from(TICK_HZ)) as f32
         };
-        self.presenter.update(
-            &self.loaded.bodies,
-            &self.prev,
-            &self.cur,
-            alpha.clamp(0.0, 1.0),
-            self.overlay > 0,
-        );
         self.notices.retain(|(_, t)| t.elapsed() < Duration::from_secs(4));
         let Some(g) = &mut self.gpu else { return };
         if g.config.width == 0 || g.config.height == 0 {
             // Minimised: nothing to draw into.
             return;
         }
+        // The player first: the camera follows where it is posed, and the
+        // others are posed only where the camera or the light may show them.
+        let (bodies, alpha, labels) = (&self.loaded.bodies, alpha.clamp(0.0, 1.0), self.overlay > 0);
+        self.presenter
+            .update_player(bodies, &self.prev, &self.cur, alpha, labels);
+        let camera = self.orbit.camera(
+            self.presenter.player_feet(),
+            self.controls.yaw,
+            super::camera::ground,
+        );
+        let aspect = g.config.width as f32 / g.config.height as f32;
+        let sight = Presenter::sight(&self.cur, camera, aspect);
+        self.presenter
+            .update_others(bodies, &self.prev, &self.cur, alpha, labels, Some(&sight));
         // High-DPI: text keeps its size in logical pixels.
         let scale = g.window.scale_factor() as f32;
         let mut texts = hud(Hud {
@@ -374,11 +381,6 @@ impl App {
             _ => return,
         };
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let camera = self.orbit.camera(
-            self.presenter.player_feet(),
-            self.controls.yaw,
-            super::camera::ground,
-        );
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let mut desc = self.presenter.frame(
             &self.cur,
