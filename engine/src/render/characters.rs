@@ -56,10 +56,38 @@ pub(super) struct GpuBody {
     index_count: u32,
     /// Joints of its skeleton (its palette's length).
     pub(super) joints: usize,
+    /// Its parts.
+    parts: usize,
     /// The sphere that holds it in every pose.
     bounds: Bounds,
     /// Its vertices, for posing on the CPU.
     cpu_template: Vec<Vertex>,
+}
+
+/// Each body's shadow caster: body `b` itself, or `stand_ins[b]` where
+/// that is a body of as many joints and parts (`shapes`: joints and parts
+/// of each body; the same skeleton and parts with other triangles, which
+/// the palette and the parts' bits of `b`'s slots pose alike). Other
+/// stand-ins are ignored, with a warning.
+pub(super) fn casters(shapes: &[(usize, usize)], stand_ins: &[Option<usize>]) -> Vec<usize> {
+    (0..shapes.len())
+        .map(|b| match stand_ins.get(b).copied().flatten() {
+            Some(s) if shapes.get(s) == Some(&shapes[b]) => s,
+            Some(s) => {
+                log::warn!("renderer: body {s} cannot cast body {b}'s shadow: another skeleton or parts");
+                b
+            }
+            None => b,
+        })
+        .collect()
+}
+
+impl GpuBody {
+    /// Its joints and parts (the soft skin counting as one), which a
+    /// shadow caster standing in for it must share.
+    pub(super) fn shape(&self) -> (usize, usize) {
+        (self.joints, self.parts)
+    }
 }
 
 /// Uploads the bodies (their rigid parts and soft skins).
@@ -115,6 +143,7 @@ impl GpuBody {
             ),
             index_count: indices.len() as u32,
             joints: m.skeleton.len(),
+            parts: m.parts.len() + usize::from(m.skin.is_some()),
             bounds: Bounds::of(m),
             cpu_template: vertices,
         }
@@ -283,14 +312,21 @@ impl DrawPlan {
     }
 
     /// Draws every body the pass draws (`shadow`: the shadow pass, else
-    /// the main pass; a pipeline and the scene group bound). Returns the
-    /// draw calls.
-    pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, bodies: &[GpuBody], shadow: bool) -> usize {
+    /// the main pass; a pipeline and the scene group bound), the shadow
+    /// pass a GPU-skinned body `b` with the mesh of body `casters[b]`.
+    /// Returns the draw calls.
+    pub(super) fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        bodies: &[GpuBody],
+        casters: &[usize],
+        shadow: bool,
+    ) -> usize {
         let mut calls = 0;
         for (b, main, shadows) in &self.runs {
             let slots = if shadow { shadows } else { main };
             if slots.start < slots.end {
-                let body = &bodies[*b];
+                let body = &bodies[if shadow { casters[*b] } else { *b }];
                 draw_body(pass, body, &body.vertices, slots.clone());
                 calls += 1;
             }
@@ -315,4 +351,20 @@ fn draw_body(
     pass.set_vertex_buffer(0, vertices.slice(..));
     pass.set_index_buffer(body.indices.slice(..), wgpu::IndexFormat::Uint32);
     pass.draw_indexed(0..body.index_count, 0, instances);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stand_in_casts_a_shadow_only_for_a_body_of_its_shape() {
+        // Bodies 0 and 1 share a shape (a body and its far model), 2 has
+        // other parts; 3 points past the bodies.
+        let shapes = [(20, 12), (20, 12), (20, 11)];
+        let stand_ins = [Some(1), None, Some(0), Some(7)];
+        assert_eq!(casters(&shapes, &stand_ins), vec![1, 1, 2]);
+        assert_eq!(casters(&shapes, &[]), vec![0, 1, 2]);
+        assert_eq!(casters(&shapes, &[Some(9)]), vec![0, 1, 2]);
+    }
 }

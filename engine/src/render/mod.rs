@@ -59,6 +59,8 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     bodies: Vec<characters::GpuBody>,
+    /// Each body's shadow caster ([`Renderer::cast_shadows_with`]).
+    casters: Vec<usize>,
     scene: scene::Scene,
     shadow: shadow::ShadowMap,
     depth: depth::DepthTarget,
@@ -99,6 +101,7 @@ impl Renderer {
         Renderer {
             device,
             queue,
+            casters: (0..bodies.len()).collect(),
             bodies,
             scene,
             shadow,
@@ -109,6 +112,16 @@ impl Renderer {
             panels,
             text,
         }
+    }
+
+    /// Draws body `b`'s shadow with body `stand_ins[b]`'s mesh where given
+    /// (a far-away model: the same skeleton and parts with fewer
+    /// triangles, which the shadow map's texels cannot tell apart). A
+    /// stand-in past the bodies, or of another skeleton or parts, is
+    /// ignored with a warning; a body without one casts its own shadow.
+    pub fn cast_shadows_with(&mut self, stand_ins: &[Option<usize>]) {
+        let shapes: Vec<(usize, usize)> = self.bodies.iter().map(characters::GpuBody::shape).collect();
+        self.casters = characters::casters(&shapes, stand_ins);
     }
 
     /// The device.

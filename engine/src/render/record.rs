@@ -59,6 +59,7 @@ impl Renderer {
             &self.scene.group,
             frame.meshes.then_some(&plan),
             &self.bodies,
+            &self.casters,
         );
         stats.draw_calls += self.main_pass(&mut enc, frame, target, &plan);
         self.queue.submit([enc.finish()]);
@@ -99,7 +100,7 @@ impl Renderer {
         let mut draw_calls = 0;
         if frame.meshes {
             pass.set_pipeline(&self.body_pipeline);
-            draw_calls += plan.draw(&mut pass, &self.bodies, false);
+            draw_calls += plan.draw(&mut pass, &self.bodies, &self.casters, false);
         }
         draw_calls += self.ground.draw(&mut pass);
         if frame.marker.is_some() {

@@ -109,6 +109,7 @@ impl ShadowMap {
         scene_group: &wgpu::BindGroup,
         plan: Option<&DrawPlan>,
         bodies: &[GpuBody],
+        casters: &[usize],
     ) -> usize {
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow"),
@@ -121,6 +122,6 @@ impl ShadowMap {
         let Some(plan) = plan else { return 0 };
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, scene_group, &[]);
-        plan.draw(&mut pass, bodies, true)
+        plan.draw(&mut pass, bodies, casters, true)
     }
 }
