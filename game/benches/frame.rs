@@ -37,6 +37,7 @@ fn main() {
     let size = (1280, 720);
     let target = Offscreen::new(&dev, size.0, size.1);
     let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &loaded.models());
+    renderer.cast_shadows_with(&loaded.far_bodies());
     println!(
         "adapter: {} ({:?}), {}x{}, {frames} frames each",
         info.name, info.backend, size.0, size.1
@@ -49,6 +50,7 @@ fn main() {
         let (mut prev, mut cur) = (Snapshot::default(), Snapshot::default());
         cur.capture(&world, content);
         let mut presenter = Presenter::new(&loaded.bodies, &cur);
+        presenter.set_far(loaded.far_bodies());
         let (mut anim, mut record, mut gpu, mut total) = (0.0, 0.0, 0.0, 0.0);
         let mut stats = Default::default();
         for f in 0..frames + 5 {

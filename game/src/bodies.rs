@@ -54,3 +54,103 @@ fn named(def: &BodyDef, e: FileError) -> FileError {
 pub fn load_bodies(content: &Content) -> Result<Vec<Body>, FileError> {
     content.bodies.iter().map(load_body).collect()
 }
+
+/// The far-away model of `def` (its `far` OBJ with the body's point file),
+/// if it names one, drawn in place of `near`'s for characters far from the
+/// camera with `near`'s palette and worn parts. Fails at the line of `far`
+/// in `body.toml` unless its parts are `near`'s, in the same order.
+pub fn load_far(def: &BodyDef, near: &Body) -> Result<Option<Model>, FileError> {
+    let Some((path, line)) = &def.far else {
+        return Ok(None);
+    };
+    let by = def.path.display().to_string();
+    let model = Model::load(path, &def.points).map_err(|e| {
+        if e.path != path.display().to_string() {
+            return e;
+        }
+        let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
+        let name = path.strip_prefix(dir).unwrap_or(path).display().to_string();
+        sim::error::named_by(e, &by, *line, "far", &name)
+    })?;
+    let names = |m: &Model| m.parts.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+    let (want, got) = (names(&near.model), names(&model));
+    if want != got {
+        return Err(FileError::new(
+            by,
+            *line,
+            format!(
+                "the far model's parts ({}) are not the model's ({})",
+                got.join(", "),
+                want.join(", ")
+            ),
+        ));
+    }
+    Ok(Some(model))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::{Path, PathBuf};
+
+    use super::*;
+
+    fn assets() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
+    }
+
+    #[test]
+    fn every_body_has_a_far_model_of_its_parts_with_fewer_triangles() {
+        let content = Content::load(&assets()).unwrap();
+        for (def, near) in content.bodies.iter().zip(load_bodies(&content).unwrap()) {
+            let far = load_far(def, &near).unwrap().expect("a far model");
+            assert_eq!(far.parts, near.model.parts, "{}", def.name);
+            assert!(
+                far.triangle_count() * 2 < near.model.triangle_count(),
+                "{}: {} far triangles, {} near",
+                def.name,
+                far.triangle_count(),
+                near.model.triangle_count()
+            );
+        }
+    }
+
+    /// A far model of other parts, or one that is missing, is refused at
+    /// the line of `far` in `body.toml`.
+    #[test]
+    fn a_far_model_of_other_parts_or_none_is_refused_at_its_line() {
+        let dir = std::env::temp_dir().join(format!("ossos-far-{}", std::process::id()));
+        let body = dir.join("bodies/knight");
+        std::fs::create_dir_all(&body).unwrap();
+        std::fs::create_dir_all(dir.join("skeleton")).unwrap();
+        let from = assets();
+        std::fs::copy(from.join("skeleton/rest.pts"), dir.join("skeleton/rest.pts")).unwrap();
+        for f in ["knight.obj", "knight.mtl", "knight.pts"] {
+            std::fs::copy(from.join("bodies/knight").join(f), body.join(f)).unwrap();
+        }
+        let far = std::fs::read_to_string(from.join("bodies/knight/knight_far.obj")).unwrap();
+        std::fs::write(
+            body.join("knight_far.obj"),
+            far.replacen("o head.helmet", "o head.hat", 1),
+        )
+        .unwrap();
+        let toml = "skeleton = \"../../skeleton/rest.pts\"\nmodel = \"knight.obj\"\npoints = \"knight.pts\"\nfar = \"knight_far.obj\"\n";
+        std::fs::write(body.join("body.toml"), toml).unwrap();
+        let def = BodyDef::load(&body.join("body.toml")).unwrap();
+        let near = load_body(&def).unwrap();
+        let e = load_far(&def, &near).unwrap_err();
+        assert_eq!(
+            (e.path.as_str(), e.line),
+            (body.join("body.toml").to_str().unwrap(), 4)
+        );
+        assert!(
+            e.message.contains("head.hat") && e.message.contains("head.helmet"),
+            "{e}"
+        );
+        std::fs::write(body.join("body.toml"), toml.replace("knight_far.obj", "none.obj")).unwrap();
+        let def = BodyDef::load(&body.join("body.toml")).unwrap();
+        let e = load_far(&def, &near).unwrap_err();
+        assert_eq!(e.line, 4, "{e}");
+        assert!(e.to_string().contains("far 'none.obj'"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,7 +1,8 @@
 //! `ossos check`: validates every file it is pointed at, and every file it
 //! knows inside the folders it is pointed at: point files (`.pts`),
 //! transition tables (`table.toml`), models (`.obj` with the `.pts` of the
-//! same stem), body definitions (`body.toml`), state machines
+//! same stem, or a body's far-away model with its body's), body
+//! definitions (`body.toml`, with their models), state machines
 //! (`machines/*.toml`) and replays (`.replay`).
 
 use std::collections::BTreeMap;
@@ -17,7 +18,7 @@ use sim::files::walk;
 use sim::machine::{Machine, table_of};
 use sim::table::IndexTable;
 
-use crate::bodies::load_body;
+use crate::bodies::{load_body, load_far};
 use crate::output::Messages;
 
 /// The name of a transition index table: its poses are the point files of
@@ -26,6 +27,20 @@ pub const TABLE_FILE: &str = "table.toml";
 
 /// The name of a body definition: a model bound to a skeleton.
 pub const BODY_FILE: &str = "body.toml";
+
+/// The point file a model is checked with: the `.pts` of its stem, or,
+/// lacking one, that of the `body.toml` beside it which names it (as its
+/// model or its far-away model, which shares the body's points).
+fn points_of(obj: &Path) -> PathBuf {
+    let own = obj.with_extension("pts");
+    if own.exists() {
+        return own;
+    }
+    BodyDef::load(&obj.with_file_name(BODY_FILE))
+        .ok()
+        .filter(|def| def.model == obj || def.far.as_ref().is_some_and(|(far, _)| far == obj))
+        .map_or(own, |def| def.points)
+}
 
 /// The name of a folder's reference pose: every other point file of the
 /// folder must be a pose of it.
@@ -71,7 +86,8 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write, warn: &mut dyn Write) -> Resu
             Some(
                 BodyDef::load(file)
                     .and_then(|def| {
-                        load_body(&def)?;
+                        let body = load_body(&def)?;
+                        load_far(&def, &body)?;
                         warnings.extend(material_warnings(&def.model));
                         Ok(())
                     })
@@ -87,7 +103,7 @@ pub fn run(paths: &[PathBuf], out: &mut dyn Write, warn: &mut dyn Write) -> Resu
             Some(check_machine(file, &mut warnings))
         } else if file.extension().is_some_and(|e| e == "obj") {
             Some(
-                Model::load(file, &file.with_extension("pts"))
+                Model::load(file, &points_of(file))
                     .map(|_| warnings.extend(material_warnings(file)))
                     .map_err(|e| e.to_string()),
             )

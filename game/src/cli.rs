@@ -547,7 +547,7 @@ fn author(dir: &Path, out: &mut dyn Write) -> Result<(), Messages> {
     let triangles: Vec<String> = written
         .triangles
         .iter()
-        .map(|(b, t)| format!("{b} {t}"))
+        .map(|(b, near, far)| format!("{b} {near} (far {far})"))
         .collect();
     writeln!(
         out,

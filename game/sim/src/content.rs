@@ -35,6 +35,9 @@ struct BodyFile {
     skeleton: Spanned<String>,
     /// The model's OBJ.
     model: Spanned<String>,
+    /// The same parts with fewer triangles, drawn far from the camera.
+    #[serde(default)]
+    far: Option<Spanned<String>>,
     /// The model's own point file (its proportions, D6).
     points: Spanned<String>,
     /// Labels worn by default.
@@ -63,6 +66,9 @@ pub struct BodyDef {
     pub path: PathBuf,
     /// The model's OBJ, resolved against the body's folder.
     pub model: PathBuf,
+    /// The OBJ drawn for the body far from the camera (the model's parts
+    /// with fewer triangles), resolved, with the line naming it.
+    pub far: Option<(PathBuf, usize)>,
     /// The model's own point file (its proportions, D6), resolved.
     pub points: PathBuf,
     /// The skeleton whose poses drive it, resolved.
@@ -127,6 +133,7 @@ impl BodyDef {
             name,
             path: path.to_path_buf(),
             model: dir.join(file.model.get_ref()),
+            far: file.far.as_ref().map(|f| (dir.join(f.get_ref()), line(f))),
             lines: [line(&file.model), line(&file.points)],
             points,
             skeleton,

@@ -9,7 +9,7 @@ use engine::model::Model;
 use engine::render::RenderError;
 use sim::{Content, World};
 
-use crate::bodies::load_bodies;
+use crate::bodies::{load_bodies, load_far};
 use crate::output::Messages;
 
 /// What the game plays: the content and, per body, its meshes.
@@ -18,6 +18,8 @@ pub struct Loaded {
     pub content: Content,
     /// The bodies' meshes, in the content's body order.
     pub bodies: Vec<Body>,
+    /// Each body's far-away model, where its `body.toml` names one.
+    pub far: Vec<Option<Model>>,
     /// The terrain's mesh (drawn as the body after the last one).
     pub terrain: Model,
 }
@@ -29,6 +31,13 @@ impl Loaded {
         let start = Instant::now();
         let content = Content::load(assets).map_err(|e| vec![e.to_string()])?;
         let bodies = load_bodies(&content).map_err(|e| vec![e.to_string()])?;
+        let far = content
+            .bodies
+            .iter()
+            .zip(&bodies)
+            .map(|(def, near)| load_far(def, near))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| vec![e.to_string()])?;
         log::info!(
             "loaded {}: {} poses, {} transitions, {} machines, {} bodies ({} triangles) in {:.1} ms",
             assets.display(),
@@ -42,6 +51,7 @@ impl Loaded {
         Ok(Loaded {
             content,
             bodies,
+            far,
             terrain: super::terrain::model(),
         })
     }
@@ -51,14 +61,32 @@ impl Loaded {
         World::new(&self.content, seed).map_err(|e| vec![e.to_string()])
     }
 
-    /// The bodies' models, for the renderer, and the terrain's last (its
-    /// body index is the number of bodies).
+    /// The bodies' models, for the renderer, then the terrain's (its body
+    /// index is the number of bodies), then the far-away models
+    /// ([`Loaded::far_bodies`] gives their indices).
     #[must_use]
     pub fn models(&self) -> Vec<&Model> {
         self.bodies
             .iter()
             .map(|b| &b.model)
             .chain([&self.terrain])
+            .chain(self.far.iter().flatten())
+            .collect()
+    }
+
+    /// For each body, the renderer's index of its far-away model in
+    /// [`Loaded::models`], if it has one.
+    #[must_use]
+    pub fn far_bodies(&self) -> Vec<Option<usize>> {
+        let mut next = self.bodies.len() + 1;
+        self.far
+            .iter()
+            .map(|f| {
+                f.as_ref().map(|_| {
+                    next += 1;
+                    next - 1
+                })
+            })
             .collect()
     }
 }

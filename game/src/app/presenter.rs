@@ -28,6 +28,8 @@ pub struct Presenter {
     bounds: Vec<Bounds>,
     /// Whether each character was posed for this frame (in sight).
     shown: Vec<bool>,
+    /// Per body, the renderer's body drawn for it far from the camera.
+    far: Vec<Option<usize>>,
     /// The terrain's body index ([`super::Loaded::models`] puts it last).
     terrain: usize,
     /// The overlay's marks of held feet (D10): a small cross per held
@@ -38,6 +40,12 @@ pub struct Presenter {
 
 /// Half the span of a held foot's cross, metres.
 const CROSS: f32 = 0.06;
+
+/// A character whose bounding sphere spans less than this share of the
+/// view's height (144 pixels of 720: the body some 100 pixels tall, where
+/// a third of the triangles cannot be told from all) is drawn with its
+/// body's far-away model.
+pub const FAR: f32 = 0.2;
 
 /// The sunlight's direction.
 const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
@@ -73,6 +81,7 @@ impl Presenter {
             labels: Vec::new(),
             bounds: bodies.iter().map(|b| Bounds::of(&b.model)).collect(),
             shown: vec![true; snapshot.characters.len()],
+            far: Vec::new(),
             terrain: bodies.len(),
             contacts: Vec::new(),
             contact_parents: Vec::new(),
@@ -137,6 +146,14 @@ impl Presenter {
         for (i, pair) in prev.characters.iter().zip(&cur.characters).enumerate().skip(1) {
             self.pose(i, bodies, pair, alpha, labels, sight);
         }
+    }
+
+    /// Draws body `b`'s far-away model, the renderer's body `far[b]`
+    /// ([`super::Loaded::far_bodies`]), for its characters whose bounding
+    /// sphere looks smaller than [`FAR`] of the view's height; none is
+    /// set at first.
+    pub fn set_far(&mut self, far: Vec<Option<usize>>) {
+        self.far = far;
     }
 
     /// How many characters were posed for this frame (in sight).
@@ -242,16 +259,25 @@ impl Presenter {
             .first()
             .filter(|c| c.player)
             .map(|_| &self.joints[0]);
+        // Far beyond this distance, a body's sphere spans less than FAR of
+        // the view's height (per metre of its radius).
+        let far_per_metre = 1.0 / (FAR * (camera.fov_y * 0.5).tan());
         for (i, c) in cur.characters.iter().enumerate() {
             if !self.shown[i] {
                 continue;
             }
+            let b = &self.bounds[c.body];
+            let far = self.far.get(c.body).copied().flatten();
+            let body = match far {
+                Some(f) if camera.eye.distance(self.joints[i][b.root]) > far_per_metre * b.reach => f,
+                _ => c.body,
+            };
             let faded = match player {
                 Some(p) if i > 0 => occludes(camera.eye, p, &self.joints[i]),
                 _ => false,
             };
             draws.push(DrawCharacter {
-                body: c.body,
+                body,
                 palette: &self.palettes[i],
                 visible: &self.figures[i].visible,
                 look: Look {
@@ -432,5 +458,44 @@ mod tests {
         assert_eq!(frame.skeletons.len(), posed);
         p.update(&loaded.bodies, &shot, &shot, 1.0, false);
         assert_eq!(p.posed(), 400);
+    }
+
+    /// With far models set, a character whose sphere looks smaller than
+    /// [`FAR`] of the view's height is drawn with its body's far model,
+    /// one nearer with its own.
+    #[test]
+    fn far_characters_are_drawn_with_the_far_models() {
+        let loaded = loaded();
+        let mut world = sim::World::crowd(&loaded.content, 1, 100).unwrap();
+        world.step(&loaded.content, sim::input::TickInput::default());
+        let mut shot = Snapshot::default();
+        shot.capture(&world, &loaded.content);
+        let mut p = Presenter::new(&loaded.bodies, &shot);
+        let far = loaded.far_bodies();
+        assert!(far.iter().all(Option::is_some));
+        p.set_far(far.clone());
+        p.update(&loaded.bodies, &shot, &shot, 1.0, false);
+        let camera = Camera {
+            eye: Vec3::new(0.0, 3.0, -30.0),
+            target: Vec3::ZERO,
+            fov_y: 1.0,
+        };
+        let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
+        let frame = p.frame(&shot, camera, false, &[], &mut draws, &mut skeletons);
+        let (mut near, mut farther) = (0, 0);
+        for (c, d) in shot.characters.iter().zip(frame.characters.iter()) {
+            let b = &p.bounds[c.body];
+            let looks = b.reach / (camera.eye.distance(c.position) * (camera.fov_y * 0.5).tan());
+            // Away from the threshold, where the sphere's centre and the
+            // character's position would disagree.
+            if looks > FAR * 1.2 {
+                assert_eq!(d.body, c.body);
+                near += 1;
+            } else if looks < FAR * 0.8 {
+                assert_eq!(Some(d.body), far[c.body]);
+                farther += 1;
+            }
+        }
+        assert!(near > 0 && farther > 10, "{near} near, {farther} far");
     }
 }

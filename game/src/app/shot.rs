@@ -87,7 +87,9 @@ pub fn shot(
         prev = cur.clone();
     }
     let (mut renderer, target) = headless(&loaded.models(), size)?;
+    renderer.cast_shadows_with(&loaded.far_bodies());
     let mut presenter = Presenter::new(&loaded.bodies, &cur);
+    presenter.set_far(loaded.far_bodies());
     presenter.update(&loaded.bodies, &prev, &cur, 1.0, view.overlay);
     let (yaw, pitch, distance) = view.orbit;
     // Within the window's limits.

@@ -410,7 +410,10 @@ impl ApplicationHandler for App {
             return;
         }
         match open(event_loop, "Ossos", &self.loaded.models()) {
-            Ok(g) => self.gpu = Some(g),
+            Ok(mut g) => {
+                g.renderer.cast_shadows_with(&self.loaded.far_bodies());
+                self.gpu = Some(g);
+            }
             Err(e) => {
                 self.error = Some(e);
                 event_loop.exit();
@@ -647,7 +650,8 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut cur = Snapshot::default();
     cur.capture(&world, &loaded.content);
-    let presenter = Presenter::new(&loaded.bodies, &cur);
+    let mut presenter = Presenter::new(&loaded.bodies, &cur);
+    presenter.set_far(loaded.far_bodies());
     let mut app = App {
         controls: Controls::default(),
         prev: cur.clone(),

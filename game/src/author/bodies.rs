@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::biped::{BIPED, index};
-use super::mesh::{Material, Part};
+use super::mesh::{Detail, Material, Part};
 
 /// Which family of shapes a body is built from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -208,7 +208,7 @@ pub fn materials(spec: &BodySpec) -> Vec<Material> {
 /// Every part of a body: its base parts (`JOINT`) and its swappable parts
 /// (`JOINT.LABEL`), in its reference pose.
 #[must_use]
-pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
+pub fn parts(spec: &BodySpec, rest: &[DVec3], detail: Detail) -> Vec<Part> {
     let s = size(rest);
     let g = s * spec.girth;
     let at = |name: &str| rest[index(name)];
@@ -224,7 +224,7 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
 
     // Pelvis on the root.
     let hip = at("hip");
-    let mut pelvis = Part::new("hip", if machine { "skin" } else { "cloth" });
+    let mut pelvis = Part::at(detail, "hip", if machine { "skin" } else { "cloth" });
     if machine {
         pelvis.cuboid(hip, DVec3::new(0.15 * g, 0.08 * g, 0.09 * g), DVec3::Y);
     } else {
@@ -241,14 +241,14 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
 
     // Lower torso (belly) and chest.
     let (lt, ut) = (at("ltorso"), at("utorso"));
-    let mut belly = Part::new("ltorso", "cloth");
+    let mut belly = Part::at(detail, "ltorso", "cloth");
     if machine {
         belly.frustum(hip, lt + (lt - hip) * 0.2, 0.07 * g, 0.07 * g, (1.0, 1.0), 10);
     } else {
         belly.frustum(hip, lt, 0.145 * g, 0.15 * g, (1.0, 0.7), 14);
     }
     out.push(belly);
-    let mut chest = Part::new("utorso", if machine { "skin" } else { "cloth" });
+    let mut chest = Part::at(detail, "utorso", if machine { "skin" } else { "cloth" });
     if machine {
         let half_height = (ut.y - lt.y) / 2.0 + 0.03 * g;
         chest.cuboid(
@@ -268,10 +268,10 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
 
     // Neck and head: the head shows where it faces (nose, eyes, visor).
     let (neck, head) = (at("neck"), at("head"));
-    let mut neck_part = Part::new("neck", "skin");
+    let mut neck_part = Part::at(detail, "neck", "skin");
     limb(&mut neck_part, ut, neck + (neck - ut) * 0.6, 0.045 * g, 0.042 * g);
     out.push(neck_part);
-    let mut head_part = Part::new("head", "skin");
+    let mut head_part = Part::at(detail, "head", "skin");
     let hs = s * spec.head;
     let center = neck + (head - neck) * 0.52 + DVec3::Z * 0.01 * hs;
     let face = center + DVec3::Z * 0.1 * hs;
@@ -307,7 +307,7 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     }
     out.push(head_part);
     // Eyes (or the robot's visor): more of the head, in another material.
-    let mut eyes = Part::new("head", "dark");
+    let mut eyes = Part::at(detail, "head", "dark");
     for side in [-1.0, 1.0] {
         let e = center + DVec3::new(side * 0.038, 0.03, if machine { 0.1 } else { 0.095 }) * hs;
         if machine {
@@ -318,7 +318,7 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     }
     out.push(eyes);
     if spec.name == "dwarf" {
-        let mut beard = Part::new("head", "leather");
+        let mut beard = Part::at(detail, "head", "leather");
         beard.cone(
             center + DVec3::new(0.0, -0.02, 0.06) * hs,
             center + DVec3::new(0.0, -0.2, 0.09) * hs,
@@ -333,7 +333,7 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         let n = |b: &str| format!("{side}{b}");
         let j = |b: &str| at(&n(b));
         let (sh, el, wr, tip) = (j("shoulder"), j("uparm"), j("forearm"), j("hand"));
-        let mut deltoid = Part::new(n("shoulder"), if machine { "leather" } else { "cloth" });
+        let mut deltoid = Part::at(detail, n("shoulder"), if machine { "leather" } else { "cloth" });
         if machine {
             deltoid.ellipsoid(sh, DVec3::splat(0.06 * g), DVec3::Y, 6, 10);
         } else {
@@ -347,16 +347,16 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
             );
         }
         out.push(deltoid);
-        let mut upper = Part::new(n("uparm"), if machine { "skin" } else { "cloth" });
+        let mut upper = Part::at(detail, n("uparm"), if machine { "skin" } else { "cloth" });
         limb(&mut upper, sh, el, 0.055 * g, 0.045 * g);
         if machine {
             upper.ellipsoid(el, DVec3::splat(0.04 * g), DVec3::Y, 5, 8);
         }
         out.push(upper);
-        let mut fore = Part::new(n("forearm"), "skin");
+        let mut fore = Part::at(detail, n("forearm"), "skin");
         limb(&mut fore, el, wr, 0.045 * g, 0.034 * g);
         out.push(fore);
-        let mut hand = Part::new(n("hand"), if machine { "cloth" } else { "leather" });
+        let mut hand = Part::at(detail, n("hand"), if machine { "cloth" } else { "leather" });
         let d = (tip - wr).normalize();
         hand.slab(wr, tip, 0.028 * g, 0.045 * g);
         hand.slab(
@@ -368,23 +368,23 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         out.push(hand);
 
         let (pv, kn, an, toe) = (j("pelvis"), j("thigh"), j("shin"), j("foot"));
-        let mut hipj = Part::new(n("pelvis"), "cloth");
+        let mut hipj = Part::at(detail, n("pelvis"), "cloth");
         if machine {
             hipj.ellipsoid(pv, DVec3::splat(0.065 * g), DVec3::X, 6, 10);
         } else {
             hipj.frustum(hip, pv, 0.07 * g, 0.08 * g, (1.0, 1.0), 10);
         }
         out.push(hipj);
-        let mut thigh = Part::new(n("thigh"), if machine { "skin" } else { "cloth" });
+        let mut thigh = Part::at(detail, n("thigh"), if machine { "skin" } else { "cloth" });
         limb(&mut thigh, pv, kn, 0.082 * g, 0.058 * g);
         if machine {
             thigh.ellipsoid(kn, DVec3::splat(0.05 * g), DVec3::X, 5, 8);
         }
         out.push(thigh);
-        let mut shin = Part::new(n("shin"), "leather");
+        let mut shin = Part::at(detail, n("shin"), "leather");
         limb(&mut shin, kn, an, 0.058 * g, 0.044 * g);
         out.push(shin);
-        let mut foot = Part::new(n("foot"), "leather");
+        let mut foot = Part::at(detail, n("foot"), "leather");
         let ls = s * spec.legs;
         let heel = DVec3::new(an.x, 0.0, an.z - 0.06 * ls);
         let front = DVec3::new(toe.x, 0.0, toe.z + 0.015 * ls);
@@ -396,14 +396,14 @@ pub fn parts(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         );
         out.push(foot);
     }
-    out.extend(equipment(spec, rest));
+    out.extend(equipment(spec, rest, detail));
     out
 }
 
 /// The swappable parts of a body, `JOINT.LABEL`: three weapons and a shield
 /// for the hands, two armour sets (tunic, plate) and a helmet.
 #[must_use]
-pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
+pub fn equipment(spec: &BodySpec, rest: &[DVec3], detail: Detail) -> Vec<Part> {
     let s = size(rest);
     let g = s * spec.girth;
     let at = |name: &str| rest[index(name)];
@@ -417,13 +417,13 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     // `wu` is their up, perpendicular to it.
     let wd = DVec3::new(0.0, -0.5, 0.75f64.sqrt());
     let wu = DVec3::new(0.0, 0.75f64.sqrt(), 0.5);
-    let mut sword = Part::new("rhand.sword", "steel");
+    let mut sword = Part::at(detail, "rhand.sword", "steel");
     sword.slab(fist - wd * 0.09 * w, fist + wd * 0.09 * w, 0.016 * w, 0.016 * w);
     sword.cuboid(fist + wd * 0.1 * w, DVec3::new(0.1 * w, 0.015 * w, 0.012 * w), wd);
     sword.slab(fist + wd * 0.11 * w, fist + wd * 0.82 * w, 0.03 * w, 0.006 * w);
     sword.cone(fist + wd * 0.82 * w, fist + wd * 0.9 * w, 0.03 * w, 4);
     out.push(sword);
-    let mut axe = Part::new("rhand.axe", "wood");
+    let mut axe = Part::at(detail, "rhand.axe", "wood");
     axe.frustum(
         fist - wd * 0.12 * w,
         fist + wd * 0.62 * w,
@@ -440,7 +440,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     );
     axe.cuboid(head + wu * 0.01 * w, DVec3::new(0.02 * w, 0.03 * w, 0.04 * w), wd);
     out.push(axe);
-    let mut mace = Part::new("rhand.mace", "wood");
+    let mut mace = Part::at(detail, "rhand.mace", "wood");
     mace.frustum(
         fist - wd * 0.1 * w,
         fist + wd * 0.45 * w,
@@ -466,7 +466,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     // The shield on the outside of the left forearm, facing +X at rest.
     let (el, lwr) = (at("luparm"), at("lforearm"));
     let mid = el + (lwr - el) * 0.55 + DVec3::X * 0.06 * g;
-    let mut shield = Part::new("lforearm.shield", "wood");
+    let mut shield = Part::at(detail, "lforearm.shield", "wood");
     shield.frustum(mid, mid + DVec3::X * 0.03 * w, 0.28 * w, 0.27 * w, (1.0, 1.0), 24);
     shield.frustum(
         mid + DVec3::X * 0.03 * w,
@@ -477,7 +477,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         12,
     );
     out.push(shield);
-    let mut rim = Part::new("lforearm.shield", "gold");
+    let mut rim = Part::at(detail, "lforearm.shield", "gold");
     rim.frustum(
         mid - DVec3::X * 0.003,
         mid + DVec3::X * 0.025 * w,
@@ -493,7 +493,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     let (hip, lt, ut) = (at("hip"), at("ltorso"), at("utorso"));
     let machine = spec.style == Style::Machine;
     let pad = |r: f64| r * g + 0.015 * s;
-    let mut tunic_chest = Part::new("utorso.tunic", "tunic");
+    let mut tunic_chest = Part::at(detail, "utorso.tunic", "tunic");
     tunic_chest.frustum(
         lt,
         ut + DVec3::Y * 0.03 * g,
@@ -503,7 +503,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         14,
     );
     out.push(tunic_chest);
-    let mut tunic_belly = Part::new("ltorso.tunic", "tunic");
+    let mut tunic_belly = Part::at(detail, "ltorso.tunic", "tunic");
     tunic_belly.frustum(
         hip,
         lt,
@@ -513,7 +513,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         14,
     );
     out.push(tunic_belly);
-    let mut skirt = Part::new("hip.tunic", "tunic");
+    let mut skirt = Part::at(detail, "hip.tunic", "tunic");
     let knee_y = at("lthigh").y;
     skirt.frustum(
         hip + DVec3::Y * 0.04 * g,
@@ -524,7 +524,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         16,
     );
     out.push(skirt);
-    let mut plate = Part::new("utorso.plate", "steel");
+    let mut plate = Part::at(detail, "utorso.plate", "steel");
     plate.frustum(
         lt - DVec3::Y * 0.02 * g,
         ut + DVec3::Y * 0.04 * g,
@@ -534,7 +534,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         16,
     );
     out.push(plate);
-    let mut fauld = Part::new("ltorso.plate", "steel");
+    let mut fauld = Part::at(detail, "ltorso.plate", "steel");
     fauld.frustum(
         hip - DVec3::Y * 0.04 * g,
         lt,
@@ -546,7 +546,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     out.push(fauld);
     for side in ["l", "r"] {
         let sh = at(&format!("{side}shoulder"));
-        let mut pauldron = Part::new(format!("{side}shoulder.plate"), "steel");
+        let mut pauldron = Part::at(detail, format!("{side}shoulder.plate"), "steel");
         pauldron.ellipsoid(
             sh + DVec3::Y * 0.02 * g,
             DVec3::new(0.085, 0.085, 0.075) * g,
@@ -559,7 +559,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
     let (neck, top) = (at("neck"), at("head"));
     let hs = s * spec.head;
     let center = neck + (top - neck) * 0.52 + DVec3::Z * 0.01 * hs;
-    let mut helmet = Part::new("head.helmet", "steel");
+    let mut helmet = Part::at(detail, "head.helmet", "steel");
     if machine {
         helmet.cuboid(
             center + DVec3::Y * 0.05 * hs,
@@ -582,7 +582,7 @@ pub fn equipment(spec: &BodySpec, rest: &[DVec3]) -> Vec<Part> {
         );
     }
     out.push(helmet);
-    let mut plume = Part::new("head.helmet", "gold");
+    let mut plume = Part::at(detail, "head.helmet", "gold");
     plume.slab(
         center + DVec3::new(0.0, 0.13, -0.08) * hs,
         center + DVec3::new(0.0, 0.13, 0.08) * hs,

@@ -6,6 +6,37 @@ use std::fmt::Write;
 
 use glam::DVec3;
 
+/// How finely a part's curved primitives are cut: the full model, or the
+/// one drawn for characters far from the camera (about a quarter of the
+/// triangles, the same parts).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Detail {
+    /// The full model.
+    #[default]
+    Near,
+    /// Frustums with a third of the sides (at least 4), ellipsoids with
+    /// half the rings (at least 2) and half the segments (at least 4).
+    Far,
+}
+
+impl Detail {
+    /// Sides of a frustum or cone asked for with `sides`.
+    fn sides(self, sides: u32) -> u32 {
+        match self {
+            Detail::Near => sides,
+            Detail::Far => (sides / 3).max(4).min(sides),
+        }
+    }
+
+    /// Rings and segments of an ellipsoid asked for with these.
+    fn rings(self, rings: u32, segments: u32) -> (u32, u32) {
+        match self {
+            Detail::Near => (rings, segments),
+            Detail::Far => ((rings / 2).max(2).min(rings), (segments / 2).max(4).min(segments)),
+        }
+    }
+}
+
 /// One named part (an OBJ object, `JOINT` or `JOINT.LABEL`) with one
 /// material.
 #[derive(Debug, Clone, Default)]
@@ -21,6 +52,8 @@ pub struct Part {
     /// Counter-clockwise triangles (seen from outside), indices into
     /// `positions`.
     pub triangles: Vec<[u32; 3]>,
+    /// How finely its curved primitives are cut.
+    pub detail: Detail,
 }
 
 /// An orthonormal frame about a direction: `(u, v, d)` with `d` the unit
@@ -46,6 +79,15 @@ impl Part {
         }
     }
 
+    /// An empty part of `detail`.
+    #[must_use]
+    pub fn at(detail: Detail, name: impl Into<String>, material: impl Into<String>) -> Part {
+        Part {
+            detail,
+            ..Part::new(name, material)
+        }
+    }
+
     fn vertex(&mut self, p: DVec3, n: DVec3) -> u32 {
         self.positions.push(p);
         self.normals.push(n.normalize());
@@ -64,8 +106,9 @@ impl Part {
     }
 
     /// A tapered limb from `a` to `b`: an elliptic frustum of `sides` sides
-    /// with radii `ra` at `a` and `rb` at `b`, its cross-section stretched by
-    /// `squash = (along u, along v)` of [`frame`], closed by flat caps.
+    /// (fewer far, [`Detail`]) with radii `ra` at `a` and `rb` at `b`, its
+    /// cross-section stretched by `squash = (along u, along v)` of
+    /// [`frame`], closed by flat caps.
     pub fn frustum(
         &mut self,
         a: DVec3,
@@ -75,6 +118,7 @@ impl Part {
         squash: (f64, f64),
         sides: u32,
     ) -> &mut Part {
+        let sides = self.detail.sides(sides);
         let (u, v, d) = frame(b - a);
         let len = (b - a).length();
         let ring = |center: DVec3, r: f64, i: u32| {
@@ -110,7 +154,8 @@ impl Part {
         self
     }
 
-    /// An ellipsoid with semi-axes `radii` along `(u, v, d)` of `frame(up)`.
+    /// An ellipsoid with semi-axes `radii` along `(u, v, d)` of `frame(up)`,
+    /// of `rings` and `segments` (fewer far, [`Detail`]).
     pub fn ellipsoid(
         &mut self,
         center: DVec3,
@@ -119,6 +164,7 @@ impl Part {
         rings: u32,
         segments: u32,
     ) -> &mut Part {
+        let (rings, segments) = self.detail.rings(rings, segments);
         let (u, v, d) = frame(up);
         let base = self.positions.len() as u32;
         for r in 0..=rings {
@@ -273,6 +319,27 @@ mod tests {
         outward(&p);
         assert!(p.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-9));
         assert_eq!(p.positions.len(), p.normals.len());
+    }
+
+    /// Far: a 12-sided frustum has 4 sides (4 · 4 − 4 = 12 triangles
+    /// against 44), an ellipsoid of 8 rings and 12 segments 4 and 6
+    /// (2 · 6 · 3 = 36 against 2 · 12 · 7 = 168); both still face outward.
+    #[test]
+    fn far_primitives_are_cut_coarser() {
+        let count = |detail| {
+            let mut f = Part::at(detail, "t", "m");
+            f.frustum(DVec3::ZERO, DVec3::Y, 0.1, 0.08, (1.0, 1.0), 12);
+            let mut e = Part::at(detail, "t", "m");
+            e.ellipsoid(DVec3::ZERO, DVec3::splat(0.1), DVec3::Y, 8, 12);
+            outward(&f);
+            outward(&e);
+            (f.triangle_count(), e.triangle_count())
+        };
+        assert_eq!(count(Detail::Near), (44, 168));
+        assert_eq!(count(Detail::Far), (12, 36));
+        // Never below the least that closes a shape, never above the ask.
+        assert_eq!((Detail::Far.sides(3), Detail::Far.sides(24)), (3, 8));
+        assert_eq!(Detail::Far.rings(2, 4), (2, 4));
     }
 
     #[test]

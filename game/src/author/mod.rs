@@ -17,7 +17,7 @@ use glam::{DQuat, DVec3};
 
 use biped::{BIPED, PoseSpec};
 use bodies::{BODIES, BodySpec};
-use mesh::{Part, mtl_text, obj_text};
+use mesh::{Detail, Part, mtl_text, obj_text};
 use sheet::{Canvas, View};
 
 use crate::output::fixed;
@@ -176,6 +176,7 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
         .collect();
     format!(
         "# {HEADER}\n# {about}\nskeleton = \"../../skeleton/rest.pts\"\nmodel = \"{name}.obj\"\npoints = \"{name}.pts\"\n\
+         # The same parts with fewer triangles, drawn for characters far from the camera.\nfar = \"{name}_far.obj\"\n\
          # Swappable parts (JOINT.LABEL objects) worn by default; the model also has: {all}.\nwears = [{wears}]\n",
         about = spec.about,
         name = spec.name,
@@ -189,8 +190,9 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
 pub struct Written {
     /// Files written.
     pub files: usize,
-    /// Triangles per body (base parts and swappable parts together).
-    pub triangles: Vec<(&'static str, usize)>,
+    /// Triangles per body (base parts and swappable parts together), near
+    /// and far.
+    pub triangles: Vec<(&'static str, usize, usize)>,
 }
 
 /// Writes every asset under `out` (created if missing).
@@ -233,7 +235,8 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
     let mut bodies = Vec::new();
     for spec in &BODIES {
         let rest = bodies::rest_positions(spec);
-        let parts = bodies::parts(spec, &rest);
+        let parts = bodies::parts(spec, &rest, Detail::Near);
+        let far = bodies::parts(spec, &rest, Detail::Far);
         let name = spec.name;
         let header = format!("{HEADER}\n{}", spec.about);
         put(
@@ -245,6 +248,15 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
             obj_text(&header, &format!("{name}.mtl"), &parts).as_bytes(),
         )?;
         put(
+            format!("bodies/{name}/{name}_far.obj"),
+            obj_text(
+                &format!("{header}\nThe same parts with fewer triangles, drawn far from the camera."),
+                &format!("{name}.mtl"),
+                &far,
+            )
+            .as_bytes(),
+        )?;
+        put(
             format!("bodies/{name}/{name}.mtl"),
             mtl_text(&header, &bodies::materials(spec)).as_bytes(),
         )?;
@@ -252,14 +264,16 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
             format!("bodies/{name}/body.toml"),
             body_text(spec, &parts).as_bytes(),
         )?;
-        written
-            .triangles
-            .push((name, parts.iter().map(Part::triangle_count).sum()));
+        written.triangles.push((name, count(&parts), count(&far)));
         bodies.push((spec, rest, parts));
     }
     let sheet = contact_sheet(&pose_texts, &bodies)?;
     put("contact_sheet.png".into(), &sheet)?;
     Ok(written)
+}
+
+fn count(parts: &[Part]) -> usize {
+    parts.iter().map(Part::triangle_count).sum()
 }
 
 /// Cell size of the contact sheet, pixels.
