@@ -37,7 +37,7 @@ fn main() {
     let size = (1280, 720);
     let target = Offscreen::new(&dev, size.0, size.1);
     let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, size, &loaded.models());
-    renderer.cast_shadows_with(&loaded.far_bodies());
+    renderer.cast_shadows_with(&loaded.shadow_casters());
     println!(
         "adapter: {} ({:?}), {}x{}, {frames} frames each",
         info.name, info.backend, size.0, size.1

@@ -55,37 +55,41 @@ pub fn load_bodies(content: &Content) -> Result<Vec<Body>, FileError> {
     content.bodies.iter().map(load_body).collect()
 }
 
-/// The far-away model of `def` (its `far` OBJ with the body's point file),
-/// if it names one, drawn in place of `near`'s for characters far from the
-/// camera with `near`'s palette and worn parts. Fails at the line of `far`
-/// in `body.toml` unless its parts are `near`'s, in the same order.
-pub fn load_far(def: &BodyDef, near: &Body) -> Result<Option<Model>, FileError> {
-    let Some((path, line)) = &def.far else {
-        return Ok(None);
-    };
+/// The far-away models of `def` (its `far` OBJs with the body's point
+/// file), drawn in place of `near`'s for characters further and further
+/// from the camera, with `near`'s palette and worn parts. Fails at the
+/// line naming one in `body.toml` unless its parts are `near`'s, in the
+/// same order.
+pub fn load_far(def: &BodyDef, near: &Body) -> Result<Vec<Model>, FileError> {
     let by = def.path.display().to_string();
-    let model = Model::load(path, &def.points).map_err(|e| {
-        if e.path != path.display().to_string() {
-            return e;
-        }
-        let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
-        let name = path.strip_prefix(dir).unwrap_or(path).display().to_string();
-        sim::error::named_by(e, &by, *line, "far", &name)
-    })?;
     let names = |m: &Model| m.parts.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
-    let (want, got) = (names(&near.model), names(&model));
-    if want != got {
-        return Err(FileError::new(
-            by,
-            *line,
-            format!(
-                "the far model's parts ({}) are not the model's ({})",
-                got.join(", "),
-                want.join(", ")
-            ),
-        ));
-    }
-    Ok(Some(model))
+    let want = names(&near.model);
+    def.far
+        .iter()
+        .map(|(path, line)| {
+            let model = Model::load(path, &def.points).map_err(|e| {
+                if e.path != path.display().to_string() {
+                    return e;
+                }
+                let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
+                let name = path.strip_prefix(dir).unwrap_or(path).display().to_string();
+                sim::error::named_by(e, &by, *line, "far", &name)
+            })?;
+            let got = names(&model);
+            if got != want {
+                return Err(FileError::new(
+                    &by,
+                    *line,
+                    format!(
+                        "the far model's parts ({}) are not the model's ({})",
+                        got.join(", "),
+                        want.join(", ")
+                    ),
+                ));
+            }
+            Ok(model)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -99,18 +103,25 @@ mod tests {
     }
 
     #[test]
-    fn every_body_has_a_far_model_of_its_parts_with_fewer_triangles() {
+    fn every_body_has_far_models_of_its_parts_with_fewer_and_fewer_triangles() {
         let content = Content::load(&assets()).unwrap();
         for (def, near) in content.bodies.iter().zip(load_bodies(&content).unwrap()) {
-            let far = load_far(def, &near).unwrap().expect("a far model");
-            assert_eq!(far.parts, near.model.parts, "{}", def.name);
-            assert!(
-                far.triangle_count() * 2 < near.model.triangle_count(),
-                "{}: {} far triangles, {} near",
-                def.name,
-                far.triangle_count(),
-                near.model.triangle_count()
-            );
+            let far = load_far(def, &near).unwrap();
+            assert_eq!(far.len(), 2, "{}", def.name);
+            let mut triangles = near.model.triangle_count();
+            // Under half the model's triangles, then fewer still (the
+            // robot's boxes have no fewer to give).
+            for (k, m) in far.iter().enumerate() {
+                assert_eq!(m.parts, near.model.parts, "{}", def.name);
+                let most = if k == 0 { triangles / 2 } else { triangles };
+                assert!(
+                    m.triangle_count() < most,
+                    "{}: {} triangles after {triangles}",
+                    def.name,
+                    m.triangle_count()
+                );
+                triangles = m.triangle_count();
+            }
         }
     }
 
@@ -133,14 +144,14 @@ mod tests {
             far.replacen("o head.helmet", "o head.hat", 1),
         )
         .unwrap();
-        let toml = "skeleton = \"../../skeleton/rest.pts\"\nmodel = \"knight.obj\"\npoints = \"knight.pts\"\nfar = \"knight_far.obj\"\n";
+        let toml = "skeleton = \"../../skeleton/rest.pts\"\nmodel = \"knight.obj\"\npoints = \"knight.pts\"\nfar = [\n  \"knight.obj\",\n  \"knight_far.obj\",\n]\n";
         std::fs::write(body.join("body.toml"), toml).unwrap();
         let def = BodyDef::load(&body.join("body.toml")).unwrap();
         let near = load_body(&def).unwrap();
         let e = load_far(&def, &near).unwrap_err();
         assert_eq!(
             (e.path.as_str(), e.line),
-            (body.join("body.toml").to_str().unwrap(), 4)
+            (body.join("body.toml").to_str().unwrap(), 6)
         );
         assert!(
             e.message.contains("head.hat") && e.message.contains("head.helmet"),
@@ -149,7 +160,7 @@ mod tests {
         std::fs::write(body.join("body.toml"), toml.replace("knight_far.obj", "none.obj")).unwrap();
         let def = BodyDef::load(&body.join("body.toml")).unwrap();
         let e = load_far(&def, &near).unwrap_err();
-        assert_eq!(e.line, 4, "{e}");
+        assert_eq!(e.line, 6, "{e}");
         assert!(e.to_string().contains("far 'none.obj'"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

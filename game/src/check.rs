@@ -38,7 +38,7 @@ fn points_of(obj: &Path) -> PathBuf {
     }
     BodyDef::load(&obj.with_file_name(BODY_FILE))
         .ok()
-        .filter(|def| def.model == obj || def.far.as_ref().is_some_and(|(far, _)| far == obj))
+        .filter(|def| def.model == obj || def.far.iter().any(|(far, _)| far == obj))
         .map_or(own, |def| def.points)
 }
 

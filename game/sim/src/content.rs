@@ -35,9 +35,10 @@ struct BodyFile {
     skeleton: Spanned<String>,
     /// The model's OBJ.
     model: Spanned<String>,
-    /// The same parts with fewer triangles, drawn far from the camera.
+    /// The same parts with fewer triangles, coarser and coarser, drawn
+    /// further and further from the camera.
     #[serde(default)]
-    far: Option<Spanned<String>>,
+    far: Vec<Spanned<String>>,
     /// The model's own point file (its proportions, D6).
     points: Spanned<String>,
     /// Labels worn by default.
@@ -66,9 +67,10 @@ pub struct BodyDef {
     pub path: PathBuf,
     /// The model's OBJ, resolved against the body's folder.
     pub model: PathBuf,
-    /// The OBJ drawn for the body far from the camera (the model's parts
-    /// with fewer triangles), resolved, with the line naming it.
-    pub far: Option<(PathBuf, usize)>,
+    /// The OBJs drawn for the body further and further from the camera
+    /// (the model's parts with fewer and fewer triangles), resolved, each
+    /// with the line naming it.
+    pub far: Vec<(PathBuf, usize)>,
     /// The model's own point file (its proportions, D6), resolved.
     pub points: PathBuf,
     /// The skeleton whose poses drive it, resolved.
@@ -133,7 +135,11 @@ impl BodyDef {
             name,
             path: path.to_path_buf(),
             model: dir.join(file.model.get_ref()),
-            far: file.far.as_ref().map(|f| (dir.join(f.get_ref()), line(f))),
+            far: file
+                .far
+                .iter()
+                .map(|f| (dir.join(f.get_ref()), line(f)))
+                .collect(),
             lines: [line(&file.model), line(&file.points)],
             points,
             skeleton,

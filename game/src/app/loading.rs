@@ -18,8 +18,9 @@ pub struct Loaded {
     pub content: Content,
     /// The bodies' meshes, in the content's body order.
     pub bodies: Vec<Body>,
-    /// Each body's far-away model, where its `body.toml` names one.
-    pub far: Vec<Option<Model>>,
+    /// Each body's far-away models, coarser and coarser, as its
+    /// `body.toml` names them.
+    pub far: Vec<Vec<Model>>,
     /// The terrain's mesh (drawn as the body after the last one).
     pub terrain: Model,
 }
@@ -74,20 +75,35 @@ impl Loaded {
             .collect()
     }
 
-    /// For each body, the renderer's index of its far-away model in
-    /// [`Loaded::models`], if it has one.
+    /// For each body, the renderer's indices of its far-away models in
+    /// [`Loaded::models`], coarser and coarser.
     #[must_use]
-    pub fn far_bodies(&self) -> Vec<Option<usize>> {
+    pub fn far_bodies(&self) -> Vec<Vec<usize>> {
         let mut next = self.bodies.len() + 1;
         self.far
             .iter()
             .map(|f| {
-                f.as_ref().map(|_| {
-                    next += 1;
-                    next - 1
-                })
+                let tiers = (next..next + f.len()).collect();
+                next += f.len();
+                tiers
             })
             .collect()
+    }
+
+    /// For each of [`Loaded::models`], the model casting its shadow
+    /// ([`engine::render::Renderer::cast_shadows_with`]): a body's first
+    /// far-away model, each far-away model the next coarser; the coarsest,
+    /// and a body without any, cast their own.
+    #[must_use]
+    pub fn shadow_casters(&self) -> Vec<Option<usize>> {
+        let mut casters = vec![None; self.bodies.len() + 1 + self.far.iter().map(Vec::len).sum::<usize>()];
+        for (b, tiers) in self.far_bodies().iter().enumerate() {
+            casters[b] = tiers.first().copied();
+            for pair in tiers.windows(2) {
+                casters[pair[0]] = Some(pair[1]);
+            }
+        }
+        casters
     }
 }
 

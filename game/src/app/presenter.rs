@@ -28,8 +28,9 @@ pub struct Presenter {
     bounds: Vec<Bounds>,
     /// Whether each character was posed for this frame (in sight).
     shown: Vec<bool>,
-    /// Per body, the renderer's body drawn for it far from the camera.
-    far: Vec<Option<usize>>,
+    /// Per body, the renderer's bodies drawn for it far from the camera,
+    /// coarser and coarser.
+    far: Vec<Vec<usize>>,
     /// The terrain's body index ([`super::Loaded::models`] puts it last).
     terrain: usize,
     /// The overlay's marks of held feet (D10): a small cross per held
@@ -46,6 +47,22 @@ const CROSS: f32 = 0.06;
 /// a third of the triangles cannot be told from all) is drawn with its
 /// body's far-away model.
 pub const FAR: f32 = 0.2;
+
+/// The far-away model of `tiers` (coarser and coarser) for a body whose
+/// sphere spans `share` of the view's height: the `k`-th below
+/// `FAR / 2^k`, the coarsest below all; `None` at [`FAR`] or more (or NaN).
+fn tier(tiers: &[usize], share: f32) -> Option<usize> {
+    let mut below = FAR;
+    let mut chosen = None;
+    for &t in tiers {
+        if share.is_nan() || share >= below {
+            break;
+        }
+        chosen = Some(t);
+        below *= 0.5;
+    }
+    chosen
+}
 
 /// The sunlight's direction.
 const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
@@ -148,11 +165,11 @@ impl Presenter {
         }
     }
 
-    /// Draws body `b`'s far-away model, the renderer's body `far[b]`
+    /// Draws body `b`'s far-away models, the renderer's bodies `far[b]`
     /// ([`super::Loaded::far_bodies`]), for its characters whose bounding
-    /// sphere looks smaller than [`FAR`] of the view's height; none is
-    /// set at first.
-    pub fn set_far(&mut self, far: Vec<Option<usize>>) {
+    /// sphere looks smaller than [`FAR`] of the view's height, the `k`-th
+    /// below `FAR / 2^k`; none is set at first.
+    pub fn set_far(&mut self, far: Vec<Vec<usize>>) {
         self.far = far;
     }
 
@@ -259,19 +276,16 @@ impl Presenter {
             .first()
             .filter(|c| c.player)
             .map(|_| &self.joints[0]);
-        // Far beyond this distance, a body's sphere spans less than FAR of
-        // the view's height (per metre of its radius).
-        let far_per_metre = 1.0 / (FAR * (camera.fov_y * 0.5).tan());
+        // A sphere of radius r at distance d spans r / (d tan(fov / 2)) of
+        // the view's height.
+        let tan = (camera.fov_y * 0.5).tan();
         for (i, c) in cur.characters.iter().enumerate() {
             if !self.shown[i] {
                 continue;
             }
             let b = &self.bounds[c.body];
-            let far = self.far.get(c.body).copied().flatten();
-            let body = match far {
-                Some(f) if camera.eye.distance(self.joints[i][b.root]) > far_per_metre * b.reach => f,
-                _ => c.body,
-            };
+            let share = b.reach / (camera.eye.distance(self.joints[i][b.root]) * tan);
+            let body = tier(self.far.get(c.body).map_or(&[][..], Vec::as_slice), share).unwrap_or(c.body);
             let faded = match player {
                 Some(p) if i > 0 => occludes(camera.eye, p, &self.joints[i]),
                 _ => false,
@@ -462,7 +476,7 @@ mod tests {
 
     /// With far models set, a character whose sphere looks smaller than
     /// [`FAR`] of the view's height is drawn with its body's far model,
-    /// one nearer with its own.
+    /// below half that with its distant one, one nearer with its own.
     #[test]
     fn far_characters_are_drawn_with_the_far_models() {
         let loaded = loaded();
@@ -472,7 +486,7 @@ mod tests {
         shot.capture(&world, &loaded.content);
         let mut p = Presenter::new(&loaded.bodies, &shot);
         let far = loaded.far_bodies();
-        assert!(far.iter().all(Option::is_some));
+        assert!(far.iter().all(|tiers| tiers.len() == 2));
         p.set_far(far.clone());
         p.update(&loaded.bodies, &shot, &shot, 1.0, false);
         let camera = Camera {
@@ -482,7 +496,7 @@ mod tests {
         };
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let frame = p.frame(&shot, camera, false, &[], &mut draws, &mut skeletons);
-        let (mut near, mut farther) = (0, 0);
+        let (mut near, mut farther, mut distant) = (0, 0, 0);
         for (c, d) in shot.characters.iter().zip(frame.characters.iter()) {
             let b = &p.bounds[c.body];
             let looks = b.reach / (camera.eye.distance(c.position) * (camera.fov_y * 0.5).tan());
@@ -491,11 +505,22 @@ mod tests {
             if looks > FAR * 1.2 {
                 assert_eq!(d.body, c.body);
                 near += 1;
-            } else if looks < FAR * 0.8 {
-                assert_eq!(Some(d.body), far[c.body]);
+            } else if looks < FAR * 0.8 && looks > FAR * 0.6 {
+                assert_eq!(d.body, far[c.body][0]);
                 farther += 1;
+            } else if looks < FAR * 0.4 {
+                assert_eq!(d.body, far[c.body][1]);
+                distant += 1;
             }
         }
-        assert!(near > 0 && farther > 10, "{near} near, {farther} far");
+        assert!(
+            near > 0 && farther > 3 && distant > 3,
+            "{near} near, {farther} far, {distant} distant"
+        );
+        assert_eq!(tier(&[7, 8], FAR), None);
+        assert_eq!(tier(&[7, 8], FAR * 0.9), Some(7));
+        assert_eq!(tier(&[7, 8], FAR * 0.4), Some(8));
+        assert_eq!(tier(&[7, 8], f32::NAN), None);
+        assert_eq!(tier(&[], 0.0), None);
     }
 }

@@ -87,7 +87,7 @@ pub fn shot(
         prev = cur.clone();
     }
     let (mut renderer, target) = headless(&loaded.models(), size)?;
-    renderer.cast_shadows_with(&loaded.far_bodies());
+    renderer.cast_shadows_with(&loaded.shadow_casters());
     let mut presenter = Presenter::new(&loaded.bodies, &cur);
     presenter.set_far(loaded.far_bodies());
     presenter.update(&loaded.bodies, &prev, &cur, 1.0, view.overlay);

@@ -411,7 +411,7 @@ impl ApplicationHandler for App {
         }
         match open(event_loop, "Ossos", &self.loaded.models()) {
             Ok(mut g) => {
-                g.renderer.cast_shadows_with(&self.loaded.far_bodies());
+                g.renderer.cast_shadows_with(&self.loaded.shadow_casters());
                 self.gpu = Some(g);
             }
             Err(e) => {

@@ -7,8 +7,8 @@ use std::fmt::Write;
 use glam::DVec3;
 
 /// How finely a part's curved primitives are cut: the full model, or the
-/// one drawn for characters far from the camera (about a quarter of the
-/// triangles, the same parts).
+/// ones drawn for characters far from the camera (the same parts with a
+/// third of the triangles, then a tenth).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Detail {
     /// The full model.
@@ -17,6 +17,9 @@ pub enum Detail {
     /// Frustums with a third of the sides (at least 4), ellipsoids with
     /// half the rings (at least 2) and half the segments (at least 4).
     Far,
+    /// Further still: frustums of 3 sides, ellipsoids of 2 rings and 3
+    /// segments (a double pyramid).
+    Distant,
 }
 
 impl Detail {
@@ -25,6 +28,7 @@ impl Detail {
         match self {
             Detail::Near => sides,
             Detail::Far => (sides / 3).max(4).min(sides),
+            Detail::Distant => sides.min(3),
         }
     }
 
@@ -33,6 +37,7 @@ impl Detail {
         match self {
             Detail::Near => (rings, segments),
             Detail::Far => ((rings / 2).max(2).min(rings), (segments / 2).max(4).min(segments)),
+            Detail::Distant => (rings.min(2), segments.min(3)),
         }
     }
 }
@@ -323,7 +328,8 @@ mod tests {
 
     /// Far: a 12-sided frustum has 4 sides (4 · 4 − 4 = 12 triangles
     /// against 44), an ellipsoid of 8 rings and 12 segments 4 and 6
-    /// (2 · 6 · 3 = 36 against 2 · 12 · 7 = 168); both still face outward.
+    /// (2 · 6 · 3 = 36 against 2 · 12 · 7 = 168); distant, 3 sides, 2 rings
+    /// and 3 segments; all still face outward.
     #[test]
     fn far_primitives_are_cut_coarser() {
         let count = |detail| {
@@ -337,6 +343,8 @@ mod tests {
         };
         assert_eq!(count(Detail::Near), (44, 168));
         assert_eq!(count(Detail::Far), (12, 36));
+        // 4 · 3 − 4 = 8, and 2 · 3 · 1 = 6.
+        assert_eq!(count(Detail::Distant), (8, 6));
         // Never below the least that closes a shape, never above the ask.
         assert_eq!((Detail::Far.sides(3), Detail::Far.sides(24)), (3, 8));
         assert_eq!(Detail::Far.rings(2, 4), (2, 4));

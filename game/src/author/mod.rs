@@ -176,7 +176,8 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
         .collect();
     format!(
         "# {HEADER}\n# {about}\nskeleton = \"../../skeleton/rest.pts\"\nmodel = \"{name}.obj\"\npoints = \"{name}.pts\"\n\
-         # The same parts with fewer triangles, drawn for characters far from the camera.\nfar = \"{name}_far.obj\"\n\
+         # The same parts with fewer triangles, drawn for characters far from the camera, then further.\n\
+         far = [\"{name}_far.obj\", \"{name}_distant.obj\"]\n\
          # Swappable parts (JOINT.LABEL objects) worn by default; the model also has: {all}.\nwears = [{wears}]\n",
         about = spec.about,
         name = spec.name,
@@ -190,9 +191,9 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
 pub struct Written {
     /// Files written.
     pub files: usize,
-    /// Triangles per body (base parts and swappable parts together), near
-    /// and far.
-    pub triangles: Vec<(&'static str, usize, usize)>,
+    /// Triangles per body (base parts and swappable parts together), near,
+    /// far and distant.
+    pub triangles: Vec<(&'static str, usize, usize, usize)>,
 }
 
 /// Writes every asset under `out` (created if missing).
@@ -236,7 +237,10 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
     for spec in &BODIES {
         let rest = bodies::rest_positions(spec);
         let parts = bodies::parts(spec, &rest, Detail::Near);
-        let far = bodies::parts(spec, &rest, Detail::Far);
+        let coarser = [
+            ("far", bodies::parts(spec, &rest, Detail::Far)),
+            ("distant", bodies::parts(spec, &rest, Detail::Distant)),
+        ];
         let name = spec.name;
         let header = format!("{HEADER}\n{}", spec.about);
         put(
@@ -247,15 +251,17 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
             format!("bodies/{name}/{name}.obj"),
             obj_text(&header, &format!("{name}.mtl"), &parts).as_bytes(),
         )?;
-        put(
-            format!("bodies/{name}/{name}_far.obj"),
-            obj_text(
-                &format!("{header}\nThe same parts with fewer triangles, drawn far from the camera."),
-                &format!("{name}.mtl"),
-                &far,
-            )
-            .as_bytes(),
-        )?;
+        for (tier, parts) in &coarser {
+            put(
+                format!("bodies/{name}/{name}_{tier}.obj"),
+                obj_text(
+                    &format!("{header}\nThe same parts with fewer triangles, drawn {tier} from the camera."),
+                    &format!("{name}.mtl"),
+                    parts,
+                )
+                .as_bytes(),
+            )?;
+        }
         put(
             format!("bodies/{name}/{name}.mtl"),
             mtl_text(&header, &bodies::materials(spec)).as_bytes(),
@@ -264,7 +270,9 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
             format!("bodies/{name}/body.toml"),
             body_text(spec, &parts).as_bytes(),
         )?;
-        written.triangles.push((name, count(&parts), count(&far)));
+        written
+            .triangles
+            .push((name, count(&parts), count(&coarser[0].1), count(&coarser[1].1)));
         bodies.push((spec, rest, parts));
     }
     let sheet = contact_sheet(&pose_texts, &bodies)?;
