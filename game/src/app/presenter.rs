@@ -378,18 +378,25 @@ mod tests {
         Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap()
     }
 
+    /// A crowd of `n` after `ticks` ticks, its snapshot and a presenter
+    /// for it.
+    fn crowd(loaded: &Loaded, n: usize, ticks: u32) -> (Snapshot, Presenter) {
+        let mut world = sim::World::crowd(&loaded.content, 1, n).unwrap();
+        for _ in 0..ticks {
+            world.step(&loaded.content, sim::input::TickInput::default());
+        }
+        let mut shot = Snapshot::default();
+        shot.capture(&world, &loaded.content);
+        let p = Presenter::new(&loaded.bodies, &shot);
+        (shot, p)
+    }
+
     /// A hundred characters' labels, as the overlay lays them out at 720p
     /// from the window's start: none over another, all on screen.
     #[test]
     fn a_crowds_labels_are_disjoint_and_on_screen() {
         let loaded = loaded();
-        let mut world = sim::World::crowd(&loaded.content, 1, 100).unwrap();
-        for _ in 0..30 {
-            world.step(&loaded.content, sim::input::TickInput::default());
-        }
-        let mut shot = Snapshot::default();
-        shot.capture(&world, &loaded.content);
-        let mut p = Presenter::new(&loaded.bodies, &shot);
+        let (shot, mut p) = crowd(&loaded, 100, 30);
         p.update(&loaded.bodies, &shot, &shot, 1.0, true);
         assert_eq!(p.labels.len(), 100);
         let camera =
@@ -434,13 +441,7 @@ mod tests {
     #[test]
     fn only_characters_in_sight_are_posed() {
         let loaded = loaded();
-        let mut world = sim::World::crowd(&loaded.content, 1, 400).unwrap();
-        for _ in 0..30 {
-            world.step(&loaded.content, sim::input::TickInput::default());
-        }
-        let mut shot = Snapshot::default();
-        shot.capture(&world, &loaded.content);
-        let mut p = Presenter::new(&loaded.bodies, &shot);
+        let (shot, mut p) = crowd(&loaded, 400, 30);
         p.update(&loaded.bodies, &shot, &shot, 1.0, false);
         assert_eq!(p.posed(), 400);
         for (i, c) in shot.characters.iter().enumerate() {
@@ -480,11 +481,7 @@ mod tests {
     #[test]
     fn far_characters_are_drawn_with_the_far_models() {
         let loaded = loaded();
-        let mut world = sim::World::crowd(&loaded.content, 1, 100).unwrap();
-        world.step(&loaded.content, sim::input::TickInput::default());
-        let mut shot = Snapshot::default();
-        shot.capture(&world, &loaded.content);
-        let mut p = Presenter::new(&loaded.bodies, &shot);
+        let (shot, mut p) = crowd(&loaded, 100, 1);
         let far = loaded.far_bodies();
         assert!(far.iter().all(|tiers| tiers.len() == 2));
         p.set_far(far.clone());
