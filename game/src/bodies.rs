@@ -59,7 +59,7 @@ pub fn load_bodies(content: &Content) -> Result<Vec<Body>, FileError> {
 /// file), drawn in place of `near`'s for characters further and further
 /// from the camera, with `near`'s palette and worn parts. Fails at the
 /// line naming one in `body.toml` unless its parts are `near`'s, in the
-/// same order.
+/// same order, and it has a soft skin if and only if `near` has.
 pub fn load_far(def: &BodyDef, near: &Body) -> Result<Vec<Model>, FileError> {
     let by = def.path.display().to_string();
     let names = |m: &Model| m.parts.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
@@ -85,6 +85,18 @@ pub fn load_far(def: &BodyDef, near: &Body) -> Result<Vec<Model>, FileError> {
                         got.join(", "),
                         want.join(", ")
                     ),
+                ));
+            }
+            if model.skin.is_some() != near.model.skin.is_some() {
+                let (with, without) = if model.skin.is_some() {
+                    ("the far model", "the model")
+                } else {
+                    ("the model", "the far model")
+                };
+                return Err(FileError::new(
+                    &by,
+                    *line,
+                    format!("{with} has a soft skin, {without} none"),
                 ));
             }
             Ok(model)
@@ -157,6 +169,12 @@ mod tests {
             e.message.contains("head.hat") && e.message.contains("head.helmet"),
             "{e}"
         );
+        // A soft skin the model lacks: the parts match, the skin does not.
+        let skinned = format!("{far}\no skin\nv 0 1 0\nv 0.1 1 0\nv 0 1.1 0\nf -3 -2 -1\n");
+        std::fs::write(body.join("knight_far.obj"), skinned).unwrap();
+        let e = load_far(&def, &near).unwrap_err();
+        assert_eq!(e.line, 6, "{e}");
+        assert_eq!(e.message, "the far model has a soft skin, the model none");
         std::fs::write(body.join("body.toml"), toml.replace("knight_far.obj", "none.obj")).unwrap();
         let def = BodyDef::load(&body.join("body.toml")).unwrap();
         let e = load_far(&def, &near).unwrap_err();

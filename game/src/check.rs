@@ -29,16 +29,22 @@ pub const TABLE_FILE: &str = "table.toml";
 pub const BODY_FILE: &str = "body.toml";
 
 /// The point file a model is checked with: the `.pts` of its stem, or,
-/// lacking one, that of the `body.toml` beside it which names it (as its
-/// model or its far-away model, which shares the body's points).
+/// lacking one, that of the nearest `body.toml` in its folder or above
+/// which names it (as its model or a far-away model, which shares the
+/// body's points).
 fn points_of(obj: &Path) -> PathBuf {
     let own = obj.with_extension("pts");
     if own.exists() {
         return own;
     }
-    BodyDef::load(&obj.with_file_name(BODY_FILE))
-        .ok()
-        .filter(|def| def.model == obj || def.far.iter().any(|(far, _)| far == obj))
+    let names = |def: &BodyDef| {
+        let same = |p: &Path| p == obj || p.canonicalize().ok() == obj.canonicalize().ok();
+        same(&def.model) || def.far.iter().any(|(far, _)| same(far))
+    };
+    obj.ancestors()
+        .skip(1)
+        .filter_map(|dir| BodyDef::load(&dir.join(BODY_FILE)).ok())
+        .find(names)
         .map_or(own, |def| def.points)
 }
 
@@ -201,4 +207,46 @@ fn check_table(path: &Path) -> Result<(), String> {
     IndexTable::load(path, MAX_TOML_BYTES)
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A far-away model in a folder below its body's is checked with the
+    /// body's points, alone or in its folder.
+    #[test]
+    fn a_far_model_below_its_body_is_checked_with_the_bodys_points() {
+        let dir = std::env::temp_dir().join(format!("ossos-check-far-{}", std::process::id()));
+        let body = dir.join("bodies/knight");
+        std::fs::create_dir_all(body.join("lod")).unwrap();
+        std::fs::create_dir_all(dir.join("skeleton")).unwrap();
+        let from = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets");
+        std::fs::copy(from.join("skeleton/rest.pts"), dir.join("skeleton/rest.pts")).unwrap();
+        for f in ["knight.obj", "knight.mtl", "knight.pts"] {
+            std::fs::copy(from.join("bodies/knight").join(f), body.join(f)).unwrap();
+        }
+        std::fs::copy(from.join("bodies/knight/knight.mtl"), body.join("lod/knight.mtl")).unwrap();
+        std::fs::copy(
+            from.join("bodies/knight/knight_far.obj"),
+            body.join("lod/knight_far.obj"),
+        )
+        .unwrap();
+        std::fs::write(
+            body.join("body.toml"),
+            "skeleton = \"../../skeleton/rest.pts\"\nmodel = \"knight.obj\"\npoints = \"knight.pts\"\nfar = [\"lod/knight_far.obj\"]\n",
+        )
+        .unwrap();
+        for target in [dir.clone(), body.join("lod/knight_far.obj")] {
+            let (mut out, mut warn) = (Vec::new(), Vec::new());
+            let result = run(std::slice::from_ref(&target), &mut out, &mut warn);
+            assert!(result.is_ok(), "{}: {result:?}", target.display());
+        }
+        // Named by no body, the same model wants a point file of its stem.
+        std::fs::remove_file(body.join("body.toml")).unwrap();
+        let (mut out, mut warn) = (Vec::new(), Vec::new());
+        let e = run(&[body.join("lod/knight_far.obj")], &mut out, &mut warn).unwrap_err();
+        assert!(e[0].contains("knight_far.pts"), "{e:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

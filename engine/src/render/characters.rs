@@ -70,6 +70,12 @@ pub(super) struct GpuBody {
 /// the palette and the parts' bits of `b`'s slots pose alike). Other
 /// stand-ins are ignored, with a warning.
 pub(super) fn casters(shapes: &[(usize, usize)], stand_ins: &[Option<usize>]) -> Vec<usize> {
+    if stand_ins.iter().skip(shapes.len()).any(Option::is_some) {
+        log::warn!(
+            "renderer: shadow stand-ins given for bodies past the {} there are",
+            shapes.len()
+        );
+    }
     (0..shapes.len())
         .map(|b| match stand_ins.get(b).copied().flatten() {
             Some(s) if shapes.get(s) == Some(&shapes[b]) => s,
@@ -360,7 +366,8 @@ mod tests {
     #[test]
     fn a_stand_in_casts_a_shadow_only_for_a_body_of_its_shape() {
         // Bodies 0 and 1 share a shape (a body and its far model), 2 has
-        // other parts; 3 points past the bodies.
+        // other parts; the entry for a fourth body, which there is not,
+        // and a stand-in past the bodies change nothing.
         let shapes = [(20, 12), (20, 12), (20, 11)];
         let stand_ins = [Some(1), None, Some(0), Some(7)];
         assert_eq!(casters(&shapes, &stand_ins), vec![1, 1, 2]);

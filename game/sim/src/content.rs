@@ -210,8 +210,9 @@ pub struct Content {
 /// table's rows and the smooth sequences' segments), sampled once at load
 /// ([`Baked`]: the bits of sampling as they play), so that stepping a
 /// crowd through them is a copy. A transition whose steps would pass
-/// [`Steps::EACH`] rotations, or that comes after the content's steps
-/// reached [`Steps::ALL`], is sampled as it plays.
+/// [`Steps::EACH`] rotations, or past what is left of [`Steps::ALL`] when
+/// its turn comes (rows first, then segments, in order), is sampled as it
+/// plays.
 #[derive(Debug, Clone, Default)]
 pub struct Steps {
     /// Per table row.

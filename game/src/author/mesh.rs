@@ -8,7 +8,7 @@ use glam::DVec3;
 
 /// How finely a part's curved primitives are cut: the full model, or the
 /// ones drawn for characters far from the camera (the same parts with a
-/// third of the triangles, then a tenth).
+/// third of the triangles, then about a fifth).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Detail {
     /// The full model.
