@@ -36,12 +36,26 @@ pub fn load_body(def: &BodyDef) -> Result<Body, FileError> {
 /// `e` at the line of `body.toml` naming the model or its points when it
 /// says that file could not be read at all ([`sim::error::named_by`]).
 fn named(def: &BodyDef, e: FileError) -> FileError {
+    named_among(
+        def,
+        e,
+        [
+            ("model", def.model.as_path(), def.lines[0]),
+            ("points", def.points.as_path(), def.lines[1]),
+        ],
+    )
+}
+
+/// `e` at the line of `body.toml` naming one of `files` (key, file, line)
+/// when it is that file's and says it could not be read at all; else `e`.
+fn named_among<'a>(
+    def: &BodyDef,
+    e: FileError,
+    files: impl IntoIterator<Item = (&'static str, &'a std::path::Path, usize)>,
+) -> FileError {
     let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
     let by = def.path.display().to_string();
-    for (key, file, line) in [
-        ("model", &def.model, def.lines[0]),
-        ("points", &def.points, def.lines[1]),
-    ] {
+    for (key, file, line) in files {
         if e.path == file.display().to_string() {
             let name = file.strip_prefix(dir).unwrap_or(file).display().to_string();
             return sim::error::named_by(e, &by, line, key, &name);
@@ -67,14 +81,8 @@ pub fn load_far(def: &BodyDef, near: &Body) -> Result<Vec<Model>, FileError> {
     def.far
         .iter()
         .map(|(path, line)| {
-            let model = Model::load(path, &def.points).map_err(|e| {
-                if e.path != path.display().to_string() {
-                    return e;
-                }
-                let dir = def.path.parent().unwrap_or(std::path::Path::new("."));
-                let name = path.strip_prefix(dir).unwrap_or(path).display().to_string();
-                sim::error::named_by(e, &by, *line, "far", &name)
-            })?;
+            let model = Model::load(path, &def.points)
+                .map_err(|e| named_among(def, e, [("far", path.as_path(), *line)]))?;
             let got = names(&model);
             if got != want {
                 return Err(FileError::new(
