@@ -18,7 +18,7 @@ pub const LANES: usize = 4;
 /// Four `f32`s, one per joint of a block.
 pub type F4 = Vec4;
 
-/// What the shared formulas need of a number: `f32` for one joint, [`F8`]
+/// What the shared formulas need of a number: `f32` for one joint, [`F4`]
 /// for a block. One formula serves both, so both give the same bits.
 pub trait Lane:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
