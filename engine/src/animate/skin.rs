@@ -153,6 +153,34 @@ pub fn skin_rigid(
     let n = src.len();
     JobError::check("output positions", n, out.positions.len())?;
     JobError::check("output normals", n, out.normals.len())?;
+    #[cfg(target_arch = "x86_64")]
+    if fused() {
+        // SAFETY: the processor has AVX2 and FMA (`fused`).
+        return unsafe { rigid_fused(src, matrices, visible, out) };
+    }
+    rigid_job::<false>(src, matrices, visible, out)
+}
+
+/// [`rigid_job`] compiled for AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn rigid_fused(
+    src: &RigidVertices,
+    matrices: &[Affine3A],
+    visible: &[bool],
+    out: &mut Skinned,
+) -> Result<(), JobError> {
+    rigid_job::<true>(src, matrices, visible, out)
+}
+
+/// The runs of [`skin_rigid`], with fused multiply-adds where `FUSED`.
+#[inline(always)]
+fn rigid_job<const FUSED: bool>(
+    src: &RigidVertices,
+    matrices: &[Affine3A],
+    visible: &[bool],
+    out: &mut Skinned,
+) -> Result<(), JobError> {
     for run in &src.runs {
         if !visible.get(run.part).copied().unwrap_or(false) {
             continue;
@@ -163,48 +191,49 @@ pub fn skin_rigid(
             got: matrices.len(),
         })?;
         let r = run.vertices.clone();
-        dispatch(|| {
-            transform_run(m, &src.positions, &mut out.positions, r.clone(), true);
-            transform_run(m, &src.normals, &mut out.normals, r.clone(), false);
-        });
+        transform_run::<FUSED>(m, &src.positions, &mut out.positions, r.clone(), true);
+        transform_run::<FUSED>(m, &src.normals, &mut out.normals, r, false);
     }
     Ok(())
 }
 
-/// Runs `f` compiled for AVX2 and FMA when the processor has them (the
-/// inner loops then vectorise 8 wide with fused multiply-adds), else for the
-/// baseline x86-64 (SSE2) or other targets. Same results up to the rounding
-/// of fused multiply-adds; skinned vertices are output, never simulation
+/// Whether the processor has AVX2 and FMA: the skinning loops then run a
+/// copy compiled for them, 8 vertices wide with fused multiply-adds, else
+/// the baseline x86-64 (SSE2) copy. The two differ by the rounding of the
+/// fused multiply-adds; skinned vertices are output, never simulation
 /// state, so determinism does not depend on it.
+#[cfg(target_arch = "x86_64")]
 #[inline]
-fn dispatch(f: impl FnOnce()) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        fn wide(f: impl FnOnce()) {
-            f();
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the processor has AVX2 and FMA, checked just above.
-            unsafe { wide(f) };
-            return;
-        }
-    }
-    f();
+fn fused() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
+/// `a · b + c`: one rounding where `FUSED` (compiled with FMA: one
+/// instruction), else two.
+#[inline(always)]
+fn madd<const FUSED: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FUSED { a.mul_add(b, c) } else { a * b + c }
 }
 
 /// `out[r] = M · src[r]` (with the translation when `point`).
 #[inline(always)]
-fn transform_run(m: &Affine3A, src: &Streams, out: &mut Streams, r: Range<usize>, point: bool) {
+fn transform_run<const FUSED: bool>(
+    m: &Affine3A,
+    src: &Streams,
+    out: &mut Streams,
+    r: Range<usize>,
+    point: bool,
+) {
     let (c0, c1, c2) = (m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis);
     let t = if point { m.translation } else { glam::Vec3A::ZERO };
     let (sx, sy, sz) = (&src.x[r.clone()], &src.y[r.clone()], &src.z[r.clone()]);
     let (ox, oy, oz) = (&mut out.x[r.clone()], &mut out.y[r.clone()], &mut out.z[r]);
     for i in 0..sx.len() {
         let (x, y, z) = (sx[i], sy[i], sz[i]);
-        ox[i] = c0.x * x + c1.x * y + c2.x * z + t.x;
-        oy[i] = c0.y * x + c1.y * y + c2.y * z + t.y;
-        oz[i] = c0.z * x + c1.z * y + c2.z * z + t.z;
+        let f = madd::<FUSED>;
+        ox[i] = f(c2.x, z, f(c1.x, y, f(c0.x, x, t.x)));
+        oy[i] = f(c2.y, z, f(c1.y, y, f(c0.y, x, t.y)));
+        oz[i] = f(c2.z, z, f(c1.z, y, f(c0.z, x, t.z)));
     }
 }
 
@@ -299,7 +328,10 @@ impl SkinVertices {
         JobError::check("weights", n, self.weights.len())?;
         JobError::check("output positions", n, out.positions.len())?;
         JobError::check("output normals", n, out.normals.len())?;
-        match self.joints.iter().flatten().map(|&j| usize::from(j)).max() {
+        // The runs name every vertex's joints, a few entries per thousand
+        // vertices where a scan of `joints` would read them all.
+        let named = self.joint_runs.iter().flat_map(|(_, j)| j);
+        match named.map(|&j| usize::from(j)).max() {
             Some(max) if max >= joints => Err(JobError::Length {
                 what: "palette",
                 expected: max + 1,
@@ -315,17 +347,37 @@ impl SkinVertices {
 /// Allocates nothing.
 pub fn skin_linear(src: &SkinVertices, matrices: &[Affine3A], out: &mut Skinned) -> Result<(), JobError> {
     src.check(out, matrices.len())?;
+    #[cfg(target_arch = "x86_64")]
+    if fused() {
+        // SAFETY: the processor has AVX2 and FMA (`fused`).
+        unsafe { linear_fused(src, matrices, out) };
+        return Ok(());
+    }
+    linear_job::<false>(src, matrices, out);
+    Ok(())
+}
+
+/// [`linear_job`] compiled for AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn linear_fused(src: &SkinVertices, matrices: &[Affine3A], out: &mut Skinned) {
+    linear_job::<true>(src, matrices, out);
+}
+
+/// The runs of [`skin_linear`] (checked), with fused multiply-adds where
+/// `FUSED`.
+#[inline(always)]
+fn linear_job<const FUSED: bool>(src: &SkinVertices, matrices: &[Affine3A], out: &mut Skinned) {
     for (r, j) in &src.joint_runs {
         let m = j.map(|k| matrices[usize::from(k)]);
-        dispatch(|| blend_run(&m, src, out, r.clone()));
+        blend_run::<FUSED>(&m, src, out, r.clone());
     }
-    Ok(())
 }
 
 /// One run of [`skin_linear`]: the four matrices are fixed, so the loop
 /// over the streams vectorises.
 #[inline(always)]
-fn blend_run(m: &[Affine3A; 4], src: &SkinVertices, out: &mut Skinned, r: Range<usize>) {
+fn blend_run<const FUSED: bool>(m: &[Affine3A; 4], src: &SkinVertices, out: &mut Skinned, r: Range<usize>) {
     let col = |k: usize, c: usize| {
         let a = &m[k];
         match c {
@@ -339,46 +391,49 @@ fn blend_run(m: &[Affine3A; 4], src: &SkinVertices, out: &mut Skinned, r: Range<
     let e = |k: usize, row: usize, c: usize| col(k, c)[row];
     let coeff: [[[f32; 4]; 4]; 3] =
         [0, 1, 2].map(|row| [0, 1, 2, 3].map(|c| [0, 1, 2, 3].map(|k| e(k, row, c))));
+    // Every stream cut to the run's length, so that the loop below has no
+    // bounds checks left and vectorises.
+    let n = r.len();
+    let s = r.start;
     let [w0, w1, w2, w3] = &src.weight_streams;
-    let (w0, w1, w2, w3) = (&w0[r.clone()], &w1[r.clone()], &w2[r.clone()], &w3[r.clone()]);
-    let (px, py, pz) = (
-        &src.positions.x[r.clone()],
-        &src.positions.y[r.clone()],
-        &src.positions.z[r.clone()],
-    );
-    let (nx, ny, nz) = (
-        &src.normals.x[r.clone()],
-        &src.normals.y[r.clone()],
-        &src.normals.z[r.clone()],
-    );
+    let (w0, w1, w2, w3) = (&w0[s..][..n], &w1[s..][..n], &w2[s..][..n], &w3[s..][..n]);
+    let p = &src.positions;
+    let (px, py, pz) = (&p.x[s..][..n], &p.y[s..][..n], &p.z[s..][..n]);
+    let nr = &src.normals;
+    let (nx, ny, nz) = (&nr.x[s..][..n], &nr.y[s..][..n], &nr.z[s..][..n]);
     let out_p = &mut out.positions;
     let (ox, oy, oz) = (
-        &mut out_p.x[r.clone()],
-        &mut out_p.y[r.clone()],
-        &mut out_p.z[r.clone()],
+        &mut out_p.x[s..][..n],
+        &mut out_p.y[s..][..n],
+        &mut out_p.z[s..][..n],
     );
     let out_n = &mut out.normals;
-    let (qx, qy, qz) = (&mut out_n.x[r.clone()], &mut out_n.y[r.clone()], &mut out_n.z[r]);
-    for i in 0..px.len() {
+    let (qx, qy, qz) = (
+        &mut out_n.x[s..][..n],
+        &mut out_n.y[s..][..n],
+        &mut out_n.z[s..][..n],
+    );
+    let f = madd::<FUSED>;
+    for i in 0..n {
         let w = [w0[i], w1[i], w2[i], w3[i]];
         let b = |row: usize, c: usize| {
             let k = &coeff[row][c];
-            k[0] * w[0] + k[1] * w[1] + k[2] * w[2] + k[3] * w[3]
+            f(k[3], w[3], f(k[2], w[2], f(k[1], w[1], k[0] * w[0])))
         };
         let (x, y, z) = (px[i], py[i], pz[i]);
         let (a0, a1, a2) = (b(0, 0), b(0, 1), b(0, 2));
         let (b0, b1, b2) = (b(1, 0), b(1, 1), b(1, 2));
         let (c0, c1, c2) = (b(2, 0), b(2, 1), b(2, 2));
-        ox[i] = a0 * x + a1 * y + a2 * z + b(0, 3);
-        oy[i] = b0 * x + b1 * y + b2 * z + b(1, 3);
-        oz[i] = c0 * x + c1 * y + c2 * z + b(2, 3);
+        ox[i] = f(a2, z, f(a1, y, f(a0, x, b(0, 3))));
+        oy[i] = f(b2, z, f(b1, y, f(b0, x, b(1, 3))));
+        oz[i] = f(c2, z, f(c1, y, f(c0, x, b(2, 3))));
         let (x, y, z) = (nx[i], ny[i], nz[i]);
         let (u, v, t) = (
-            a0 * x + a1 * y + a2 * z,
-            b0 * x + b1 * y + b2 * z,
-            c0 * x + c1 * y + c2 * z,
+            f(a2, z, f(a1, y, a0 * x)),
+            f(b2, z, f(b1, y, b0 * x)),
+            f(c2, z, f(c1, y, c0 * x)),
         );
-        let inv = 1.0 / (u * u + v * v + t * t).max(1e-30).sqrt();
+        let inv = 1.0 / f(t, t, f(v, v, u * u)).max(1e-30).sqrt();
         qx[i] = u * inv;
         qy[i] = v * inv;
         qz[i] = t * inv;
@@ -518,6 +573,70 @@ mod tests {
                     (got.normals.get(i) - want.normals.get(i)).length() < 1e-5,
                     "dq={dq} {i}"
                 );
+            }
+        }
+    }
+
+    /// The copy for AVX2 and FMA (where this processor has them) and the
+    /// baseline copy agree within the rounding of fused multiply-adds.
+    #[test]
+    fn both_copies_of_the_skinning_loops_agree() {
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+        };
+        let n = 1000;
+        let positions: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next(), next()) * 4.0).collect();
+        let normals: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(next(), next(), next() + 0.6).normalize())
+            .collect();
+        let palette: Vec<Affine3A> = (0..6)
+            .map(|_| {
+                let r = Quat::from_xyzw(next(), next(), next(), next() + 0.6).normalize();
+                matrix(
+                    r,
+                    Vec3::new(next(), next(), next()),
+                    Vec3::new(next(), next(), next()),
+                )
+            })
+            .collect();
+        // Runs of 1 to 63 vertices on four of the six joints.
+        let joints = (0..n)
+            .map(|i| [0, 1, 2, 3].map(|k| ((i / 37 + k) % 6) as u16))
+            .collect();
+        let weights = (0..n)
+            .map(|_| {
+                let w = [next() + 0.5, next() + 0.5, next() + 0.5, next() + 0.5];
+                let sum: f32 = w.iter().sum();
+                w.map(|w| w / sum)
+            })
+            .collect();
+        let skin = SkinVertices::new(&positions, &normals, joints, weights);
+        let (mut fast, mut base) = (Skinned::with_len(n), Skinned::with_len(n));
+        skin_linear(&skin, &palette, &mut fast).unwrap();
+        linear_job::<false>(&skin, &palette, &mut base);
+        let rigid = RigidVertices {
+            positions: Streams::from_vecs(&positions),
+            normals: Streams::from_vecs(&normals),
+            runs: (0..n / 50)
+                .map(|i| Run {
+                    vertices: i * 50..i * 50 + 50,
+                    joint: i % 6,
+                    part: 0,
+                })
+                .collect(),
+        };
+        let (mut fast_rigid, mut base_rigid) = (Skinned::with_len(n), Skinned::with_len(n));
+        skin_rigid(&rigid, &palette, &[true], &mut fast_rigid).unwrap();
+        rigid_job::<false>(&rigid, &palette, &[true], &mut base_rigid).unwrap();
+        for (a, b) in [(&fast, &base), (&fast_rigid, &base_rigid)] {
+            for i in 0..n {
+                assert!((a.positions.get(i) - b.positions.get(i)).length() < 1e-5, "{i}");
+                assert!((a.normals.get(i) - b.normals.get(i)).length() < 1e-5, "{i}");
+                assert!((a.normals.get(i).length() - 1.0).abs() < 1e-5, "{i}");
             }
         }
     }
