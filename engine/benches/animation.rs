@@ -88,7 +88,6 @@ fn character_poses(n: usize, seed: u64) -> (Skeleton, [Pose; 3]) {
 
 struct Frame {
     locals: Vec<Quat>,
-    worlds: Vec<Quat>,
     positions: Vec<Vec3>,
     matrices: Vec<Affine3A>,
 }
@@ -97,7 +96,6 @@ impl Frame {
     fn new(n: usize) -> Frame {
         Frame {
             locals: vec![Quat::IDENTITY; n],
-            worlds: vec![Quat::IDENTITY; n],
             positions: vec![Vec3::ZERO; n],
             matrices: vec![Affine3A::IDENTITY; n],
         }
@@ -109,7 +107,6 @@ impl Frame {
             rig,
             locals: &self.locals,
             root_offset: root,
-            worlds: &mut self.worlds,
             positions: &mut self.positions,
             matrices: &mut self.matrices,
         }

@@ -323,16 +323,11 @@ fn fast_positions(rig: &Rig, keys: &Keys, k: u32) -> Vec<Vec3> {
     let n = rig.len();
     let mut locals = vec![Quat::IDENTITY; n];
     let root = keys.step(k, &mut locals).unwrap();
-    let (mut w, mut p, mut m) = (
-        vec![Quat::IDENTITY; n],
-        vec![Vec3::ZERO; n],
-        vec![Affine3A::IDENTITY; n],
-    );
+    let (mut p, mut m) = (vec![Vec3::ZERO; n], vec![Affine3A::IDENTITY; n]);
     LocalToModel {
         rig,
         locals: &locals,
         root_offset: root,
-        worlds: &mut w,
         positions: &mut p,
         matrices: &mut m,
     }

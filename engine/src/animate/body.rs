@@ -4,7 +4,7 @@
 use glam::{Affine3A, Quat, Vec3};
 
 use super::skin::{RigidVertices, SkinVertices, Skinned, skin_dual_quat, skin_linear, skin_rigid};
-use super::{JobError, Keys, LocalToModel, Rig};
+use super::{JobError, Keys, LocalToModel, Rig, world_rotations};
 use crate::Transition;
 use crate::error::FileError;
 use crate::model::Model;
@@ -65,7 +65,8 @@ pub enum SkinMode {
 pub struct Figure {
     /// Local rotations by model joint.
     pub locals: Vec<Quat>,
-    /// World rotations.
+    /// World rotations, computed by [`skin`](Self::skin) for a
+    /// dual-quaternion skin only (stale otherwise).
     pub worlds: Vec<Quat>,
     /// Joint positions.
     pub positions: Vec<Vec3>,
@@ -133,13 +134,12 @@ impl Figure {
         self.update_palette(body, root)
     }
 
-    /// Recomputes worlds, positions and palette from the current locals.
+    /// Recomputes positions and palette from the current locals.
     pub fn update_palette(&mut self, body: &Body, root_offset: Vec3) -> Result<(), JobError> {
         LocalToModel {
             rig: &body.rig,
             locals: &self.locals,
             root_offset,
-            worlds: &mut self.worlds,
             positions: &mut self.positions,
             matrices: &mut self.matrices,
         }
@@ -154,6 +154,7 @@ impl Figure {
             match self.skin_mode {
                 SkinMode::Linear => skin_linear(skin, &self.matrices, &mut self.skinned_skin)?,
                 SkinMode::DualQuaternion => {
+                    world_rotations(&body.rig, &self.locals, &mut self.worlds)?;
                     skin_dual_quat(skin, &self.worlds, &self.matrices, &mut self.skinned_skin)?
                 }
             }

@@ -3,12 +3,14 @@
 //! writes caller-owned outputs; none allocates.
 //!
 //! Per frame, per character: [`Keys::sample`] (local rotations at a step of
-//! a transition), [`LocalToModel::run`] (world rotations, joint positions
-//! and the matrix palette), then [`skin::skin_rigid`] for rigid parts and
+//! a transition), [`LocalToModel::run`] (joint positions and the matrix
+//! palette; [`world_rotations`] where dual-quaternion skinning needs them), then [`skin::skin_rigid`] for rigid parts and
 //! [`skin::skin_linear`] / [`skin::skin_dual_quat`] for soft skins, on the
 //! CPU; or the palette goes to the GPU.
 
 mod body;
+#[cfg(target_arch = "x86_64")]
+mod fused;
 pub mod lanes;
 mod rig;
 pub mod skin;
@@ -49,18 +51,22 @@ impl JobError {
 
 /// Local rotations to model space (ozz's `LocalToModelJob`), in two passes.
 ///
-/// For each joint: `W(j) = W(parent) · L(j)`; `pos(j) = pos(parent) +
-/// W(j) · bone(j)`, the root at `rest(root) + root_offset`; and the matrix
-/// that moves the bone's parts (D5), `M(j) v = pos(parent) + W(j) · (v −
-/// rest(parent))` (for the root, its own position and rest).
+/// For each joint, with the world rotations `W(j) = W(parent) · L(j)`:
+/// `pos(j) = pos(parent) + W(j) · bone(j)`, the root at `rest(root) +
+/// root_offset`; and the matrix that moves the bone's parts (D5), `M(j) v =
+/// pos(parent) + W(j) · (v − rest(parent))` (for the root, its own position
+/// and rest). The world rotations themselves are not kept (the palette
+/// holds them as matrices); [`world_rotations`] gives them.
 ///
 /// Since `M(j) = M(parent) · X(j)` with the local transform `X(j) v =
 /// rest(parent) + L(j) · (v − rest(parent))`, the first pass computes every
-/// `X(j)` independently into the palette, [`LANES`] joints at a time
-/// (compiled for AVX2 where the processor has it, never FMA); the second
-/// walks the rig's parents-first order, replacing each `X(j)` by `M(parent)
-/// · X(j)`, with one quaternion product and one matrix-vector product per
-/// joint.
+/// `X(j)` independently, [`LANES`] joints at a time; the second walks the
+/// rig's parents-first order, replacing each `X(j)` by `M(parent) · X(j)`
+/// and placing the joint at `M(j) · rest(j)`. On x86-64 with AVX2 and FMA a
+/// hand-vectorised copy runs (`fused.rs`, rigs of up to 128 joints), else
+/// the baseline copy (compiled for AVX2 where the processor has it, never
+/// FMA). The two differ by the rounding of fused multiply-adds, within
+/// 1e-5 m (tested); the simulation never runs either.
 #[derive(Debug)]
 pub struct LocalToModel<'a> {
     /// The model's compiled skeleton.
@@ -69,8 +75,6 @@ pub struct LocalToModel<'a> {
     pub locals: &'a [Quat],
     /// The root's offset from its reference position.
     pub root_offset: Vec3,
-    /// Out: world rotations by joint.
-    pub worlds: &'a mut [Quat],
     /// Out: joint positions by joint.
     pub positions: &'a mut [Vec3],
     /// Out: the matrix palette by joint.
@@ -83,43 +87,68 @@ impl LocalToModel<'_> {
     pub fn run(self) -> Result<(), JobError> {
         let n = self.rig.len();
         JobError::check("locals", n, self.locals.len())?;
-        JobError::check("worlds", n, self.worlds.len())?;
         JobError::check("positions", n, self.positions.len())?;
         JobError::check("matrices", n, self.matrices.len())?;
         debug_assert!(
             self.locals.iter().all(|q| (q.length() - 1.0).abs() < 1e-4),
             "local rotations must be unit quaternions"
         );
-        to_model(self);
-        Ok(())
-    }
-}
-
-lanes::dispatched! {
-    /// [`LocalToModel::run`]'s two passes, its inputs checked.
-    fn to_model(job: LocalToModel<'_>) {
         let LocalToModel {
             rig,
             locals,
             root_offset,
-            worlds,
             positions,
             matrices,
-        } = job;
+        } = self;
+        #[cfg(target_arch = "x86_64")]
+        if rig.len() <= fused::MAX_JOINTS && fused::available() {
+            // SAFETY: the processor has AVX2 and FMA (`fused::available`).
+            unsafe { fused::to_model(rig, locals, root_offset, positions, matrices) };
+            return Ok(());
+        }
+        to_model_lanes(rig, locals, root_offset, positions, matrices);
+        Ok(())
+    }
+}
+
+/// The world rotations `W(j) = W(parent) · L(j)` of the local rotations
+/// `locals` into `out` (for dual-quaternion skinning; the palette has them
+/// as matrices). Fails, writing nothing, if a slice's length is not the
+/// rig's joint count.
+pub fn world_rotations(rig: &Rig, locals: &[Quat], out: &mut [Quat]) -> Result<(), JobError> {
+    let n = rig.len();
+    JobError::check("locals", n, locals.len())?;
+    JobError::check("worlds", n, out.len())?;
+    let (parents, root) = (rig.parents(), rig.root());
+    out[root] = locals[root];
+    for &j in &rig.order()[1..] {
+        let j = usize::from(j);
+        out[j] = out[usize::from(parents[j])] * locals[j];
+    }
+    Ok(())
+}
+
+lanes::dispatched! {
+    /// [`LocalToModel::run`]'s two passes on any processor (compiled for
+    /// AVX2 where it has it, never FMA: the same bits either way).
+    fn to_model_lanes(
+        rig: &Rig,
+        locals: &[Quat],
+        root_offset: Vec3,
+        positions: &mut [Vec3],
+        matrices: &mut [Affine3A],
+    ) {
         local_transforms(rig, locals, matrices);
         let (parents, rest) = (rig.parents(), rig.rest());
         // The order starts at the root (a preorder), so the loop over the
         // rest has no branch.
         let root = rig.root();
-        worlds[root] = locals[root];
         positions[root] = rest[root] + root_offset;
         matrices[root].translation += Vec3A::from(root_offset);
         for &j in &rig.order()[1..] {
             let j = usize::from(j);
-            let p = usize::from(parents[j]);
-            let m = matrices[p] * matrices[j];
+            let m = matrices[usize::from(parents[j])] * matrices[j];
             matrices[j] = m;
-            worlds[j] = worlds[p] * locals[j];
             // `M(j) · rest(j)`, not `pos(parent) + W(j) · bone(j)`: a
             // position is stored in 12 bytes, and reading it back for the
             // child stalls the store buffer.
@@ -163,12 +192,11 @@ mod tests {
         let s = Skeleton::parse("r.pts", b"a - 0 1 0\nb a 0 2 0\n").unwrap();
         let rig = Rig::new(&s);
         let locals = [Quat::IDENTITY; 2];
-        let (mut w, mut p, mut m) = ([Quat::IDENTITY; 2], [Vec3::ZERO; 1], [Affine3A::IDENTITY; 2]);
+        let (mut p, mut m) = ([Vec3::ZERO; 1], [Affine3A::IDENTITY; 2]);
         let e = LocalToModel {
             rig: &rig,
             locals: &locals,
             root_offset: Vec3::ZERO,
-            worlds: &mut w,
             positions: &mut p,
             matrices: &mut m,
         }
@@ -183,27 +211,52 @@ mod tests {
         );
     }
 
-    /// Worlds, positions and palette at step `k` of `keys`.
-    fn animate(rig: &Rig, keys: &Keys, k: u32) -> (Vec<Quat>, Vec<Vec3>, Vec<Affine3A>) {
+    /// Positions and palette at step `k` of `keys`.
+    fn animate(rig: &Rig, keys: &Keys, k: u32) -> (Vec<Vec3>, Vec<Affine3A>) {
         let n = rig.len();
         let mut locals = vec![Quat::IDENTITY; n];
         let root = keys.step(k, &mut locals).unwrap();
-        let (mut w, mut p, mut m) = (
-            vec![Quat::IDENTITY; n],
-            vec![Vec3::ZERO; n],
-            vec![Affine3A::IDENTITY; n],
-        );
+        let (mut p, mut m) = (vec![Vec3::ZERO; n], vec![Affine3A::IDENTITY; n]);
         LocalToModel {
             rig,
             locals: &locals,
             root_offset: root,
-            worlds: &mut w,
             positions: &mut p,
             matrices: &mut m,
         }
         .run()
         .unwrap();
-        (w, p, m)
+        (p, m)
+    }
+
+    /// The world rotations are the palette's rotations, and a wrong length
+    /// is refused.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn world_rotations_are_the_palettes() {
+        let n = 40;
+        let (rig, locals) = fused::tests::random_rig(n, 5);
+        let (mut p, mut m, mut w) = (
+            vec![Vec3::ZERO; n],
+            vec![Affine3A::IDENTITY; n],
+            vec![Quat::IDENTITY; n],
+        );
+        LocalToModel {
+            rig: &rig,
+            locals: &locals,
+            root_offset: Vec3::ZERO,
+            positions: &mut p,
+            matrices: &mut m,
+        }
+        .run()
+        .unwrap();
+        world_rotations(&rig, &locals, &mut w).unwrap();
+        for j in 0..n {
+            let r = glam::Mat3A::from_quat(w[j]).to_cols_array();
+            let got = m[j].matrix3.to_cols_array();
+            assert!(r.iter().zip(&got).all(|(a, b)| (a - b).abs() < 1e-5), "joint {j}");
+        }
+        assert!(world_rotations(&rig, &locals, &mut w[1..]).is_err());
     }
 
     /// The paper's example at half way, on the fast path.
@@ -215,7 +268,7 @@ mod tests {
         let tr = Transition::between(&Pose::rest(&rest), &b, NonZeroU32::new(2).unwrap());
         let keys = Keys::new(&tr, &Retarget::identity(3));
         let rig = Rig::new(&rest);
-        let (_, p, m) = animate(&rig, &keys, 1);
+        let (p, m) = animate(&rig, &keys, 1);
         let h = std::f32::consts::FRAC_1_SQRT_2;
         assert!((p[1] - Vec3::new(h, h, 0.0)).length() < 1e-6);
         assert!((p[2] - Vec3::new(0.5 + h, 0.5 + h, h)).length() < 1e-6);
@@ -240,7 +293,7 @@ mod tests {
         let keys = Keys::new(&tr, &Retarget::identity(4));
         let rig = Rig::new(&rest);
         for k in 0..=7 {
-            let (_, p, _) = animate(&rig, &keys, k);
+            let (p, _) = animate(&rig, &keys, k);
             let mut l64 = [DQuat::IDENTITY; 4];
             let r64 = tr.step(k, &mut l64);
             let (mut w64, mut p64) = ([DQuat::IDENTITY; 4], [DVec3::ZERO; 4]);
@@ -276,12 +329,11 @@ mod tests {
             let t = f64::from(k) / 120.0;
             let mut locals = [Quat::IDENTITY; 3];
             let root = keys.sample(t as f32, &mut locals).unwrap();
-            let (mut w, mut p, mut m) = ([Quat::IDENTITY; 3], [Vec3::ZERO; 3], [Affine3A::IDENTITY; 3]);
+            let (mut p, mut m) = ([Vec3::ZERO; 3], [Affine3A::IDENTITY; 3]);
             LocalToModel {
                 rig: &rig,
                 locals: &locals,
                 root_offset: root,
-                worlds: &mut w,
                 positions: &mut p,
                 matrices: &mut m,
             }

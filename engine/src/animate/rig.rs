@@ -127,7 +127,7 @@ pub struct Keys {
 
 /// [`Keys`]' per-joint data in blocks.
 #[derive(Debug, Clone, PartialEq)]
-enum Blocks {
+pub(super) enum Blocks {
     Linear(Vec<LinearBlock>),
     Smooth(Vec<SmoothBlock>),
 }
@@ -135,18 +135,18 @@ enum Blocks {
 /// [`LANES`] joints of a linear transition: `L(j) = L_A(j) · rot(axis,
 /// t·angle)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct LinearBlock {
-    from: Q<F4>,
-    axis: [F4; 3],
-    half_angle: F4,
+pub(super) struct LinearBlock {
+    pub(super) from: Q<F4>,
+    pub(super) axis: [F4; 3],
+    pub(super) half_angle: F4,
 }
 
 /// [`LANES`] joints of a smooth transition: `L(j) = L_A(j) · exp(h_j(t))`,
 /// `h(s) = a·s³ + b·s² + c·s`, each coefficient `[x, y, z]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct SmoothBlock {
-    from: Q<F4>,
-    cubic: [[F4; 3]; 3],
+pub(super) struct SmoothBlock {
+    pub(super) from: Q<F4>,
+    pub(super) cubic: [[F4; 3]; 3],
 }
 
 impl Keys {
@@ -239,8 +239,11 @@ impl Keys {
     /// rot(axis, t·angle)`; smooth: `L(j) = L_A(j) · exp(h_j(t))` (D9). `t = 1`
     /// is exactly B's rotations (D4, D7). Allocates nothing.
     ///
-    /// [`LANES`] joints at a time, compiled for AVX2 where the processor
-    /// has it (`lanes::dispatched!`): the same bits on every target.
+    /// [`LANES`] joints at a time: on x86-64 with AVX2 and FMA with fused
+    /// multiply-adds (within 1e-6 of the baseline copy, tested), else
+    /// compiled for AVX2 where the processor has it (`lanes::dispatched!`,
+    /// never FMA: the same bits on every other target). Rendering only;
+    /// the simulation samples in f64.
     pub fn sample(&self, t: f32, out: &mut [Quat]) -> Result<Vec3, JobError> {
         JobError::check("locals", self.to.len(), out.len())?;
         // The shared clamp, in f64: f32 → f64 → f32 is exact. The start is
@@ -269,9 +272,23 @@ impl Keys {
     }
 }
 
+/// [`Keys::sample`]'s rotations, `t` in `[0, 1)`: the copy for AVX2 and FMA
+/// where the processor has them (`fused.rs`: the same formulas with fused
+/// multiply-adds, within 1e-6 of the baseline's, tested), else
+/// [`sample_lanes`].
+fn sample_blocks(blocks: &Blocks, t: f32, out: &mut [Quat]) {
+    #[cfg(target_arch = "x86_64")]
+    if super::fused::available() {
+        // SAFETY: the processor has AVX2 and FMA.
+        unsafe { super::fused::sample(blocks, t, out) };
+        return;
+    }
+    sample_lanes(blocks, t, out);
+}
+
 dispatched! {
-    /// [`Keys::sample`]'s rotations, `t` in `[0, 1)`.
-    fn sample_blocks(blocks: &Blocks, t: f32, out: &mut [Quat]) {
+    /// [`Keys::sample`]'s rotations on any processor, `t` in `[0, 1)`.
+    pub(super) fn sample_lanes(blocks: &Blocks, t: f32, out: &mut [Quat]) {
         let tt = F4::splat(t);
         match blocks {
             Blocks::Linear(blocks) => {
@@ -325,7 +342,7 @@ fn exp(h: [F4; 3]) -> Q<F4> {
 /// take the half angle's square, `|h|²/4`: no square root.
 #[must_use]
 #[inline]
-fn exp_one(h: Vec3) -> Quat {
+pub(super) fn exp_one(h: Vec3) -> Quat {
     use std::f32::consts::{FRAC_PI_2, PI};
     let x2 = 0.25 * h.length_squared();
     let (s_over_x, c) = if x2 <= FRAC_PI_2 * FRAC_PI_2 {
@@ -440,9 +457,10 @@ mod tests {
         crate::animate::lanes::quat_mul(a, r).map(f32::to_bits)
     }
 
-    /// The blocks give the bits of the one-joint formulas, in every lane
-    /// (two blocks and a padded third here), on the linear path and on the
-    /// smooth one, also where a lane's `|h|` passes π.
+    /// The baseline copy's blocks give the bits of the one-joint formulas,
+    /// in every lane (two blocks and a padded third here), on the linear
+    /// path and on the smooth one, also where a lane's `|h|` passes π; the
+    /// copy that runs here is within 1e-6 of them.
     #[test]
     fn blocks_give_the_bits_of_one_joint_at_a_time() {
         use crate::transition::Velocity;
@@ -482,16 +500,23 @@ mod tests {
         let smooth = Transition::hermite(&a.locals, a.root_offset, &start, &b, &end, n);
         for (tr, joints) in [(&linear, 11), (&smooth, arm.len())] {
             let keys = Keys::new(tr, &Retarget::identity(joints));
-            let mut out = vec![Quat::IDENTITY; joints];
+            let (mut out, mut sampled) = (vec![Quat::IDENTITY; joints], vec![Quat::IDENTITY; joints]);
             for i in 0..120 {
                 let t = i as f32 / 120.0;
-                keys.sample(t, &mut out).unwrap();
+                sample_lanes(&keys.blocks, t, &mut out);
                 for (j, q) in out.iter().enumerate() {
                     assert_eq!(
                         q.to_array().map(f32::to_bits),
                         one_at_a_time(tr, j, t),
                         "joint {j} at {t}"
                     );
+                }
+                // The copy `sample` runs here (fused where the processor
+                // has FMA) within 1e-6 of the baseline.
+                keys.sample(t, &mut sampled).unwrap();
+                for (j, (a, b)) in sampled.iter().zip(&out).enumerate() {
+                    let d = glam::Vec4::from(*a) - glam::Vec4::from(*b);
+                    assert!(d.abs().max_element() < 1e-6, "joint {j} at {t}: {a} vs {b}");
                 }
             }
         }
