@@ -225,9 +225,8 @@ pub(super) fn to_model(
 }
 
 /// [`Keys::sample`](super::Keys::sample)'s rotations at `t` in `[0, 1)`:
-/// the baseline's formulas (the Taylor polynomials of
-/// [`sin_cos_quarter_turn`](super::sin_cos_quarter_turn), the Hamilton
-/// product) evaluated with fused multiply-adds.
+/// the baseline's formulas with fused multiply-adds and shorter
+/// polynomials for the sines and cosines ([`sinc_cos_of_square`]).
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn sample(blocks: &Blocks, t: f32, out: &mut [Quat]) {
     let t = _mm_set1_ps(t);
@@ -278,9 +277,13 @@ fn exp([x, y, z]: [__m128; 3]) -> [__m128; 4] {
     [_mm_mul_ps(x, k), _mm_mul_ps(y, k), _mm_mul_ps(z, k), c]
 }
 
-/// `(sin x / x, cos x)` from `x2 = x²`, `x` in `[0, π/2]`: the Taylor
-/// polynomials of the baseline (to x¹³ and x¹⁴) by Horner's rule in fused
-/// multiply-adds.
+/// `(sin x / x, cos x)` from `x2 = x²`, `x` in `[0, π/2]`, by Horner's
+/// rule in fused multiply-adds: near-minimax polynomials in `x²` of degrees
+/// 4 and 5 (Chebyshev fits on `[0, π²/4]`, by mpmath's `chebyfit`), within
+/// 4.3e-9 and 2.3e-10 of the true values there, below an f32's rounding
+/// (evaluated in f32 from a rounded `x²`, within 1.1e-7: tested); both are
+/// exactly 1 at 0. Four and five steps where the baseline's Taylor
+/// polynomials take six and seven.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 fn sinc_cos_of_square(x2: __m128) -> (__m128, __m128) {
@@ -290,27 +293,12 @@ fn sinc_cos_of_square(x2: __m128) -> (__m128, __m128) {
         })
     };
     let s = horner(
-        1.0 / 6_227_020_800.0,
-        &[
-            -1.0 / 39_916_800.0,
-            1.0 / 362_880.0,
-            -1.0 / 5040.0,
-            1.0 / 120.0,
-            -1.0 / 6.0,
-            1.0,
-        ],
+        2.605_107_6e-6,
+        &[-1.980_901_7e-4, 8.333_051e-3, -1.666_665_8e-1, 1.0],
     );
     let c = horner(
-        -1.0 / 87_178_291_200.0,
-        &[
-            1.0 / 479_001_600.0,
-            -1.0 / 3_628_800.0,
-            1.0 / 40_320.0,
-            -1.0 / 720.0,
-            1.0 / 24.0,
-            -0.5,
-            1.0,
-        ],
+        -2.605_065_7e-7,
+        &[2.476_011e-5, -1.388_836e-3, 4.166_663_6e-2, -0.5, 1.0],
     );
     (s, c)
 }
@@ -388,6 +376,25 @@ pub(super) mod tests {
             })
             .collect();
         (Rig::new(&skel), locals)
+    }
+
+    #[test]
+    fn shorter_polynomials_are_accurate_over_a_quarter_turn() {
+        if !available() {
+            return;
+        }
+        let mut worst = 0.0f64;
+        for i in 0..=10_000 {
+            let x = f64::from(i) / 10_000.0 * std::f64::consts::FRAC_PI_2;
+            // SAFETY: `available()` checked above.
+            let (s, c) = unsafe { sinc_cos_of_square(_mm_set1_ps((x * x) as f32)) };
+            let (s, c) = (f64::from(F4::from(s).x) * x, f64::from(F4::from(c).x));
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 1.2e-7, "worst error {worst:e}");
+        // SAFETY: as above.
+        let (s, c) = unsafe { sinc_cos_of_square(_mm_set1_ps(0.0)) };
+        assert_eq!((F4::from(s).x, F4::from(c).x), (1.0, 1.0));
     }
 
     #[test]
