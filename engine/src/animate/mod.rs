@@ -14,6 +14,7 @@ mod fused;
 pub mod lanes;
 mod rig;
 pub mod skin;
+mod slerp;
 
 use glam::{Affine3A, Quat, Vec3, Vec3A};
 
@@ -22,6 +23,7 @@ use lanes::{F4, LANES};
 pub use crate::retarget::joint_map;
 pub use body::{Body, Figure, SkinMode};
 pub use rig::{Keys, NO_PARENT, Rig, sin_cos_quarter_turn};
+pub use slerp::Slerp;
 
 /// A job refused its inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]

@@ -8,7 +8,7 @@
 //!
 //! [`LocalToModel`]: engine::animate::LocalToModel
 
-use engine::animate::{Body, Figure};
+use engine::animate::{Body, Figure, Slerp};
 use engine::render::{
     Bounds, Camera, DrawCharacter, FrameDesc, Label, Look, ScreenText, Sight, SkeletonLines,
 };
@@ -213,8 +213,9 @@ impl Presenter {
             return;
         }
         let f = &mut self.figures[i];
+        let slerp = Slerp::new(alpha);
         for ((l, qa), qb) in f.locals.iter_mut().zip(&a.locals).zip(&b.locals) {
-            *l = qa.slerp(*qb, alpha);
+            *l = slerp.between(*qa, *qb);
         }
         // Bodies come from the content; sizes always match.
         let _ = f.update_palette(body, root);
