@@ -15,7 +15,7 @@
 use std::arch::x86_64::{
     __m128, _mm_add_ps, _mm_broadcast_ss, _mm_cmpgt_ps, _mm_fmadd_ps, _mm_fmsub_ps, _mm_fnmadd_ps,
     _mm_load_ps, _mm_maskstore_ps, _mm_movehl_ps, _mm_movelh_ps, _mm_movemask_ps, _mm_mul_ps, _mm_set1_ps,
-    _mm_setr_epi32, _mm_store_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
+    _mm_setr_epi32, _mm_setr_ps, _mm_store_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
 };
 use std::mem::MaybeUninit;
 
@@ -146,28 +146,31 @@ pub(super) fn to_model(
     };
 
     let (parents, rest, root) = (rig.parents(), rig.rest(), rig.root());
-    let root_x: [f32; 12] = std::array::from_fn(|k| {
+    let x: [f32; 12] = std::array::from_fn(|k| {
         // SAFETY: `root < n` and `k < 12`: a written coefficient.
         unsafe { *coefficient(root, k) }
     });
-    let mut m = Affine3A::from_cols_array(&root_x);
-    m.translation += glam::Vec3A::from(root_offset);
-    matrices[root] = m;
-    positions[root] = rest[root] + root_offset;
-
-    let xyz = _mm_setr_epi32(-1, -1, -1, 0);
+    let o = root_offset;
+    // The columns' fourth lanes are zero, and so stay every joint's (a
+    // lane of rounding noise could grow down a chain into subnormals,
+    // which cost the processor dearly).
+    let mut held = [
+        _mm_setr_ps(x[0], x[1], x[2], 0.0),
+        _mm_setr_ps(x[3], x[4], x[5], 0.0),
+        _mm_setr_ps(x[6], x[7], x[8], 0.0),
+        _mm_setr_ps(x[9] + o.x, x[10] + o.y, x[11] + o.z, 0.0),
+    ];
     let matrix_ptr = matrices.as_mut_ptr().cast::<f32>();
-    let mut last = root;
-    // SAFETY: the root's matrix, just written.
-    let mut held = unsafe {
+    // SAFETY: `root < n`, an aligned `Affine3A` of 16 f32s.
+    unsafe {
         let m = matrix_ptr.add(16 * root);
-        [
-            _mm_load_ps(m),
-            _mm_load_ps(m.add(4)),
-            _mm_load_ps(m.add(8)),
-            _mm_load_ps(m.add(12)),
-        ]
-    };
+        for (k, c) in held.iter().enumerate() {
+            _mm_store_ps(m.add(4 * k), *c);
+        }
+    }
+    positions[root] = rest[root] + root_offset;
+    let xyz = _mm_setr_epi32(-1, -1, -1, 0);
+    let mut last = root;
     for &j in &rig.order()[1..] {
         let j = usize::from(j);
         let p = usize::from(parents[j]);
@@ -425,6 +428,12 @@ pub(super) mod tests {
                     "n={n} joint {j}: {} vs {}",
                     p[j],
                     p0[j]
+                );
+                // SAFETY: an `Affine3A` is four `Vec3A`s, each four f32s.
+                let lanes: [f32; 16] = unsafe { std::mem::transmute(m[j]) };
+                assert!(
+                    lanes.iter().skip(3).step_by(4).all(|&w| w == 0.0),
+                    "n={n} joint {j}: {lanes:?}"
                 );
                 let (a, b) = (m[j].to_cols_array(), m0[j].to_cols_array());
                 assert!(
