@@ -8,7 +8,7 @@ use std::cell::Cell;
 use std::num::NonZeroU32;
 use std::path::Path;
 
-use engine::animate::{Body, Figure, SkinMode};
+use engine::animate::{Body, Figure, SkinMode, world_rotations};
 use engine::model::{Model, ObjObject, SKIN_OBJECT, read_obj};
 use engine::{Pose, Skeleton, Transition};
 use glam::{Quat, Vec3};
@@ -192,15 +192,15 @@ fn linear_blend(fig: &Figure, joints: [u16; 4], weights: [f32; 4], p: Vec3) -> V
 /// Dual-quaternion skinning by its definition (Kavan et al.): the weighted
 /// sum of the joints' unit dual quaternions `r + ε ½ t r`, each in the first
 /// one's hemisphere, normalised, then applied to the point.
-fn dual_quaternion(fig: &Figure, joints: [u16; 4], weights: [f32; 4], p: Vec3) -> Vec3 {
-    let pivot = fig.worlds[usize::from(joints[0])];
+fn dual_quaternion(fig: &Figure, worlds: &[Quat], joints: [u16; 4], weights: [f32; 4], p: Vec3) -> Vec3 {
+    let pivot = worlds[usize::from(joints[0])];
     let (mut real, mut dual) = (
         Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
         Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
     );
     for k in 0..4 {
         let j = usize::from(joints[k]);
-        let (r, t) = (fig.worlds[j], Vec3::from(fig.matrices[j].translation));
+        let (r, t) = (worlds[j], Vec3::from(fig.matrices[j].translation));
         let w = if r.dot(pivot) < 0.0 {
             -weights[k]
         } else {
@@ -232,13 +232,16 @@ fn soft_skins_blend_over_several_joints_every_frame_and_allocate_nothing() {
     let body = Body::new(model, &rest).unwrap();
     let skin = body.skin.as_ref().expect("the sleeve is a soft skin");
     assert_eq!(skin.len(), (3 * RINGS + 1) * AROUND);
-    let influences = |i: usize| skin.weights[i].iter().filter(|&&w| w > 0.0).count();
+    let influences = |i: usize| skin.weights()[i].iter().filter(|&&w| w > 0.0).count();
     let most = (0..skin.len()).map(influences).max().unwrap();
     let blended = (0..skin.len()).filter(|&i| influences(i) >= 2).count();
     assert!(most >= 3, "at most {most} joints a vertex");
     assert!(blended >= 2 * AROUND, "{blended} vertices blend joints");
     let keys = body.keys(&tr);
     let mut fig = Figure::new(&body);
+    // The world rotations the definition needs, in either mode (a linear
+    // skin's figure does not compute them).
+    let mut worlds = vec![Quat::IDENTITY; body.rig.len()];
 
     let mut frames = [0usize; 2];
     let (mut farthest, mut apart) = (0.0f32, 0.0f32);
@@ -257,11 +260,12 @@ fn soft_skins_blend_over_several_joints_every_frame_and_allocate_nothing() {
             });
             assert_eq!(counted, 0, "{mode:?} frame {k} allocated");
             *frames += 1;
+            world_rotations(&body.rig, &fig.locals, &mut worlds).unwrap();
             for i in 0..skin.len() {
                 let (p, got) = (skin.positions.get(i), fig.skinned_skin.positions.get(i));
-                let (joints, weights) = (skin.joints[i], skin.weights[i]);
+                let (joints, weights) = (skin.joints()[i], skin.weights()[i]);
                 let linear = linear_blend(&fig, joints, weights, p);
-                let dual = dual_quaternion(&fig, joints, weights, p);
+                let dual = dual_quaternion(&fig, &worlds, joints, weights, p);
                 let want = if mode == SkinMode::Linear { linear } else { dual };
                 assert!(
                     (got - want).length() < 1e-5,

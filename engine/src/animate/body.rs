@@ -128,7 +128,7 @@ impl Figure {
     }
 
     /// Poses the figure at fraction `t` of `keys` (from [`Body::keys`]):
-    /// local rotations, then world rotations, joint positions and palette.
+    /// local rotations, then joint positions and palette.
     pub fn pose(&mut self, body: &Body, keys: &Keys, t: f32) -> Result<(), JobError> {
         let root = keys.sample(t, &mut self.locals)?;
         self.update_palette(body, root)
@@ -147,7 +147,9 @@ impl Figure {
     }
 
     /// Skins the visible rigid parts and the soft skin with the current
-    /// palette.
+    /// palette (a dual-quaternion skin also with the world rotations of the
+    /// current locals, computed here: the palette's, unless the locals
+    /// changed since [`update_palette`](Self::update_palette)).
     pub fn skin(&mut self, body: &Body) -> Result<(), JobError> {
         skin_rigid(&body.rigid, &self.matrices, &self.visible, &mut self.skinned)?;
         if let Some(skin) = &body.skin {

@@ -1,6 +1,8 @@
+//! The fast path's sampling ([`sample`]: [`Keys::sample`](super::Keys::sample)'s
+//! blocks, two at a time in 256-bit registers, with shorter polynomials) and
 //! [`LocalToModel`](super::LocalToModel) written for x86-64 processors with
-//! AVX2 and FMA, in the shape of ozz-animation's job: the local transforms
-//! `X(j)` of every joint computed [`LANES`] at a time and left in
+//! AVX2 and FMA, the latter in the shape of ozz-animation's job: the local
+//! transforms `X(j)` of every joint computed eight at a time and left in
 //! structure-of-arrays blocks on the stack (no transpose back), then one
 //! walk down the parents-first order in which each joint's matrix is its
 //! parent's times `X(j)` by twelve fused multiply-adds, its coefficients
@@ -8,14 +10,17 @@
 //! beside its matrix, off the walk's dependency chain.
 //!
 //! The results differ from the baseline copy's only by the rounding of the
-//! fused multiply-adds (tested to stay within 1e-5 on random skeletons). The fast path feeds
+//! fused multiply-adds and the polynomials (tested: within 1e-5 on random
+//! skeletons, 1e-6 for sampling). The fast path feeds
 //! rendering only: the simulation never calls it, so replays do not depend
 //! on which copy runs.
 
 use std::arch::x86_64::{
-    __m128, _mm_add_ps, _mm_broadcast_ss, _mm_cmpgt_ps, _mm_fmadd_ps, _mm_fmsub_ps, _mm_fnmadd_ps,
-    _mm_load_ps, _mm_maskstore_ps, _mm_movehl_ps, _mm_movelh_ps, _mm_movemask_ps, _mm_mul_ps, _mm_set1_ps,
-    _mm_setr_epi32, _mm_setr_ps, _mm_store_ps, _mm_sub_ps, _mm_unpackhi_ps, _mm_unpacklo_ps,
+    __m128, __m256, _CMP_GT_OQ, _mm_broadcast_ss, _mm_fmadd_ps, _mm_load_ps, _mm_maskstore_ps, _mm_mul_ps,
+    _mm_setr_epi32, _mm_setr_ps, _mm_store_ps, _mm256_add_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
+    _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_fmsub_ps, _mm256_fnmadd_ps, _mm256_movemask_ps,
+    _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_shuffle_ps, _mm256_sub_ps, _mm256_unpackhi_ps,
+    _mm256_unpacklo_ps,
 };
 use std::mem::MaybeUninit;
 
@@ -29,15 +34,19 @@ use super::rig::Blocks;
 /// (6 KiB; a frame of the skeleton's bound, 48 KiB, cost a quarter of a
 /// 20-joint job in probing and cache misses). Larger rigs (no biped needs
 /// as many) take the baseline copy.
-pub(super) const MAX_JOINTS: usize = 128;
+pub(super) const MAX_FUSED_JOINTS: usize = 128;
 
 /// Blocks of local transforms on the stack.
-const BLOCKS: usize = MAX_JOINTS.div_ceil(LANES);
+const BLOCKS: usize = MAX_FUSED_JOINTS.div_ceil(LANES);
 
 /// One block's local transforms: coefficient `k` of lane `l` at `[k][l]`,
 /// the coefficients column-major (three rotation columns, then the
 /// translation).
 type Block = [F4; 12];
+
+/// Eight `f32` lanes: two blocks of [`LANES`] joints side by side, the
+/// first in the low half.
+type V = __m256;
 
 /// The lanes of `q`, `[x, y, z, w]`.
 #[target_feature(enable = "avx2,fma")]
@@ -47,52 +56,84 @@ fn load_quat(q: &Quat) -> __m128 {
     unsafe { _mm_load_ps(std::ptr::from_ref(q).cast::<f32>()) }
 }
 
-/// The 4x4 transpose: four vectors' components into lanes, or back.
+/// `lo` and `hi` side by side.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn transpose([a, b, c, d]: [__m128; 4]) -> [__m128; 4] {
-    let (ab_lo, cd_lo) = (_mm_unpacklo_ps(a, b), _mm_unpacklo_ps(c, d));
-    let (ab_hi, cd_hi) = (_mm_unpackhi_ps(a, b), _mm_unpackhi_ps(c, d));
+fn join(lo: F4, hi: F4) -> V {
+    _mm256_set_m128(hi.into(), lo.into())
+}
+
+/// The two halves of `v`.
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn halves(v: V) -> (F4, F4) {
+    (
+        _mm256_castps256_ps128(v).into(),
+        _mm256_extractf128_ps::<1>(v).into(),
+    )
+}
+
+/// A quaternion block's lanes `[x, y, z, w]` beside another's.
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn from_pair(lo: &[F4; 4], hi: &[F4; 4]) -> [V; 4] {
     [
-        _mm_movelh_ps(ab_lo, cd_lo),
-        _mm_movehl_ps(cd_lo, ab_lo),
-        _mm_movelh_ps(ab_hi, cd_hi),
-        _mm_movehl_ps(cd_hi, ab_hi),
+        join(lo[0], hi[0]),
+        join(lo[1], hi[1]),
+        join(lo[2], hi[2]),
+        join(lo[3], hi[3]),
     ]
 }
 
-/// `X(j)` of four joints from their local rotations in lanes `[x, y, z,
-/// w]` and their pivots: the rotation matrix (as
-/// [`lanes::quat_to_matrix`] writes it) and `pivot − R · pivot`.
+/// The 4x4 transpose in each half: four vectors' components into lanes,
+/// or back.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn local_block([x, y, z, w]: [__m128; 4], pivot: &[F4; 3]) -> Block {
-    let (x2, y2, z2) = (_mm_add_ps(x, x), _mm_add_ps(y, y), _mm_add_ps(z, z));
-    let (xx, xy, xz) = (_mm_mul_ps(x, x2), _mm_mul_ps(x, y2), _mm_mul_ps(x, z2));
-    let (yy, yz, zz) = (_mm_mul_ps(y, y2), _mm_mul_ps(y, z2), _mm_mul_ps(z, z2));
-    let (wx, wy, wz) = (_mm_mul_ps(w, x2), _mm_mul_ps(w, y2), _mm_mul_ps(w, z2));
-    let one = _mm_set1_ps(1.0);
+fn transpose([a, b, c, d]: [V; 4]) -> [V; 4] {
+    let (ab_lo, cd_lo) = (_mm256_unpacklo_ps(a, b), _mm256_unpacklo_ps(c, d));
+    let (ab_hi, cd_hi) = (_mm256_unpackhi_ps(a, b), _mm256_unpackhi_ps(c, d));
+    [
+        _mm256_shuffle_ps::<0x44>(ab_lo, cd_lo),
+        _mm256_shuffle_ps::<0xEE>(ab_lo, cd_lo),
+        _mm256_shuffle_ps::<0x44>(ab_hi, cd_hi),
+        _mm256_shuffle_ps::<0xEE>(ab_hi, cd_hi),
+    ]
+}
+
+/// `X(j)` of eight joints from their local rotations in lanes `[x, y, z,
+/// w]` and their pivots: the rotation matrix (as
+/// [`lanes::quat_to_matrix`](super::lanes::quat_to_matrix) writes it) and
+/// `pivot − R · pivot`, coefficient-major as a [`Block`]'s.
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn local_block([x, y, z, w]: [V; 4], p: [V; 3]) -> [V; 12] {
+    let (x2, y2, z2) = (_mm256_add_ps(x, x), _mm256_add_ps(y, y), _mm256_add_ps(z, z));
+    let (xx, xy, xz) = (_mm256_mul_ps(x, x2), _mm256_mul_ps(x, y2), _mm256_mul_ps(x, z2));
+    let (yy, yz, zz) = (_mm256_mul_ps(y, y2), _mm256_mul_ps(y, z2), _mm256_mul_ps(z, z2));
+    let (wx, wy, wz) = (_mm256_mul_ps(w, x2), _mm256_mul_ps(w, y2), _mm256_mul_ps(w, z2));
+    let one = _mm256_set1_ps(1.0);
     let r = [
-        _mm_sub_ps(one, _mm_add_ps(yy, zz)),
-        _mm_add_ps(xy, wz),
-        _mm_sub_ps(xz, wy),
-        _mm_sub_ps(xy, wz),
-        _mm_sub_ps(one, _mm_add_ps(xx, zz)),
-        _mm_add_ps(yz, wx),
-        _mm_add_ps(xz, wy),
-        _mm_sub_ps(yz, wx),
-        _mm_sub_ps(one, _mm_add_ps(xx, yy)),
+        _mm256_sub_ps(one, _mm256_add_ps(yy, zz)),
+        _mm256_add_ps(xy, wz),
+        _mm256_sub_ps(xz, wy),
+        _mm256_sub_ps(xy, wz),
+        _mm256_sub_ps(one, _mm256_add_ps(xx, zz)),
+        _mm256_add_ps(yz, wx),
+        _mm256_add_ps(xz, wy),
+        _mm256_sub_ps(yz, wx),
+        _mm256_sub_ps(one, _mm256_add_ps(xx, yy)),
     ];
-    let p = pivot.map(__m128::from);
     let t = |k: usize| {
-        _mm_fnmadd_ps(
+        _mm256_fnmadd_ps(
             r[6 + k],
             p[2],
-            _mm_fnmadd_ps(r[3 + k], p[1], _mm_fnmadd_ps(r[k], p[0], p[k])),
+            _mm256_fnmadd_ps(r[3 + k], p[1], _mm256_fnmadd_ps(r[k], p[0], p[k])),
         )
     };
     let t = [t(0), t(1), t(2)];
-    std::array::from_fn(|k| F4::from(if k < 9 { r[k] } else { t[k - 9] }))
+    [
+        r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], t[0], t[1], t[2],
+    ]
 }
 
 /// Whether the processor can run [`to_model`].
@@ -103,10 +144,10 @@ pub(super) fn available() -> bool {
 
 /// [`LocalToModel::run`](super::LocalToModel::run)'s work, its slices of
 /// the rig's length (checked by the caller) and the rig of at most
-/// [`MAX_JOINTS`] joints.
+/// [`MAX_FUSED_JOINTS`] joints.
 ///
 /// # Panics
-/// If a slice is shorter than the rig or the rig longer than [`MAX_JOINTS`]
+/// If a slice is shorter than the rig or the rig longer than [`MAX_FUSED_JOINTS`]
 /// (the caller checks both).
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn to_model(
@@ -117,27 +158,49 @@ pub(super) fn to_model(
     matrices: &mut [Affine3A],
 ) {
     let n = rig.len();
-    debug_assert_eq!(rig.pivots().len(), n.div_ceil(LANES));
     assert!(
-        n <= MAX_JOINTS && locals.len() >= n && positions.len() >= n && matrices.len() >= n,
+        n <= MAX_FUSED_JOINTS
+            && rig.root() < n
+            && locals.len() >= n
+            && positions.len() >= n
+            && matrices.len() >= n,
         "local-to-model over {n} joints with short outputs"
     );
     let mut blocks = [const { MaybeUninit::<Block>::uninit() }; BLOCKS];
-    let full = n / LANES;
-    for (b, pivot) in rig.pivots().iter().enumerate() {
-        let q = if b < full {
-            let q = &locals[b * LANES..][..LANES];
-            std::array::from_fn(|l| load_quat(&q[l]))
-        } else {
-            // The last block, padded with identities.
-            let mut q = [Quat::IDENTITY; LANES];
-            q[..n - b * LANES].copy_from_slice(&locals[b * LANES..n]);
-            std::array::from_fn(|l| load_quat(&q[l]))
-        };
-        blocks[b].write(local_block(transpose(q), pivot));
+    // Two blocks at a time, the last alone (its pair a copy, not kept);
+    // joints past the rig's are identities.
+    let (pivots, count) = (rig.pivots(), n.div_ceil(LANES));
+    let quat = |j: usize| {
+        F4::from(load_quat(
+            locals.get(j).filter(|_| j < n).unwrap_or(&Quat::IDENTITY),
+        ))
+    };
+    for b in (0..count).step_by(2) {
+        let next = (b + 1).min(count - 1);
+        // No closures handed to `array::map` and the like in this copy:
+        // compiled without AVX2, they would not inline what they call.
+        let (lo, hi) = (b * LANES, next * LANES);
+        let q = [
+            join(quat(lo), quat(hi)),
+            join(quat(lo + 1), quat(hi + 1)),
+            join(quat(lo + 2), quat(hi + 2)),
+            join(quat(lo + 3), quat(hi + 3)),
+        ];
+        let (pl, ph) = (&pivots[b], &pivots[next]);
+        let p = [join(pl[0], ph[0]), join(pl[1], ph[1]), join(pl[2], ph[2])];
+        let x = local_block(transpose(q), p);
+        let (mut low, mut high) = ([F4::ZERO; 12], [F4::ZERO; 12]);
+        for k in 0..12 {
+            (low[k], high[k]) = halves(x[k]);
+        }
+        blocks[b].write(low);
+        if next > b {
+            blocks[next].write(high);
+        }
     }
-    // Every block of the rig's joints is written: the rig has one pivot
-    // block and `locals` one chunk per block of `n` joints, `n <= MAX_JOINTS`.
+    // Every block of the rig's joints is written: blocks 0 to `count`,
+    // `count <= BLOCKS` (`n <= MAX_FUSED_JOINTS`); a rig with fewer pivot
+    // blocks would have panicked at their indexing.
     let xs = blocks.as_ptr().cast::<f32>();
     // SAFETY (for `coefficient`'s callers): `j < n`, so its block is written.
     let coefficient = |j: usize, k: usize| -> *const f32 {
@@ -229,70 +292,86 @@ pub(super) fn to_model(
 
 /// [`Keys::sample`](super::Keys::sample)'s rotations at `t` in `[0, 1)`:
 /// the baseline's formulas with fused multiply-adds and shorter
-/// polynomials for the sines and cosines ([`sinc_cos_of_square`]).
+/// polynomials for the sines and cosines ([`sinc_cos_of_square`]), two
+/// blocks at a time (the last alone: its pair a copy, not stored).
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn sample(blocks: &Blocks, t: f32, out: &mut [Quat]) {
-    let t = _mm_set1_ps(t);
+    let t = _mm256_set1_ps(t);
     match blocks {
         Blocks::Linear(blocks) => {
-            for (b, o) in blocks.iter().zip(out.chunks_mut(LANES)) {
-                let x = _mm_mul_ps(t, b.half_angle.into());
-                let (s_over_x, c) = sinc_cos_of_square(_mm_mul_ps(x, x));
-                let s = _mm_mul_ps(x, s_over_x);
-                let [ax, ay, az] = b.axis.map(__m128::from);
-                let r = [_mm_mul_ps(ax, s), _mm_mul_ps(ay, s), _mm_mul_ps(az, s), c];
-                store_quats(quat_mul(b.from.map(__m128::from), r), o);
+            for (b, o) in blocks.chunks(2).zip(out.chunks_mut(2 * LANES)) {
+                let (lo, hi) = (&b[0], b.last().unwrap_or(&b[0]));
+                let x = _mm256_mul_ps(t, join(lo.half_angle, hi.half_angle));
+                let (s_over_x, c) = sinc_cos_of_square(_mm256_mul_ps(x, x));
+                let s = _mm256_mul_ps(x, s_over_x);
+                let axis = |k: usize| _mm256_mul_ps(join(lo.axis[k], hi.axis[k]), s);
+                let r = [axis(0), axis(1), axis(2), c];
+                store_quats(quat_mul(from_pair(&lo.from, &hi.from), r), o);
             }
         }
         Blocks::Smooth(blocks) => {
-            for (b, o) in blocks.iter().zip(out.chunks_mut(LANES)) {
-                let [ca, cb, cc] = b.cubic;
+            for (b, o) in blocks.chunks(2).zip(out.chunks_mut(2 * LANES)) {
+                let (lo, hi) = (&b[0], b.last().unwrap_or(&b[0]));
                 let at = |k: usize| {
-                    let h = _mm_fmadd_ps(_mm_fmadd_ps(ca[k].into(), t, cb[k].into()), t, cc[k].into());
-                    _mm_mul_ps(h, t)
+                    let c = |i: usize| join(lo.cubic[i][k], hi.cubic[i][k]);
+                    _mm256_mul_ps(_mm256_fmadd_ps(_mm256_fmadd_ps(c(0), t, c(1)), t, c(2)), t)
                 };
-                let h = [at(0), at(1), at(2)];
-                store_quats(quat_mul(b.from.map(__m128::from), exp(h)), o);
+                store_quats(
+                    quat_mul(from_pair(&lo.from, &hi.from), exp([at(0), at(1), at(2)])),
+                    o,
+                );
             }
         }
     }
 }
 
-/// `exp(h)` of a block of rotation vectors (D9): the polynomials in lanes
-/// when every lane's half angle is at most π/2, else
+/// `exp(h)` of two blocks of rotation vectors (D9): the polynomials in
+/// lanes when every lane's half angle is at most π/2, else
 /// [`exp_one`](super::rig::exp_one) lane by lane, as the baseline does.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn exp([x, y, z]: [__m128; 3]) -> [__m128; 4] {
+fn exp([x, y, z]: [V; 3]) -> [V; 4] {
     use std::f32::consts::FRAC_PI_2;
-    let x2 = _mm_mul_ps(
-        _mm_set1_ps(0.25),
-        _mm_fmadd_ps(z, z, _mm_fmadd_ps(y, y, _mm_mul_ps(x, x))),
+    let x2 = _mm256_mul_ps(
+        _mm256_set1_ps(0.25),
+        _mm256_fmadd_ps(z, z, _mm256_fmadd_ps(y, y, _mm256_mul_ps(x, x))),
     );
-    if _mm_movemask_ps(_mm_cmpgt_ps(x2, _mm_set1_ps(FRAC_PI_2 * FRAC_PI_2))) != 0 {
-        let (x, y, z) = (F4::from(x), F4::from(y), F4::from(z));
-        let q: [__m128; LANES] =
-            std::array::from_fn(|l| load_quat(&super::rig::exp_one(Vec3::new(x[l], y[l], z[l]))));
-        return transpose(q);
+    let wide = _mm256_cmp_ps::<_CMP_GT_OQ>(x2, _mm256_set1_ps(FRAC_PI_2 * FRAC_PI_2));
+    if _mm256_movemask_ps(wide) != 0 {
+        let (x, y, z) = (halves(x), halves(y), halves(z));
+        let q = |l: usize| {
+            let (x, y, z) = if l < LANES {
+                (x.0[l], y.0[l], z.0[l])
+            } else {
+                (x.1[l - LANES], y.1[l - LANES], z.1[l - LANES])
+            };
+            F4::from(super::rig::exp_one(Vec3::new(x, y, z)))
+        };
+        return transpose([
+            join(q(0), q(4)),
+            join(q(1), q(5)),
+            join(q(2), q(6)),
+            join(q(3), q(7)),
+        ]);
     }
     let (s_over_x, c) = sinc_cos_of_square(x2);
-    let k = _mm_mul_ps(_mm_set1_ps(0.5), s_over_x);
-    [_mm_mul_ps(x, k), _mm_mul_ps(y, k), _mm_mul_ps(z, k), c]
+    let k = _mm256_mul_ps(_mm256_set1_ps(0.5), s_over_x);
+    [_mm256_mul_ps(x, k), _mm256_mul_ps(y, k), _mm256_mul_ps(z, k), c]
 }
 
 /// `(sin x / x, cos x)` from `x2 = x²`, `x` in `[0, π/2]`, by Horner's
 /// rule in fused multiply-adds: near-minimax polynomials in `x²` of degrees
-/// 4 and 5 (Chebyshev fits on `[0, π²/4]`, by mpmath's `chebyfit`), within
-/// 4.3e-9 and 2.3e-10 of the true values there, below an f32's rounding
-/// (evaluated in f32 from a rounded `x²`, within 1.1e-7: tested); both are
-/// exactly 1 at 0. Four and five steps where the baseline's Taylor
+/// 4 and 5 (Chebyshev fits on `[0, π²/4]`, by mpmath's `chebyfit`; with
+/// the coefficients rounded to f32, within 8e-9 and 2.6e-8 of the true
+/// values there, below an f32's rounding; evaluated in f32 from a rounded
+/// `x²`, within 1.2e-7: tested); both are exactly 1 at 0. Four and five steps where the baseline's Taylor
 /// polynomials take six and seven.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn sinc_cos_of_square(x2: __m128) -> (__m128, __m128) {
+fn sinc_cos_of_square(x2: V) -> (V, V) {
     let horner = |first: f32, rest: &[f32]| {
-        rest.iter().fold(_mm_set1_ps(first), |acc, &k| {
-            _mm_fmadd_ps(acc, x2, _mm_set1_ps(k))
+        rest.iter().fold(_mm256_set1_ps(first), |acc, &k| {
+            _mm256_fmadd_ps(acc, x2, _mm256_set1_ps(k))
         })
     };
     let s = horner(
@@ -309,77 +388,48 @@ fn sinc_cos_of_square(x2: __m128) -> (__m128, __m128) {
 /// The Hamilton product `a · b` of quaternions in lanes `[x, y, z, w]`.
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn quat_mul([x0, y0, z0, w0]: [__m128; 4], [x1, y1, z1, w1]: [__m128; 4]) -> [__m128; 4] {
+fn quat_mul([x0, y0, z0, w0]: [V; 4], [x1, y1, z1, w1]: [V; 4]) -> [V; 4] {
     [
-        _mm_fmadd_ps(
+        _mm256_fmadd_ps(
             w0,
             x1,
-            _mm_fmadd_ps(x0, w1, _mm_fmsub_ps(y0, z1, _mm_mul_ps(z0, y1))),
+            _mm256_fmadd_ps(x0, w1, _mm256_fmsub_ps(y0, z1, _mm256_mul_ps(z0, y1))),
         ),
-        _mm_fmadd_ps(
+        _mm256_fmadd_ps(
             w0,
             y1,
-            _mm_fmadd_ps(y0, w1, _mm_fmsub_ps(z0, x1, _mm_mul_ps(x0, z1))),
+            _mm256_fmadd_ps(y0, w1, _mm256_fmsub_ps(z0, x1, _mm256_mul_ps(x0, z1))),
         ),
-        _mm_fmadd_ps(
+        _mm256_fmadd_ps(
             w0,
             z1,
-            _mm_fmadd_ps(z0, w1, _mm_fmsub_ps(x0, y1, _mm_mul_ps(y0, x1))),
+            _mm256_fmadd_ps(z0, w1, _mm256_fmsub_ps(x0, y1, _mm256_mul_ps(y0, x1))),
         ),
-        _mm_fnmadd_ps(
+        _mm256_fnmadd_ps(
             z0,
             z1,
-            _mm_fnmadd_ps(y0, y1, _mm_fmsub_ps(w0, w1, _mm_mul_ps(x0, x1))),
+            _mm256_fnmadd_ps(y0, y1, _mm256_fmsub_ps(w0, w1, _mm256_mul_ps(x0, x1))),
         ),
     ]
 }
 
-/// Lanes `[x, y, z, w]` into as many quaternions as `out` holds (at most
-/// [`LANES`]).
+/// Lanes `[x, y, z, w]` of two blocks into as many quaternions as `out`
+/// holds (at most twice [`LANES`]).
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-fn store_quats(q: [__m128; 4], out: &mut [Quat]) {
-    for (o, v) in out.iter_mut().zip(transpose(q)) {
-        // SAFETY: a `Quat` is four f32s, 16-byte aligned.
-        unsafe { _mm_store_ps(std::ptr::from_mut(o).cast::<f32>(), v) };
+fn store_quats(q: [V; 4], out: &mut [Quat]) {
+    let [a, b, c, d] = transpose(q);
+    let v = [halves(a), halves(b), halves(c), halves(d)];
+    for (l, o) in out.iter_mut().enumerate() {
+        let q = if l < LANES { v[l].0 } else { v[l - LANES].1 };
+        *o = Quat::from_vec4(q);
     }
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+mod tests {
+    use super::super::tests::random_rig;
     use super::*;
-    use crate::skeleton::Skeleton;
-
-    /// A random skeleton of `n` joints (chains with branches, as the
-    /// benchmark's) and random unit local rotations.
-    pub(in crate::animate) fn random_rig(n: usize, seed: u64) -> (Rig, Vec<Quat>) {
-        let mut s = seed;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let mut text = String::from("j0 - 0 1 0\n");
-        let mut rest = vec![glam::DVec3::Y];
-        for i in 1..n {
-            let p = if next() < 0.2 {
-                i - 1
-            } else {
-                ((next() + 0.5) * i as f64) as usize
-            };
-            let at = rest[p] + glam::DVec3::new(next(), next(), next()) * 0.6 + glam::DVec3::splat(1e-3);
-            rest.push(at);
-            text.push_str(&format!("j{i} j{p} {} {} {}\n", at.x, at.y, at.z));
-        }
-        let skel = Skeleton::parse("random.pts", text.as_bytes()).unwrap();
-        let locals = (0..n)
-            .map(|_| {
-                Quat::from_xyzw(next() as f32, next() as f32, next() as f32, next() as f32 + 0.6).normalize()
-            })
-            .collect();
-        (Rig::new(&skel), locals)
-    }
 
     #[test]
     fn shorter_polynomials_are_accurate_over_a_quarter_turn() {
@@ -390,14 +440,18 @@ pub(super) mod tests {
         for i in 0..=10_000 {
             let x = f64::from(i) / 10_000.0 * std::f64::consts::FRAC_PI_2;
             // SAFETY: `available()` checked above.
-            let (s, c) = unsafe { sinc_cos_of_square(_mm_set1_ps((x * x) as f32)) };
-            let (s, c) = (f64::from(F4::from(s).x) * x, f64::from(F4::from(c).x));
+            let (s, c) = unsafe { sinc_cos_of_square(_mm256_set1_ps((x * x) as f32)) };
+            let (s, c) = unsafe { (halves(s).0, halves(c).0) };
+            let (s, c) = (f64::from(s.x) * x, f64::from(c.x));
             worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
         }
         assert!(worst < 1.2e-7, "worst error {worst:e}");
         // SAFETY: as above.
-        let (s, c) = unsafe { sinc_cos_of_square(_mm_set1_ps(0.0)) };
-        assert_eq!((F4::from(s).x, F4::from(c).x), (1.0, 1.0));
+        let (s, c) = unsafe {
+            let (s, c) = sinc_cos_of_square(_mm256_set1_ps(0.0));
+            (halves(s).1, halves(c).1)
+        };
+        assert_eq!((s.x, c.x), (1.0, 1.0));
     }
 
     #[test]
@@ -405,7 +459,7 @@ pub(super) mod tests {
         if !available() {
             return;
         }
-        for (case, n) in [1usize, 2, 3, 4, 5, 7, 8, 13, 20, 33, 67, 100, MAX_JOINTS]
+        for (case, n) in [1usize, 2, 3, 4, 5, 7, 8, 13, 20, 33, 67, 100, MAX_FUSED_JOINTS]
             .into_iter()
             .enumerate()
         {

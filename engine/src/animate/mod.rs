@@ -103,7 +103,7 @@ impl LocalToModel<'_> {
             matrices,
         } = self;
         #[cfg(target_arch = "x86_64")]
-        if rig.len() <= fused::MAX_JOINTS && fused::available() {
+        if rig.len() <= fused::MAX_FUSED_JOINTS && fused::available() {
             // SAFETY: the processor has AVX2 and FMA (`fused::available`).
             unsafe { fused::to_model(rig, locals, root_offset, positions, matrices) };
             return Ok(());
@@ -181,7 +181,7 @@ fn local_transforms(rig: &Rig, locals: &[Quat], out: &mut [Affine3A]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::pose::joint_positions;
     use crate::skeleton::Skeleton;
@@ -231,13 +231,47 @@ mod tests {
         (p, m)
     }
 
+    /// A random skeleton of `n` joints (chains with branches, as the
+    /// benchmark's; the root the last joint) and random unit local
+    /// rotations.
+    pub(super) fn random_rig(n: usize, seed: u64) -> (Rig, Vec<Quat>) {
+        let mut s = seed;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut lines = vec![String::from("j0 - 0 1 0")];
+        let mut rest = vec![glam::DVec3::Y];
+        for i in 1..n {
+            let p = if next() < 0.2 {
+                i - 1
+            } else {
+                ((next() + 0.5) * i as f64) as usize
+            };
+            let at = rest[p] + glam::DVec3::new(next(), next(), next()) * 0.6 + glam::DVec3::splat(1e-3);
+            rest.push(at);
+            lines.push(format!("j{i} j{p} {} {} {}", at.x, at.y, at.z));
+        }
+        // Children before their parents and the root last: joint ids in
+        // no order of the hierarchy.
+        lines.reverse();
+        let skel = Skeleton::parse("random.pts", lines.join("\n").as_bytes()).unwrap();
+        let locals = (0..n)
+            .map(|_| {
+                Quat::from_xyzw(next() as f32, next() as f32, next() as f32, next() as f32 + 0.6).normalize()
+            })
+            .collect();
+        (Rig::new(&skel), locals)
+    }
+
     /// The world rotations are the palette's rotations, and a wrong length
     /// is refused.
-    #[cfg(target_arch = "x86_64")]
     #[test]
     fn world_rotations_are_the_palettes() {
         let n = 40;
-        let (rig, locals) = fused::tests::random_rig(n, 5);
+        let (rig, locals) = random_rig(n, 5);
         let (mut p, mut m, mut w) = (
             vec![Vec3::ZERO; n],
             vec![Affine3A::IDENTITY; n],

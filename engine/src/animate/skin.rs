@@ -197,16 +197,13 @@ fn rigid_job<const FUSED: bool>(
     Ok(())
 }
 
-/// Whether the processor has AVX2 and FMA: the skinning loops then run a
-/// copy compiled for them, 8 vertices wide with fused multiply-adds, else
-/// the baseline x86-64 (SSE2) copy. The two differ by the rounding of the
-/// fused multiply-adds; skinned vertices are output, never simulation
-/// state, so determinism does not depend on it.
+// Whether the processor has AVX2 and FMA: the skinning loops then run a
+// copy compiled for them, 8 vertices wide with fused multiply-adds, else
+// the baseline x86-64 (SSE2) copy. The two differ by the rounding of the
+// fused multiply-adds; skinned vertices are output, never simulation
+// state, so determinism does not depend on it.
 #[cfg(target_arch = "x86_64")]
-#[inline]
-fn fused() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
+use super::fused::available as fused;
 
 /// `a · b + c`: one rounding where `FUSED` (compiled with FMA: one
 /// instruction), else two.
@@ -246,10 +243,11 @@ pub struct SkinVertices {
     pub positions: Streams,
     /// Reference unit normals.
     pub normals: Streams,
-    /// Four joints per vertex.
-    pub joints: Vec<[u16; 4]>,
+    /// Four joints per vertex (private: the runs and streams below are
+    /// built from them once, and the jobs' checks trust them).
+    joints: Vec<[u16; 4]>,
     /// Four weights per vertex, summing to 1.
-    pub weights: Vec<[f32; 4]>,
+    weights: Vec<[f32; 4]>,
     /// The weights as four streams.
     weight_streams: [Vec<f32>; 4],
     /// Runs of vertices with the same joints.
@@ -319,6 +317,18 @@ impl SkinVertices {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
+    }
+
+    /// Each vertex's four joints.
+    #[must_use]
+    pub fn joints(&self) -> &[[u16; 4]] {
+        &self.joints
+    }
+
+    /// Each vertex's four weights.
+    #[must_use]
+    pub fn weights(&self) -> &[[f32; 4]] {
+        &self.weights
     }
 
     fn check(&self, out: &Skinned, joints: usize) -> Result<(), JobError> {
@@ -603,7 +613,7 @@ mod tests {
                 )
             })
             .collect();
-        // Runs of 1 to 63 vertices on four of the six joints.
+        // Runs of 37 vertices (the last of 1) on four of the six joints.
         let joints = (0..n)
             .map(|i| [0, 1, 2, 3].map(|k| ((i / 37 + k) % 6) as u16))
             .collect();
@@ -615,9 +625,13 @@ mod tests {
             })
             .collect();
         let skin = SkinVertices::new(&positions, &normals, joints, weights);
-        let (mut fast, mut base) = (Skinned::with_len(n), Skinned::with_len(n));
+        // The dispatched job, and the fused copy's formulas called directly
+        // (a software fused multiply-add where the processor has none).
+        let (mut fast, mut base, mut fused) =
+            (Skinned::with_len(n), Skinned::with_len(n), Skinned::with_len(n));
         skin_linear(&skin, &palette, &mut fast).unwrap();
         linear_job::<false>(&skin, &palette, &mut base);
+        linear_job::<true>(&skin, &palette, &mut fused);
         let rigid = RigidVertices {
             positions: Streams::from_vecs(&positions),
             normals: Streams::from_vecs(&normals),
@@ -629,10 +643,17 @@ mod tests {
                 })
                 .collect(),
         };
-        let (mut fast_rigid, mut base_rigid) = (Skinned::with_len(n), Skinned::with_len(n));
+        let (mut fast_rigid, mut base_rigid, mut fused_rigid) =
+            (Skinned::with_len(n), Skinned::with_len(n), Skinned::with_len(n));
         skin_rigid(&rigid, &palette, &[true], &mut fast_rigid).unwrap();
         rigid_job::<false>(&rigid, &palette, &[true], &mut base_rigid).unwrap();
-        for (a, b) in [(&fast, &base), (&fast_rigid, &base_rigid)] {
+        rigid_job::<true>(&rigid, &palette, &[true], &mut fused_rigid).unwrap();
+        for (a, b) in [
+            (&fast, &base),
+            (&fused, &base),
+            (&fast_rigid, &base_rigid),
+            (&fused_rigid, &base_rigid),
+        ] {
             for i in 0..n {
                 assert!((a.positions.get(i) - b.positions.get(i)).length() < 1e-5, "{i}");
                 assert!((a.normals.get(i) - b.normals.get(i)).length() < 1e-5, "{i}");

@@ -10,8 +10,9 @@
 //! The coefficients depend on `t` alone, so they are computed once for all
 //! pairs; each pair then costs a dot product and two polynomials of degree
 //! [`TERMS`]` − 1`. Cut there, the series is within 2e-9 of `f` for `x` of
-//! at least [`NEAR`] (an angle up to 25.8°, far more than a joint turns in a
-//! tick); farther apart, glam's slerp.
+//! at least [`NEAR`] (`θ` up to 25.8°, a rotation between the two of up to
+//! 51.7°, far more than a joint turns in a tick); farther apart, glam's
+//! slerp.
 
 use glam::{Quat, Vec4};
 
@@ -19,7 +20,7 @@ use glam::{Quat, Vec4};
 const TERMS: usize = 6;
 
 /// The least `cos θ` the series serves.
-pub const NEAR: f32 = 0.9;
+const NEAR: f32 = 0.9;
 
 /// The series' coefficients at one fraction `t`, for `f(1 − t)` and `f(t)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +65,12 @@ impl Slerp {
             x = -x;
         }
         if x < NEAR {
-            return a.slerp(Quat::from_vec4(b4), self.t);
+            // glam's slerp divides by sin θ: its ends are not exact.
+            return match self.t {
+                0.0 => a,
+                1.0 => Quat::from_vec4(b4),
+                t => a.slerp(Quat::from_vec4(b4), t),
+            };
         }
         let d = x - 1.0;
         let poly = |c: &[f32; TERMS]| c.iter().rev().fold(0.0, |acc, &k| acc * d + k);
@@ -123,6 +129,10 @@ mod tests {
         assert_eq!(Slerp::new(0.0).between(a, b), a);
         assert_eq!(Slerp::new(1.0).between(a, b), b);
         assert_eq!(Slerp::new(1.0).between(a, -b), b);
+        // Far apart (glam's slerp) too.
+        let far = Quat::from_rotation_z(2.0) * a;
+        assert_eq!(Slerp::new(0.0).between(a, far), a);
+        assert_eq!(Slerp::new(1.0).between(a, far), far);
         assert!((Vec4::from(Slerp::new(0.5).between(a, a)) - Vec4::from(a)).length() < 1e-7);
     }
 }
