@@ -4,16 +4,16 @@
 //!   2,400 more, each stepping the simulation ([`World::step`]), copying the
 //!   snapshot ([`Snapshot::capture`]) and posing every character between
 //!   the last two snapshots ([`Presenter::update`], without the overlay's
-//!   labels). Neither the tick nor the presenter allocates, on any tick.
+//!   labels). Neither the tick, nor the snapshot (its labels and the HUD's
+//!   bout line are written into the last tick's strings), nor the presenter
+//!   allocates, on any tick past the warm-up.
 //! - A crowd of 1,000 characters on one thread: no tick allocates, nor a
 //!   hit (an interruption from the current rotations and velocity, D7 +
 //!   D9), while hundreds of motions begin: decisions through the index
 //!   table, transitions of their own, the upper layer starting and fading.
 //!
-//! Not counted: the snapshot, which allocates every tick (the overlay's
-//! label, `format!` in `Snapshot::capture`, and the list of worn parts,
-//! `Character::wears`); and with the overlay's labels on, the presenter
-//! clones each label. A world on more than one thread starts its helper
+//! Not counted: with the overlay's labels on, the presenter clones each
+//! label. A world on more than one thread starts its helper
 //! threads every tick, which allocates ([`World::threads`]).
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -122,7 +122,10 @@ fn the_presenter_and_the_ticks_allocate_nothing() {
         let stepped = allocations(|| world.step(content, input));
         assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
         begun_motions += begun(&before, &world);
-        cur.capture(&world, content);
+        let captured = allocations(|| cur.capture(&world, content));
+        if counted {
+            assert_eq!(captured, 0, "tick {tick}: the snapshot allocated");
+        }
         // A frame between the two ticks, as the window draws one.
         let alpha = (tick % 7) as f32 / 7.0;
         let posed = allocations(|| presenter.update(&loaded.bodies, &prev, &cur, alpha, false));

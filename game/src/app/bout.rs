@@ -79,7 +79,7 @@ pub fn bout(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages>
         presenter.update(&loaded.bodies, &cur, &cur, 1.0, false);
         // From the side of the two, both in view.
         let camera = *camera.get_or_insert_with(|| orbit.camera(presenter.player_feet(), -1.2, ground));
-        let mut texts: Vec<ScreenText> = super::hud::bout_text(cur.bout.as_deref(), size.0 as f32 / scale)
+        let mut texts: Vec<ScreenText> = super::hud::bout_text(cur.bout(), size.0 as f32 / scale)
             .into_iter()
             .collect();
         super::hud::scaled(&mut texts, scale);

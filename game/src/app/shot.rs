@@ -106,7 +106,7 @@ pub fn shot(
         text: format!("Ossos - tick {tick}, seed {seed}"),
         color: [1.0, 1.0, 1.0, 1.0],
     }];
-    texts.extend(super::hud::bout_text(cur.bout.as_deref(), size.0 as f32));
+    texts.extend(super::hud::bout_text(cur.bout(), size.0 as f32));
     let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
     let frame = presenter.frame(&cur, camera, view.overlay, &texts, &mut draws, &mut skeletons);
     renderer.render(&frame, &target.view);

@@ -2,6 +2,8 @@
 //! out of the simulation and never written back. Rotations are already
 //! retargeted to each body's joints (D6) and in f32, the fast path's form.
 
+use std::fmt::Write;
+
 use engine::render::Flash;
 use glam::{Quat, Vec3};
 use sim::world::combat::{Blow, Bout};
@@ -31,21 +33,40 @@ pub(super) struct CharacterShot {
 pub struct Snapshot {
     pub(super) tick: u64,
     pub(super) characters: Vec<CharacterShot>,
-    /// The player's bout, as the HUD says it.
-    pub(super) bout: Option<String>,
+    /// The player's bout as the HUD says it (while `in_bout`; its storage
+    /// kept between bouts).
+    bout_line: String,
+    /// Whether the player is in a bout.
+    in_bout: bool,
     /// A blow the player took or landed at this tick, and how hard it
     /// should shake a gamepad (0 to 1).
     pub(super) jolt: Option<f32>,
 }
 
+/// Bytes kept for a character's label and for the bout's line, more than
+/// the demo's names and states need (a longer one grows its string once).
+const LABEL_ROOM: usize = 256;
+
 /// Ticks a blow's flash lasts.
 pub const FLASH_TICKS: u64 = 12;
 
 impl Snapshot {
+    /// The player's bout, as the HUD says it.
+    pub(super) fn bout(&self) -> Option<&str> {
+        self.in_bout.then_some(self.bout_line.as_str())
+    }
+
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
-        self.bout = world.bout_of(0).map(|b| bout_line(world, b));
+        self.bout_line.reserve(LABEL_ROOM);
+        self.in_bout = match world.bout_of(0) {
+            Some(b) => {
+                bout_line(&mut self.bout_line, world, b);
+                true
+            }
+            None => false,
+        };
         self.jolt = None;
         self.characters
             .resize_with(world.characters.len(), CharacterShot::default);
@@ -58,9 +79,14 @@ impl Snapshot {
             s.root_offset = retarget.root_offset(c.root_offset).as_vec3();
             s.position = c.position.as_vec3();
             s.heading = c.heading as f32;
-            s.wears = c.wears();
+            c.wears_into(&mut s.wears);
+            // Written into the last frame's string, room for a long label
+            // made once: no allocation after the first.
             let m = &c.base.motion;
-            s.label = format!(
+            s.label.clear();
+            s.label.reserve(LABEL_ROOM);
+            let _ = write!(
+                s.label,
                 "{}\n{}: {} -> {} {}/{}",
                 c.name,
                 world.state_name(i, content),
@@ -71,13 +97,14 @@ impl Snapshot {
             );
             if let (Some(u), Some(name)) = (&c.upper, world.upper_state_name(i, content)) {
                 let m = &u.motion;
-                s.label.push_str(&format!(
+                let _ = write!(
+                    s.label,
                     "\nupper {name}: {} -> {} {}/{}",
                     m.from,
                     m.to,
                     m.step.min(m.divisor),
                     m.divisor
-                ));
+                );
             }
             s.player = i == 0;
             s.flash = c.struck.and_then(|st| {
@@ -109,22 +136,27 @@ impl Snapshot {
     }
 }
 
-/// The HUD's line for the player's bout `b`: the score, the number that
-/// wins, and the winner once there is one.
-fn bout_line(world: &World, b: &Bout) -> String {
+/// The HUD's line for the player's bout `b` into `out` (cleared first):
+/// the score, the number that wins, and the winner once there is one.
+fn bout_line(out: &mut String, world: &World, b: &Bout) {
     let name = |i: usize| {
         if i == 0 {
-            "you".to_owned()
+            "you"
         } else {
-            world.characters[i].name.clone()
+            world.characters[i].name.as_str()
         }
     };
     let (me, them) = if b.sides[0] == 0 { (0, 1) } else { (1, 0) };
     let other = name(b.sides[them]);
-    let score = format!("{} - {}", b.score[me], b.score[them]);
-    match b.won {
-        Some((0, _)) => format!("You won the bout against the {other}, {score}!"),
-        Some(_) => format!("The {other} won the bout, {score}"),
-        None => format!("Bout with the {other}: you {score} {other}, first to {}", b.to),
-    }
+    let (mine, theirs) = (b.score[me], b.score[them]);
+    out.clear();
+    let _ = match b.won {
+        Some((0, _)) => write!(out, "You won the bout against the {other}, {mine} - {theirs}!"),
+        Some(_) => write!(out, "The {other} won the bout, {mine} - {theirs}"),
+        None => write!(
+            out,
+            "Bout with the {other}: you {mine} - {theirs} {other}, first to {}",
+            b.to
+        ),
+    };
 }

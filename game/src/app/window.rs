@@ -366,7 +366,7 @@ impl App {
             smooth: self.world.smooth,
             feet: self.world.plant,
             menu: self.menu.map(|m| m.text()),
-            bout: self.cur.bout.as_deref(),
+            bout: self.cur.bout(),
             screen: (g.config.width as f32 / scale, g.config.height as f32 / scale),
             notices: self.notices.iter().map(|(n, _)| n.as_str()),
             help: self.help,

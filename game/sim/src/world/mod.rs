@@ -186,17 +186,25 @@ impl Character {
     /// The labels of the parts it wears.
     #[must_use]
     pub fn wears(&self) -> Vec<&'static str> {
-        let mut v = vec![WEAPONS[self.weapon]];
+        let mut v = Vec::new();
+        self.wears_into(&mut v);
+        v
+    }
+
+    /// [`wears`](Self::wears) into `out`, which it clears first: no
+    /// allocation once `out` has held four labels.
+    pub fn wears_into(&self, out: &mut Vec<&'static str>) {
+        out.clear();
+        out.push(WEAPONS[self.weapon]);
         if ARMOURS[self.armour] != "none" {
-            v.push(ARMOURS[self.armour]);
+            out.push(ARMOURS[self.armour]);
         }
         if self.shield {
-            v.push("shield");
+            out.push("shield");
         }
         if self.helmet {
-            v.push("helmet");
+            out.push("helmet");
         }
-        v
     }
 }
 
