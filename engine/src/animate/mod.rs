@@ -213,22 +213,27 @@ pub(super) mod tests {
         );
     }
 
-    /// Positions and palette at step `k` of `keys`.
-    fn animate(rig: &Rig, keys: &Keys, k: u32) -> (Vec<Vec3>, Vec<Affine3A>) {
+    /// Positions and palette of `locals` and the root's offset.
+    fn to_model(rig: &Rig, locals: &[Quat], root_offset: Vec3) -> (Vec<Vec3>, Vec<Affine3A>) {
         let n = rig.len();
-        let mut locals = vec![Quat::IDENTITY; n];
-        let root = keys.step(k, &mut locals).unwrap();
         let (mut p, mut m) = (vec![Vec3::ZERO; n], vec![Affine3A::IDENTITY; n]);
         LocalToModel {
             rig,
-            locals: &locals,
-            root_offset: root,
+            locals,
+            root_offset,
             positions: &mut p,
             matrices: &mut m,
         }
         .run()
         .unwrap();
         (p, m)
+    }
+
+    /// Positions and palette at step `k` of `keys`.
+    fn animate(rig: &Rig, keys: &Keys, k: u32) -> (Vec<Vec3>, Vec<Affine3A>) {
+        let mut locals = vec![Quat::IDENTITY; rig.len()];
+        let root = keys.step(k, &mut locals).unwrap();
+        to_model(rig, &locals, root)
     }
 
     /// A random skeleton of `n` joints (chains with branches, as the
@@ -272,20 +277,8 @@ pub(super) mod tests {
     fn world_rotations_are_the_palettes() {
         let n = 40;
         let (rig, locals) = random_rig(n, 5);
-        let (mut p, mut m, mut w) = (
-            vec![Vec3::ZERO; n],
-            vec![Affine3A::IDENTITY; n],
-            vec![Quat::IDENTITY; n],
-        );
-        LocalToModel {
-            rig: &rig,
-            locals: &locals,
-            root_offset: Vec3::ZERO,
-            positions: &mut p,
-            matrices: &mut m,
-        }
-        .run()
-        .unwrap();
+        let (_, m) = to_model(&rig, &locals, Vec3::ZERO);
+        let mut w = vec![Quat::IDENTITY; n];
         world_rotations(&rig, &locals, &mut w).unwrap();
         for j in 0..n {
             let r = glam::Mat3A::from_quat(w[j]).to_cols_array();
@@ -365,16 +358,7 @@ pub(super) mod tests {
             let t = f64::from(k) / 120.0;
             let mut locals = [Quat::IDENTITY; 3];
             let root = keys.sample(t as f32, &mut locals).unwrap();
-            let (mut p, mut m) = ([Vec3::ZERO; 3], [Affine3A::IDENTITY; 3]);
-            LocalToModel {
-                rig: &rig,
-                locals: &locals,
-                root_offset: root,
-                positions: &mut p,
-                matrices: &mut m,
-            }
-            .run()
-            .unwrap();
+            let (p, _) = to_model(&rig, &locals, root);
             let mut l64 = [DQuat::IDENTITY; 3];
             let r64 = tr.sample(t, &mut l64);
             let (mut w64, mut p64) = ([DQuat::IDENTITY; 3], [DVec3::ZERO; 3]);
