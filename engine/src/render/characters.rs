@@ -1,9 +1,13 @@
 //! The characters' geometry on the GPU and their draws: each body's
 //! vertices (rigid parts with one joint of weight 1, soft skins with four)
-//! in one vertex buffer; characters grouped by body, each run of
-//! GPU-skinned ones one instanced draw, each CPU-skinned one a draw of its
-//! own from a buffer of its posed vertices.
+//! in one vertex buffer, its triangles grouped by label; characters
+//! grouped by body, each run of GPU-skinned ones one instanced draw of the
+//! unlabelled parts and one per label worn in the run (of the characters
+//! wearing it), each CPU-skinned one a draw of its own from a buffer of its
+//! posed vertices. Draw calls grow with the bodies and labels, never with
+//! the crowd.
 
+use std::collections::BTreeMap;
 use std::ops::Range;
 
 use super::MAX_PARTS;
@@ -52,8 +56,12 @@ pub(super) fn pipeline(layouts: &Layouts, pipelines: &Pipelines) -> wgpu::Render
 /// One body's buffers.
 pub(super) struct GpuBody {
     vertices: wgpu::Buffer,
+    /// Its triangles: the unlabelled parts' and the soft skin's first (up
+    /// to `base_end`), then each label's together ([`Worn`]).
     indices: wgpu::Buffer,
     index_count: u32,
+    base_end: u32,
+    worn: Vec<Worn>,
     /// Joints of its skeleton (its palette's length).
     pub(super) joints: usize,
     /// Its parts.
@@ -118,7 +126,7 @@ impl GpuBody {
             "a body has more than {MAX_PARTS} parts"
         );
         let mut vertices = rigid_vertices(m);
-        let mut indices = m.indices.clone();
+        let (mut indices, labelled) = by_label(m);
         if let Some(skin) = &m.skin {
             let first = vertices.len() as u32;
             let skin_part = m.parts.len() as u32;
@@ -134,6 +142,18 @@ impl GpuBody {
             }
             indices.extend(skin.indices.iter().map(|i| i + first));
         }
+        let base_end = indices.len() as u32;
+        let worn = labelled
+            .into_iter()
+            .map(|l| {
+                let start = indices.len() as u32;
+                indices.extend(l.triangles);
+                Worn {
+                    parts: l.parts,
+                    indices: start..indices.len() as u32,
+                }
+            })
+            .collect();
         GpuBody {
             vertices: buffers::with_contents(
                 device,
@@ -148,6 +168,8 @@ impl GpuBody {
                 wgpu::BufferUsages::INDEX,
             ),
             index_count: indices.len() as u32,
+            base_end,
+            worn,
             joints: m.skeleton.len(),
             parts: m.parts.len() + usize::from(m.skin.is_some()),
             bounds: Bounds::of(m),
@@ -186,6 +208,44 @@ impl GpuBody {
             wgpu::BufferUsages::VERTEX,
         )
     }
+}
+
+/// A label's parts of a body (a weapon, an armour: shown and hidden
+/// together) and their triangles in the body's indices: a frame draws them
+/// only for the characters wearing them (a hidden part costs a software
+/// rasteriser its vertices even when its triangles are dropped).
+#[derive(Debug, Clone, PartialEq)]
+struct Worn {
+    parts: Vec<usize>,
+    indices: Range<u32>,
+}
+
+/// One label's parts of a model and their triangles' indices.
+#[derive(Debug, Default)]
+struct Labelled {
+    parts: Vec<usize>,
+    triangles: Vec<u32>,
+}
+
+/// The model's triangles of unlabelled parts, in mesh order, and those of
+/// each label with its parts, by label.
+fn by_label(m: &Model) -> (Vec<u32>, Vec<Labelled>) {
+    let mut base = Vec::with_capacity(m.indices.len());
+    let mut labelled: BTreeMap<&str, Labelled> = BTreeMap::new();
+    for mesh in &m.meshes {
+        let triangles = &m.indices[mesh.indices.start as usize..mesh.indices.end as usize];
+        match &m.parts[mesh.part].label {
+            None => base.extend_from_slice(triangles),
+            Some(label) => {
+                let l = labelled.entry(label.as_str()).or_default();
+                if !l.parts.contains(&mesh.part) {
+                    l.parts.push(mesh.part);
+                }
+                l.triangles.extend_from_slice(triangles);
+            }
+        }
+    }
+    (base, labelled.into_values().collect())
 }
 
 /// The rigid parts' vertices: one joint each, coloured and numbered by
@@ -269,6 +329,13 @@ pub(super) struct DrawPlan {
     /// Runs of one body, GPU-skinned: (body, the main pass's slots, the
     /// shadow pass's slots).
     runs: Vec<(usize, Range<u32>, Range<u32>)>,
+    /// Per run, for the main pass then the shadow pass, per label of the
+    /// run's body ([`GpuBody`]'s `worn`): the instance records, past the
+    /// order's slots, of the run's characters wearing it.
+    worn: Vec<[Vec<Range<u32>>; 2]>,
+    /// The slots whose records are repeated past the order's, in the order
+    /// of `worn`'s ranges.
+    pub(super) repeated: Vec<u32>,
     /// CPU-skinned characters: (body, slot, passes, posed vertices).
     cpu: Vec<(usize, u32, Passes, wgpu::Buffer)>,
 }
@@ -284,6 +351,8 @@ impl DrawPlan {
     ) -> DrawPlan {
         let mut plan = DrawPlan {
             runs: Vec::new(),
+            worn: Vec::new(),
+            repeated: Vec::new(),
             cpu: Vec::new(),
         };
         for (slot, &(i, passes)) in order.iter().enumerate() {
@@ -314,6 +383,24 @@ impl DrawPlan {
                 shadow.end = slot + 1;
             }
         }
+        let slots = order.len() as u32;
+        for (b, main, shadow) in &plan.runs {
+            let ranges = [main, shadow].map(|pass| {
+                bodies[*b]
+                    .worn
+                    .iter()
+                    .map(|w| {
+                        let start = slots + plan.repeated.len() as u32;
+                        plan.repeated.extend(pass.clone().filter(|&slot| {
+                            let visible = frame.characters[order[slot as usize].0].visible;
+                            w.parts.iter().any(|&p| visible.get(p).copied().unwrap_or(false))
+                        }));
+                        start..slots + plan.repeated.len() as u32
+                    })
+                    .collect()
+            });
+            plan.worn.push(ranges);
+        }
         plan
     }
 
@@ -329,17 +416,37 @@ impl DrawPlan {
         shadow: bool,
     ) -> usize {
         let mut calls = 0;
-        for (b, main, shadows) in &self.runs {
+        for ((b, main, shadows), worn) in self.runs.iter().zip(&self.worn) {
             let slots = if shadow { shadows } else { main };
-            if slots.start < slots.end {
-                let body = &bodies[if shadow { casters[*b] } else { *b }];
-                draw_body(pass, body, &body.vertices, slots.clone());
+            if slots.is_empty() {
+                continue;
+            }
+            let body = &bodies[if shadow { casters[*b] } else { *b }];
+            // A stand-in labelled otherwise than the body draws whole.
+            let same = body.worn.len() == bodies[*b].worn.len()
+                && body
+                    .worn
+                    .iter()
+                    .zip(&bodies[*b].worn)
+                    .all(|(a, w)| a.parts == w.parts);
+            if !same {
+                draw_body(pass, body, &body.vertices, 0..body.index_count, slots.clone());
                 calls += 1;
+                continue;
+            }
+            draw_body(pass, body, &body.vertices, 0..body.base_end, slots.clone());
+            calls += 1;
+            for (w, instances) in body.worn.iter().zip(&worn[usize::from(shadow)]) {
+                if !instances.is_empty() {
+                    draw_body(pass, body, &body.vertices, w.indices.clone(), instances.clone());
+                    calls += 1;
+                }
             }
         }
         for (b, slot, passes, vertices) in &self.cpu {
             if passes.draws(shadow) {
-                draw_body(pass, &bodies[*b], vertices, *slot..*slot + 1);
+                let body = &bodies[*b];
+                draw_body(pass, body, vertices, 0..body.index_count, *slot..*slot + 1);
                 calls += 1;
             }
         }
@@ -347,21 +454,57 @@ impl DrawPlan {
     }
 }
 
-/// One indexed draw of `body` from `vertices` (its own or posed ones).
+/// One indexed draw of `triangles` of `body` from `vertices` (its own or
+/// posed ones).
 fn draw_body(
     pass: &mut wgpu::RenderPass<'_>,
     body: &GpuBody,
     vertices: &wgpu::Buffer,
+    triangles: Range<u32>,
     instances: Range<u32>,
 ) {
     pass.set_vertex_buffer(0, vertices.slice(..));
     pass.set_index_buffer(body.indices.slice(..), wgpu::IndexFormat::Uint32);
-    pass.draw_indexed(0..body.index_count, 0, instances);
+    pass.draw_indexed(triangles, 0, instances);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The knight's triangles regrouped: every one once, the unlabelled
+    /// parts' first, then one group per label (by name) of exactly the
+    /// parts bearing it.
+    #[test]
+    fn a_bodys_triangles_are_grouped_by_label() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/bodies/knight");
+        let m = Model::load(&dir.join("knight.obj"), &dir.join("knight.pts")).unwrap();
+        let (base, labelled) = by_label(&m);
+        let mut all: Vec<[u32; 3]> = base
+            .chunks(3)
+            .chain(labelled.iter().flat_map(|l| l.triangles.chunks(3)))
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        let mut want: Vec<[u32; 3]> = m.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
+        all.sort_unstable();
+        want.sort_unstable();
+        assert_eq!(all, want);
+        let label = |p: usize| m.parts[p].label.as_deref();
+        let names: Vec<&str> = labelled.iter().map(|l| label(l.parts[0]).unwrap()).collect();
+        assert!(names.windows(2).all(|w| w[0] < w[1]), "{names:?}");
+        assert!(names.contains(&"mace") && names.contains(&"shield"), "{names:?}");
+        for group in &labelled {
+            let l = label(group.parts[0]);
+            let bearing: Vec<usize> = (0..m.parts.len()).filter(|&p| label(p) == l).collect();
+            assert_eq!(group.parts, bearing, "{l:?}");
+        }
+        let unlabelled = |t: &[u32]| {
+            m.meshes
+                .iter()
+                .any(|me| me.vertices.contains(&t[0]) && label(me.part).is_none())
+        };
+        assert!(base.chunks(3).all(unlabelled));
+    }
 
     #[test]
     fn a_stand_in_casts_a_shadow_only_for_a_body_of_its_shape() {

@@ -25,19 +25,19 @@ impl Renderer {
         let (view_proj, light_view_proj) = sight.matrices;
 
         // Palettes and instance records, characters grouped by body so that
-        // each body is one instanced draw. CPU-skinned characters get an
-        // identity palette and a draw of their own.
+        // each body is one instanced draw (and one per label worn). CPU-skinned
+        // characters get an identity palette and a draw of their own.
         let order = characters::draw_order(frame.characters, &self.bodies, &sight);
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
+        let plan = DrawPlan::new(&self.device, &self.bodies, frame, &order);
         stats.upload_bytes += self.scene.upload(
             &self.device,
             &self.queue,
             frame,
             (view_proj, light_view_proj),
-            &order,
+            (&order, &plan.repeated),
             max_joints,
         );
-        let plan = DrawPlan::new(&self.device, &self.bodies, frame, &order);
         stats.upload_bytes += self.overlay.upload(&self.device, &self.queue, frame.skeletons);
         self.text.queue(
             &self.device,

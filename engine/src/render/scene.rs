@@ -163,15 +163,17 @@ impl Scene {
     /// Uploads the globals (with the camera's and the light's view-projections,
     /// computed once by the caller), and the palettes and instance records of
     /// `frame`'s characters in `order` (each instance slot its place in
-    /// `order`). CPU-skinned characters share an identity palette of
-    /// `max_joints` matrices. Returns the bytes uploaded.
+    /// `order`), then again the records of the slots `repeated` (for the
+    /// worn parts' draws, [`DrawPlan`](super::characters::DrawPlan)).
+    /// CPU-skinned characters share an identity palette of `max_joints`
+    /// matrices. Returns the bytes uploaded.
     pub(super) fn upload(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         frame: &FrameDesc<'_>,
         (view_proj, light_view_proj): (Mat4, Mat4),
-        order: &[(usize, Passes)],
+        (order, repeated): (&[(usize, Passes)], &[u32]),
         max_joints: usize,
     ) -> usize {
         let globals = Globals::new(frame, view_proj, light_view_proj);
@@ -192,6 +194,11 @@ impl Scene {
                 base
             };
             self.instance_scratch.push(Instance::new(c, base));
+        }
+        // The records the worn parts' draws take, past the order's.
+        for &slot in repeated {
+            let record = self.instance_scratch[slot as usize];
+            self.instance_scratch.push(record);
         }
         let palette_grew = self.palette.reserve(device, self.palette_scratch.len());
         let instances_grew = self.instances.reserve(device, self.instance_scratch.len());
