@@ -111,7 +111,7 @@ fn the_presenter_and_the_ticks_allocate_nothing() {
         target: Vec3::ZERO,
         fov_y: 1.0,
     };
-    let (mut begun_motions, mut presented) = (0, 0);
+    let (mut begun_motions, mut presented, mut in_bout) = (0, 0, 0);
     let mut last_palette: Vec<Affine3A> = Vec::new();
     let mut palettes_moved = 0;
     for tick in 0..WARM_UP + TICKS {
@@ -125,6 +125,7 @@ fn the_presenter_and_the_ticks_allocate_nothing() {
         let captured = allocations(|| cur.capture(&world, content));
         if counted {
             assert_eq!(captured, 0, "tick {tick}: the snapshot allocated");
+            in_bout += u32::from(world.bout_of(0).is_some());
         }
         // A frame between the two ticks, as the window draws one.
         let alpha = (tick % 7) as f32 / 7.0;
@@ -140,8 +141,26 @@ fn the_presenter_and_the_ticks_allocate_nothing() {
         palettes_moved += u32::from(counted && palette != last_palette.as_slice());
         last_palette = palette.to_vec();
     }
-    println!("{begun_motions} motions begun, {presented} frames, palette moved on {palettes_moved}");
+    println!(
+        "{begun_motions} motions begun, {presented} frames, palette moved on {palettes_moved}, {in_bout} ticks in a bout"
+    );
     assert_eq!(presented, TICKS);
+    // The HUD's bout line was written on counted ticks too.
+    assert!(in_bout > 0, "no counted tick had the player in a bout");
+    // A snapshot new to a bout: its second capture reuses what the first
+    // made (a bout that starts after the warm-up, into either snapshot).
+    while world.bout_of(0).is_none() {
+        let input = pilot.input(&world);
+        world.step(content, input);
+        assert!(world.tick < 20_000, "the player never fights again");
+    }
+    let mut fresh = Snapshot::default();
+    fresh.capture(&world, content);
+    assert_eq!(
+        allocations(|| fresh.capture(&world, content)),
+        0,
+        "a second capture in a bout allocated"
+    );
     assert!(begun_motions >= 200, "only {begun_motions} motions began");
     assert!(
         palettes_moved >= TICKS * 9 / 10,

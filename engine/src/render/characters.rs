@@ -4,8 +4,8 @@
 //! grouped by body, each run of GPU-skinned ones one instanced draw of the
 //! unlabelled parts and one per label worn in the run (of the characters
 //! wearing it), each CPU-skinned one a draw of its own from a buffer of its
-//! posed vertices. Draw calls grow with the bodies and labels, never with
-//! the crowd.
+//! posed vertices. The GPU-skinned characters' draw calls grow with the
+//! bodies and labels, never with the crowd.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -214,7 +214,7 @@ impl GpuBody {
 /// together) and their triangles in the body's indices: a frame draws them
 /// only for the characters wearing them (a hidden part costs a software
 /// rasteriser its vertices even when its triangles are dropped).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 struct Worn {
     parts: Vec<usize>,
     indices: Range<u32>,
@@ -324,15 +324,18 @@ pub(super) fn draw_order(
     order
 }
 
+/// A run's worn parts' draws, for the main pass then the shadow pass, per
+/// label of the run's body ([`GpuBody`]'s `worn`): the instance records,
+/// past the order's slots, of the run's characters wearing it.
+type PassRecords = [Vec<Range<u32>>; 2];
+
 /// A frame's body draws.
 pub(super) struct DrawPlan {
     /// Runs of one body, GPU-skinned: (body, the main pass's slots, the
     /// shadow pass's slots).
     runs: Vec<(usize, Range<u32>, Range<u32>)>,
-    /// Per run, for the main pass then the shadow pass, per label of the
-    /// run's body ([`GpuBody`]'s `worn`): the instance records, past the
-    /// order's slots, of the run's characters wearing it.
-    worn: Vec<[Vec<Range<u32>>; 2]>,
+    /// Per run, the instance records of its worn parts' draws.
+    worn: Vec<PassRecords>,
     /// The slots whose records are repeated past the order's, in the order
     /// of `worn`'s ranges.
     pub(super) repeated: Vec<u32>,
@@ -383,29 +386,21 @@ impl DrawPlan {
                 shadow.end = slot + 1;
             }
         }
-        let slots = order.len() as u32;
-        for (b, main, shadow) in &plan.runs {
-            let ranges = [main, shadow].map(|pass| {
-                bodies[*b]
-                    .worn
-                    .iter()
-                    .map(|w| {
-                        let start = slots + plan.repeated.len() as u32;
-                        plan.repeated.extend(pass.clone().filter(|&slot| {
-                            let visible = frame.characters[order[slot as usize].0].visible;
-                            w.parts.iter().any(|&p| visible.get(p).copied().unwrap_or(false))
-                        }));
-                        start..slots + plan.repeated.len() as u32
-                    })
-                    .collect()
-            });
-            plan.worn.push(ranges);
-        }
+        let labels: Vec<Vec<&[usize]>> = bodies
+            .iter()
+            .map(|b| b.worn.iter().map(|w| w.parts.as_slice()).collect())
+            .collect();
+        let shows = |slot: u32, part: usize| {
+            let visible = frame.characters[order[slot as usize].0].visible;
+            visible.get(part).copied().unwrap_or(false)
+        };
+        (plan.worn, plan.repeated) = worn_draws(&plan.runs, &labels, order.len() as u32, shows);
         plan
     }
 
     /// Draws every body the pass draws (`shadow`: the shadow pass, else
-    /// the main pass; a pipeline and the scene group bound), the shadow
+    /// the main pass; a pipeline and the scene group bound; a stand-in
+    /// caster labelled otherwise than its body drawn whole), the shadow
     /// pass a GPU-skinned body `b` with the mesh of body `casters[b]`.
     /// Returns the draw calls.
     pub(super) fn draw(
@@ -452,6 +447,37 @@ impl DrawPlan {
         }
         calls
     }
+}
+
+/// For each run (body, main pass's slots, shadow pass's slots), for the
+/// main pass then the shadow pass, for each label of the run's body
+/// (`labels[body]`: each label's parts): the instance records of the run's
+/// slots whose character shows one of the label's parts (`shows(slot,
+/// part)`), numbered from `first` on; and the slots those records repeat,
+/// in that order.
+fn worn_draws(
+    runs: &[(usize, Range<u32>, Range<u32>)],
+    labels: &[Vec<&[usize]>],
+    first: u32,
+    shows: impl Fn(u32, usize) -> bool,
+) -> (Vec<PassRecords>, Vec<u32>) {
+    let mut repeated = Vec::new();
+    let worn = runs
+        .iter()
+        .map(|(b, main, shadow)| {
+            [main, shadow].map(|pass| {
+                labels[*b]
+                    .iter()
+                    .map(|parts| {
+                        let start = first + repeated.len() as u32;
+                        repeated.extend(pass.clone().filter(|&slot| parts.iter().any(|&p| shows(slot, p))));
+                        start..first + repeated.len() as u32
+                    })
+                    .collect()
+            })
+        })
+        .collect();
+    (worn, repeated)
 }
 
 /// One indexed draw of `triangles` of `body` from `vertices` (its own or
@@ -504,6 +530,23 @@ mod tests {
                 .any(|me| me.vertices.contains(&t[0]) && label(me.part).is_none())
         };
         assert!(base.chunks(3).all(unlabelled));
+    }
+
+    /// Two runs of one body each; the first's body has two labels, the
+    /// second's none. Slots 0 to 3 are body 0's (main 0..3, shadow 1..4),
+    /// 4 and 5 body 1's. Slot 1 shows label 0 (part 2), slots 1 and 3 label
+    /// 1 (parts 4 and 5, slot 3 only part 5): each pass's records list
+    /// exactly those, numbered past the 6 slots in order.
+    #[test]
+    fn worn_parts_are_drawn_for_the_characters_wearing_them() {
+        let runs = [(0, 0..3, 1..4), (1, 4..6, 4..6)];
+        let (label0, label1) = ([2usize], [4usize, 5]);
+        let labels = vec![vec![&label0[..], &label1[..]], vec![]];
+        let shown = [(1, 2), (1, 4), (3, 5)];
+        let (worn, repeated) = worn_draws(&runs, &labels, 6, |slot, part| shown.contains(&(slot, part)));
+        assert_eq!(repeated, vec![1, 1, 1, 1, 3]);
+        assert_eq!(worn[0], [vec![6..7, 7..8], vec![8..9, 9..11]]);
+        assert_eq!(worn[1], [vec![], vec![]]);
     }
 
     #[test]

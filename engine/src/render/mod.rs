@@ -6,8 +6,9 @@
 //! 1, soft skins with four) live in one vertex buffer; per frame the CPU
 //! uploads only the characters' matrix palettes (a storage buffer, no joint
 //! cap) and one small instance record each (palette offset, which parts
-//! show); every body is then one instanced draw, however many characters
-//! use it. A character may instead come CPU-skinned (the fast path of
+//! show); every body is then one instanced draw of its unlabelled parts and
+//! one per label worn (weapons, armours: of the characters wearing them,
+//! their records repeated), however many characters use it. A character may instead come CPU-skinned (the fast path of
 //! [`crate::animate`]), for comparing the two. Characters are culled
 //! first: one whose bounding sphere (about its root, holding every pose)
 //! is outside the camera's frustum is left out of the main pass, one

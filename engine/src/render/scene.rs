@@ -1,7 +1,7 @@
 //! The scene's per-frame data, bind group 0: the globals (camera and
 //! light), the characters' matrix palettes (a storage buffer, no joint
 //! cap) and one instance record each (palette offset, which parts show,
-//! the tint), uploaded every frame.
+//! the tint; repeated for the worn parts' draws), uploaded every frame.
 
 use glam::{Affine3A, Mat4, Vec4};
 

@@ -59,6 +59,7 @@ impl Snapshot {
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
+        self.bout_line.clear();
         self.bout_line.reserve(LABEL_ROOM);
         self.in_bout = match world.bout_of(0) {
             Some(b) => {
