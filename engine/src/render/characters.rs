@@ -73,11 +73,12 @@ pub(super) struct GpuBody {
 }
 
 /// Each body's shadow caster: body `b` itself, or `stand_ins[b]` where
-/// that is a body of as many joints and parts (`shapes`: joints and parts
-/// of each body; the same skeleton and parts with other triangles, which
-/// the palette and the parts' bits of `b`'s slots pose alike). Other
-/// stand-ins are ignored, with a warning.
-pub(super) fn casters(shapes: &[(usize, usize)], stand_ins: &[Option<usize>]) -> Vec<usize> {
+/// that is a body of `b`'s shape (`shapes`: each body's
+/// [`GpuBody::shape`]; the same skeleton, parts and labels with other
+/// triangles, which the palette, the parts' bits and the worn parts' draws
+/// of `b`'s slots pose and pick alike). Other stand-ins are ignored, with
+/// a warning.
+pub(super) fn casters<S: PartialEq>(shapes: &[S], stand_ins: &[Option<usize>]) -> Vec<usize> {
     if stand_ins.iter().skip(shapes.len()).any(Option::is_some) {
         log::warn!(
             "renderer: shadow stand-ins given for bodies past the {} there are",
@@ -88,7 +89,9 @@ pub(super) fn casters(shapes: &[(usize, usize)], stand_ins: &[Option<usize>]) ->
         .map(|b| match stand_ins.get(b).copied().flatten() {
             Some(s) if shapes.get(s) == Some(&shapes[b]) => s,
             Some(s) => {
-                log::warn!("renderer: body {s} cannot cast body {b}'s shadow: another skeleton or parts");
+                log::warn!(
+                    "renderer: body {s} cannot cast body {b}'s shadow: another skeleton, parts or labels"
+                );
                 b
             }
             None => b,
@@ -97,10 +100,11 @@ pub(super) fn casters(shapes: &[(usize, usize)], stand_ins: &[Option<usize>]) ->
 }
 
 impl GpuBody {
-    /// Its joints and parts (the soft skin counting as one), which a
-    /// shadow caster standing in for it must share.
-    pub(super) fn shape(&self) -> (usize, usize) {
-        (self.joints, self.parts)
+    /// Its joints, its parts (the soft skin counting as one) and each
+    /// label's parts, which a shadow caster standing in for it must share.
+    pub(super) fn shape(&self) -> (usize, usize, Vec<&[usize]>) {
+        let labels = self.worn.iter().map(|w| w.parts.as_slice()).collect();
+        (self.joints, self.parts, labels)
     }
 }
 
@@ -399,9 +403,9 @@ impl DrawPlan {
     }
 
     /// Draws every body the pass draws (`shadow`: the shadow pass, else
-    /// the main pass; a pipeline and the scene group bound; a stand-in
-    /// caster labelled otherwise than its body drawn whole), the shadow
-    /// pass a GPU-skinned body `b` with the mesh of body `casters[b]`.
+    /// the main pass; a pipeline and the scene group bound), the shadow
+    /// pass a GPU-skinned body `b` with the mesh of body `casters[b]` (of
+    /// `b`'s shape, [`casters`]).
     /// Returns the draw calls.
     pub(super) fn draw(
         &self,
@@ -416,19 +420,8 @@ impl DrawPlan {
             if slots.is_empty() {
                 continue;
             }
+            // A caster has its body's labels ([`casters`]).
             let body = &bodies[if shadow { casters[*b] } else { *b }];
-            // A stand-in labelled otherwise than the body draws whole.
-            let same = body.worn.len() == bodies[*b].worn.len()
-                && body
-                    .worn
-                    .iter()
-                    .zip(&bodies[*b].worn)
-                    .all(|(a, w)| a.parts == w.parts);
-            if !same {
-                draw_body(pass, body, &body.vertices, 0..body.index_count, slots.clone());
-                calls += 1;
-                continue;
-            }
             draw_body(pass, body, &body.vertices, 0..body.base_end, slots.clone());
             calls += 1;
             for (w, instances) in body.worn.iter().zip(&worn[usize::from(shadow)]) {
@@ -554,10 +547,13 @@ mod tests {
         // Bodies 0 and 1 share a shape (a body and its far model), 2 has
         // other parts; the entry for a fourth body, which there is not,
         // and a stand-in past the bodies change nothing.
-        let shapes = [(20, 12), (20, 12), (20, 11)];
+        let shapes = [(20, 12, vec![3]), (20, 12, vec![3]), (20, 11, vec![3])];
         let stand_ins = [Some(1), None, Some(0), Some(7)];
         assert_eq!(casters(&shapes, &stand_ins), vec![1, 1, 2]);
         assert_eq!(casters(&shapes, &[]), vec![0, 1, 2]);
         assert_eq!(casters(&shapes, &[Some(9)]), vec![0, 1, 2]);
+        // As many parts, but labelled otherwise: not a stand-in.
+        let labelled = [(20, 12, vec![3]), (20, 12, vec![4])];
+        assert_eq!(casters(&labelled, &[Some(1)]), vec![0, 1]);
     }
 }

@@ -8,8 +8,9 @@
 //! cap) and one small instance record each (palette offset, which parts
 //! show); every body is then one instanced draw of its unlabelled parts and
 //! one per label worn (weapons, armours: of the characters wearing them,
-//! their records repeated), however many characters use it. A character may instead come CPU-skinned (the fast path of
-//! [`crate::animate`]), for comparing the two. Characters are culled
+//! their records repeated), however many characters use it. A character
+//! may instead come CPU-skinned (the fast path of [`crate::animate`]), for
+//! comparing the two. Characters are culled
 //! first: one whose bounding sphere (about its root, holding every pose)
 //! is outside the camera's frustum is left out of the main pass, one
 //! outside the light's box out of the shadow pass, and one outside both
@@ -116,12 +117,12 @@ impl Renderer {
     }
 
     /// Draws body `b`'s shadow with body `stand_ins[b]`'s mesh where given
-    /// (a far-away model: the same skeleton and parts with fewer
+    /// (a far-away model: the same skeleton, parts and labels with fewer
     /// triangles, which the shadow map's texels cannot tell apart). A
-    /// stand-in past the bodies, or of another skeleton or parts, is
-    /// ignored with a warning; a body without one casts its own shadow.
+    /// stand-in past the bodies, or of another skeleton, parts or labels,
+    /// is ignored with a warning; a body without one casts its own shadow.
     pub fn cast_shadows_with(&mut self, stand_ins: &[Option<usize>]) {
-        let shapes: Vec<(usize, usize)> = self.bodies.iter().map(characters::GpuBody::shape).collect();
+        let shapes: Vec<_> = self.bodies.iter().map(characters::GpuBody::shape).collect();
         self.casters = characters::casters(&shapes, stand_ins);
     }
 
