@@ -236,17 +236,23 @@ pub(super) mod tests {
         to_model(rig, &locals, root)
     }
 
-    /// A random skeleton of `n` joints (chains with branches, as the
-    /// benchmark's; the root the last joint) and random unit local
-    /// rotations.
-    pub(super) fn random_rig(n: usize, seed: u64) -> (Rig, Vec<Quat>) {
+    /// The animation tests' random numbers: uniform in `[-0.5, 0.5)`, a
+    /// xorshift64 stream from `seed` (not zero).
+    pub(super) fn uniform(seed: u64) -> impl FnMut() -> f64 {
         let mut s = seed;
-        let mut next = || {
+        move || {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    /// A random skeleton of `n` joints (chains with branches, as the
+    /// benchmark's; the root the last joint) and random unit local
+    /// rotations.
+    pub(super) fn random_rig(n: usize, seed: u64) -> (Rig, Vec<Quat>) {
+        let mut next = uniform(seed);
         let mut lines = vec![String::from("j0 - 0 1 0")];
         let mut rest = vec![glam::DVec3::Y];
         for i in 1..n {

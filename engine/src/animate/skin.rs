@@ -591,13 +591,8 @@ mod tests {
     /// baseline copy agree within the rounding of fused multiply-adds.
     #[test]
     fn both_copies_of_the_skinning_loops_agree() {
-        let mut s = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-        };
+        let mut uniform = super::super::tests::uniform(0x9E37_79B9_7F4A_7C15);
+        let mut next = || uniform() as f32;
         let n = 1000;
         let positions: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next(), next()) * 4.0).collect();
         let normals: Vec<Vec3> = (0..n)

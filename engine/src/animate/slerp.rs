@@ -96,13 +96,7 @@ mod tests {
 
     #[test]
     fn agrees_with_the_exact_slerp_near_and_far() {
-        let mut s = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut next = super::super::tests::uniform(0x2545_F491_4F6C_DD1D);
         let mut worst = 0.0f64;
         for case in 0..4000 {
             let a = DQuat::from_xyzw(next(), next(), next(), next() + 0.7).normalize();
