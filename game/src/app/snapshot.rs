@@ -59,8 +59,6 @@ impl Snapshot {
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
-        self.bout_line.clear();
-        self.bout_line.reserve(LABEL_ROOM);
         self.in_bout = match world.bout_of(0) {
             Some(b) => {
                 bout_line(&mut self.bout_line, world, b);
@@ -81,11 +79,8 @@ impl Snapshot {
             s.position = c.position.as_vec3();
             s.heading = c.heading as f32;
             c.wears_into(&mut s.wears);
-            // Written into the last frame's string, room for a long label
-            // made once: no allocation after the first.
             let m = &c.base.motion;
-            s.label.clear();
-            s.label.reserve(LABEL_ROOM);
+            reuse(&mut s.label);
             let _ = write!(
                 s.label,
                 "{}\n{}: {} -> {} {}/{}",
@@ -137,8 +132,16 @@ impl Snapshot {
     }
 }
 
-/// The HUD's line for the player's bout `b` into `out` (cleared first):
-/// the score, the number that wins, and the winner once there is one.
+/// Empties `s` for the next tick's text, keeping (or making once) room for
+/// [`LABEL_ROOM`] bytes: writing it then allocates nothing.
+fn reuse(s: &mut String) {
+    s.clear();
+    s.reserve(LABEL_ROOM);
+}
+
+/// The HUD's line for the player's bout `b` into `out` (its storage
+/// reused): the score, the number that wins, and the winner once there is
+/// one.
 fn bout_line(out: &mut String, world: &World, b: &Bout) {
     let name = |i: usize| {
         if i == 0 {
@@ -150,7 +153,7 @@ fn bout_line(out: &mut String, world: &World, b: &Bout) {
     let (me, them) = if b.sides[0] == 0 { (0, 1) } else { (1, 0) };
     let other = name(b.sides[them]);
     let (mine, theirs) = (b.score[me], b.score[them]);
-    out.clear();
+    reuse(out);
     let _ = match b.won {
         Some((0, _)) => write!(out, "You won the bout against the {other}, {mine} - {theirs}!"),
         Some(_) => write!(out, "The {other} won the bout, {mine} - {theirs}"),
