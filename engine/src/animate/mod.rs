@@ -4,9 +4,10 @@
 //!
 //! Per frame, per character: [`Keys::sample`] (local rotations at a step of
 //! a transition), [`LocalToModel::run`] (joint positions and the matrix
-//! palette; [`world_rotations`] where dual-quaternion skinning needs them), then [`skin::skin_rigid`] for rigid parts and
-//! [`skin::skin_linear`] / [`skin::skin_dual_quat`] for soft skins, on the
-//! CPU; or the palette goes to the GPU.
+//! palette; [`world_rotations`] where dual-quaternion skinning needs them),
+//! then [`skin::skin_rigid`] for rigid parts and [`skin::skin_linear`] /
+//! [`skin::skin_dual_quat`] for soft skins, on the CPU; or the palette goes
+//! to the GPU.
 
 mod body;
 #[cfg(target_arch = "x86_64")]

@@ -274,7 +274,8 @@ impl Keys {
 
 /// [`Keys::sample`]'s rotations, `t` in `[0, 1)`: the copy for AVX2 and FMA
 /// where the processor has them (`fused.rs`: the same formulas with fused
-/// multiply-adds, within 1e-6 of the baseline's, tested), else
+/// multiply-adds and shorter polynomials for the sines and cosines, within
+/// 1e-6 of the baseline's, tested), else
 /// [`sample_lanes`].
 fn sample_blocks(blocks: &Blocks, t: f32, out: &mut [Quat]) {
     #[cfg(target_arch = "x86_64")]
