@@ -39,10 +39,13 @@ struct VertexIn {
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) color: vec3<f32>,
-    @location(3) @interpolate(flat) flags: u32,
+    @location(0) normal: vec3<f32>,
+    // A part's colour is its material's: the same at its three corners.
+    @location(1) @interpolate(flat) color: vec3<f32>,
+    @location(2) @interpolate(flat) flags: u32,
+    // Where the point, lifted 2 cm along its normal, falls in the shadow
+    // map (`shadow_coord`: affine, so interpolating it is exact).
+    @location(3) shadow: vec3<f32>,
 };
 
 fn visible(inst: Instance, part: u32) -> bool {
@@ -75,17 +78,17 @@ fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
     if !visible(inst, v.part) {
         // Outside the clip volume: the part's triangles are dropped.
         out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
-        out.world = vec3<f32>(0.0);
         out.normal = vec3<f32>(0.0, 1.0, 0.0);
         out.color = vec3<f32>(0.0);
         out.flags = 0u;
+        out.shadow = vec3<f32>(0.0);
         return out;
     }
     let m = skin_matrix(inst, v);
     let world = (m * vec4<f32>(v.position, 1.0)).xyz;
     out.clip = g.view_proj * vec4<f32>(world, 1.0);
-    out.world = world;
     out.normal = normalize((m * vec4<f32>(v.normal, 0.0)).xyz);
+    out.shadow = shadow_coord(world + out.normal * 0.02);
     var color = v.color;
     if (inst.flags & 1u) == 1u {
         color = mix(color, vec3<f32>(1.0, 0.78, 0.2), 0.5);
@@ -122,10 +125,11 @@ fn off_map(c: vec3<f32>) -> bool {
     return c.x < 0.0 || c.x > 1.0 || c.y < 0.0 || c.y > 1.0 || c.z > 1.0;
 }
 
-// 0 (in shadow) to 1 (lit): one comparison tap, which the linear
-// comparison sampler filters over 2x2 texels (percentage-closer filtering).
-fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
-    let c = shadow_coord(world + normal * 0.02);
+// 0 (in shadow) to 1 (lit) at `c` (a `shadow_coord`; the vertex shaders
+// give it, so no pixel pays for the light's matrix): one comparison tap,
+// which the linear comparison sampler filters over 2x2 texels
+// (percentage-closer filtering).
+fn lit(c: vec3<f32>) -> f32 {
     if off_map(c) {
         return 1.0;
     }
@@ -134,8 +138,7 @@ fn lit(world: vec3<f32>, normal: vec3<f32>) -> f32 {
 
 // Near the eye: four filtered taps 0.75 texel apart (a 3x3 tent), so a
 // shadow's edge has no stair steps where a texel spans several pixels.
-fn lit_soft(world: vec3<f32>) -> f32 {
-    let c = shadow_coord(world + vec3<f32>(0.0, 0.02, 0.0));
+fn lit_soft(c: vec3<f32>) -> f32 {
     if off_map(c) {
         return 1.0;
     }
@@ -151,8 +154,7 @@ fn lit_soft(world: vec3<f32>) -> f32 {
 // The ground's cheaper test: one texel fetched and compared, no filtering
 // (on a software rasteriser the filtered comparison of every ground pixel
 // costs about a third of the frame).
-fn lit_nearest(world: vec3<f32>) -> f32 {
-    let c = shadow_coord(world);
+fn lit_nearest(c: vec3<f32>) -> f32 {
     if c.x < 0.0 || c.x >= 1.0 || c.y < 0.0 || c.y >= 1.0 || c.z > 1.0 {
         return 1.0;
     }
@@ -171,23 +173,22 @@ fn shade_lit(color: vec3<f32>, normal: vec3<f32>, light: f32) -> vec3<f32> {
     return color * (ambient + sky + 0.85 * diffuse);
 }
 
-fn shade(color: vec3<f32>, world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
-    return shade_lit(color, normal, lit(world, normal));
-}
-
 @fragment
 fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
     // Faded: every other pixel, in a checkerboard, shows what is behind.
     if (in.flags & 2u) == 2u && ((u32(in.clip.x) + u32(in.clip.y)) & 1u) == 0u {
         discard;
     }
-    return vec4<f32>(shade(in.color, in.world, normalize(in.normal)), 1.0);
+    return vec4<f32>(shade_lit(in.color, normalize(in.normal), lit(in.shadow)), 1.0);
 }
 
 // The ground: a large square at y = 0, tiles of 1 m with darker 5 m lines.
 struct GroundOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
+    // The point's x and z (the ground is at y = 0).
+    @location(0) at: vec2<f32>,
+    // `shadow_coord` of the point `lift` above it (see `ground_corner`).
+    @location(1) shadow: vec3<f32>,
 };
 
 // Corner `i` of two triangles making the square [-1, 1]².
@@ -199,17 +200,20 @@ fn square_corner(i: u32) -> vec2<f32> {
     return corners[i];
 }
 
-fn ground_corner(i: u32, centre: vec2<f32>, half: f32) -> GroundOut {
+// Corner `i` of the ground's square of half side `half` about `centre`,
+// with its shadow lookup `lift` above the ground.
+fn ground_corner(i: u32, centre: vec2<f32>, half: f32, lift: f32) -> GroundOut {
     let c = centre + square_corner(i) * half;
     var out: GroundOut;
-    out.world = vec3<f32>(c.x, 0.0, c.y);
-    out.clip = g.view_proj * vec4<f32>(out.world, 1.0);
+    out.at = c;
+    out.clip = g.view_proj * vec4<f32>(c.x, 0.0, c.y, 1.0);
+    out.shadow = shadow_coord(vec3<f32>(c.x, lift, c.y));
     return out;
 }
 
 @vertex
 fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
-    return ground_corner(i, vec2<f32>(0.0), 60.0);
+    return ground_corner(i, vec2<f32>(0.0), 60.0, 0.0);
 }
 
 // The ground near the eye (a square of 7 m about the point under it),
@@ -217,15 +221,15 @@ fn vs_ground(@builtin(vertex_index) i: u32) -> GroundOut {
 // depth test there, so only these pixels pay for the filtered shadow.
 @vertex
 fn vs_ground_near(@builtin(vertex_index) i: u32) -> GroundOut {
-    return ground_corner(i, g.eye.xz, 7.0);
+    return ground_corner(i, g.eye.xz, 7.0, 0.02);
 }
 
 // The ground's colour before light: tiles of 1 m, darker 5 m lines.
-fn ground_color(world: vec3<f32>) -> vec3<f32> {
-    let tile = floor(world.xz);
+fn ground_color(at: vec2<f32>) -> vec3<f32> {
+    let tile = floor(at);
     let checker = (i32(tile.x) + i32(tile.y)) & 1;
     var color = select(vec3<f32>(0.36, 0.40, 0.33), vec3<f32>(0.42, 0.46, 0.38), checker == 1);
-    let f = abs(fract(world.xz / 5.0 + 0.5) - 0.5) * 5.0;
+    let f = abs(fract(at / 5.0 + 0.5) - 0.5) * 5.0;
     if min(f.x, f.y) < 0.03 {
         color = color * 0.7;
     }
@@ -233,8 +237,8 @@ fn ground_color(world: vec3<f32>) -> vec3<f32> {
 }
 
 // Fades `shaded` ground into the sky colour far away.
-fn fogged(shaded: vec3<f32>, world: vec3<f32>) -> vec4<f32> {
-    let d = length(world.xz - g.eye.xz);
+fn fogged(shaded: vec3<f32>, at: vec2<f32>) -> vec4<f32> {
+    let d = length(at - g.eye.xz);
     let fog = clamp((d - 25.0) / 35.0, 0.0, 1.0);
     return vec4<f32>(mix(shaded, vec3<f32>(0.52, 0.68, 0.86), fog), 1.0);
 }
@@ -244,14 +248,14 @@ fn fogged(shaded: vec3<f32>, world: vec3<f32>) -> vec4<f32> {
 @fragment
 fn fs_ground_near(in: GroundOut) -> @location(0) vec4<f32> {
     let up = vec3<f32>(0.0, 1.0, 0.0);
-    return fogged(shade_lit(ground_color(in.world), up, lit_soft(in.world)), in.world);
+    return fogged(shade_lit(ground_color(in.at), up, lit_soft(in.shadow)), in.at);
 }
 
 // Elsewhere one texel fetched is enough (a texel is under two pixels).
 @fragment
 fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     let up = vec3<f32>(0.0, 1.0, 0.0);
-    return fogged(shade_lit(ground_color(in.world), up, lit_nearest(in.world)), in.world);
+    return fogged(shade_lit(ground_color(in.at), up, lit_nearest(in.shadow)), in.at);
 }
 
 // The ring around the player's feet: a square of 1.4 m on the ground about
