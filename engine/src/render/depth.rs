@@ -1,18 +1,28 @@
-//! Depth: the format of every depth texture (the frame's and the shadow
+//! Depth: the formats of the depth textures (the frame's and the shadow
 //! map's), the frame's depth target, cleared attachments and the depth
 //! tests pipelines use.
 
-/// The format of every depth texture.
+/// The format of the frame's depth buffer: a perspective depth needs a
+/// float's precision far away.
 pub(super) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// A depth texture of `size` (width, height) for `usage`, as a view.
+/// The format of the shadow map. The light's box is orthographic, its depth
+/// linear over 119 m, so 16 bits step 1.8 mm, a hundredth of the lookups'
+/// bias (0.002 of the range); and the map is half the bytes to clear, write
+/// and read of a 32-bit one (on lavapipe, 8 % of the CPU time of a frame of
+/// 100 characters).
+pub(super) const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth16Unorm;
+
+/// A depth texture of `format` and `size` (width, height) for `usage`, as
+/// a view.
 pub(super) fn texture(
     device: &wgpu::Device,
     label: &str,
     size: (u32, u32),
+    format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
 ) -> wgpu::TextureView {
-    super::gpu::texture_2d(device, label, size, DEPTH_FORMAT, usage)
+    super::gpu::texture_2d(device, label, size, format, usage)
         .create_view(&wgpu::TextureViewDescriptor::default())
 }
 
@@ -28,7 +38,13 @@ impl DepthTarget {
     pub(super) fn new(device: &wgpu::Device, width: u32, height: u32) -> DepthTarget {
         let size = (width.max(1), height.max(1));
         DepthTarget {
-            view: texture(device, "depth", size, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            view: texture(
+                device,
+                "depth",
+                size,
+                DEPTH_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            ),
             width,
             height,
         }
@@ -47,7 +63,8 @@ pub(super) fn cleared(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilA
     }
 }
 
-/// A depth test (`compare`) on [`DEPTH_FORMAT`], writing depth or not.
+/// A depth test (`compare`) on [`DEPTH_FORMAT`], writing depth or not
+/// (the shadow pass puts [`SHADOW_FORMAT`] in its place).
 pub(super) fn state(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
         format: DEPTH_FORMAT,

@@ -59,6 +59,7 @@ impl ShadowMap {
             device,
             "shadow map",
             (SHADOW_SIZE, SHADOW_SIZE),
+            depth::SHADOW_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -89,7 +90,10 @@ impl ShadowMap {
             fragment: None,
             buffers: &characters::vertex_buffer(),
             topology: wgpu::PrimitiveTopology::TriangleList,
-            depth: depth::state(true, wgpu::CompareFunction::Less),
+            depth: wgpu::DepthStencilState {
+                format: depth::SHADOW_FORMAT,
+                ..depth::state(true, wgpu::CompareFunction::Less)
+            },
             blend: false,
             cull_back: true,
         });
