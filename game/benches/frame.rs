@@ -2,9 +2,10 @@
 //! 1,000 characters (more with `OSSOS_BENCH_COUNTS=12,100,1000,10000`), and
 //! the CPU cost per frame split into animation (simulation tick + posing
 //! the palettes of the characters the camera or the light may show, as
-//! the window does), upload + command recording (`render`), and
-//! the GPU's work (waiting for the frame to finish). `cargo bench -p game
-//! --bench frame`. Prints one table; a benchmark binary, not a test.
+//! the window does), upload + command recording (`render`), the GPU's
+//! work (waiting for the frame to finish), and the shadow map's side the
+//! view chose. `cargo bench -p game --bench frame`. Prints one table; a
+//! benchmark binary, not a test.
 
 use std::time::Instant;
 
@@ -43,7 +44,7 @@ fn main() {
         info.name, info.backend, size.0, size.1
     );
     println!(
-        "characters | posed | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB"
+        "characters | posed | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB | shadow map"
     );
     for n in counts {
         let mut world = World::crowd(content, 7, n).expect("crowd");
@@ -84,7 +85,7 @@ fn main() {
         }
         let per = |x: f64| x * 1000.0 / f64::from(frames);
         println!(
-            "{n:>10} | {:>5} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1}",
+            "{n:>10} | {:>5} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1} | {:>10}",
             presenter.posed(),
             per(total),
             f64::from(frames) / total,
@@ -92,7 +93,8 @@ fn main() {
             per(record),
             per(gpu),
             stats.draw_calls,
-            stats.upload_bytes as f64 / 1024.0
+            stats.upload_bytes as f64 / 1024.0,
+            format!("{0}x{0}", stats.shadow_side)
         );
     }
 }

@@ -108,4 +108,6 @@ pub struct FrameStats {
     pub upload_bytes: usize,
     /// Draw calls issued.
     pub draw_calls: usize,
+    /// The shadow map's side this frame, texels ([`crate::render::side_for`]).
+    pub shadow_side: u32,
 }

@@ -48,7 +48,7 @@ pub use cull::{Bounds, Sight};
 pub use frame::{Camera, DrawCharacter, Flash, FrameDesc, FrameStats, Look, SkeletonLines};
 pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, device, instance, write_png};
 pub use overlay::LineVertex;
-pub use shadow::SHADOW_SIZE;
+pub use shadow::{SHADOW_SIZE, side_for};
 pub use text::{Label, LabelBox, ScreenText, place_labels, text_size};
 /// The wgpu this renderer is built on, for windows the game creates.
 pub use wgpu;

@@ -54,26 +54,27 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         // Without meshes the shadow map is only cleared: no shadow of a
         // mesh that is not drawn.
+        stats.shadow_side = super::shadow::side_for(&frame.camera, frame.shadow_focus, height);
         stats.draw_calls += self.shadow.record(
             &mut enc,
-            &self.scene.group,
+            (&self.scene.group, stats.shadow_side),
             frame.meshes.then_some(&plan),
             &self.bodies,
             &self.casters,
         );
-        stats.draw_calls += self.main_pass(&mut enc, frame, target, &plan);
+        stats.draw_calls += self.main_pass(&mut enc, frame, (target, stats.shadow_side), &plan);
         self.queue.submit([enc.finish()]);
         stats
     }
 
-    /// Records the main pass into `target`: the characters (when `frame`
-    /// shows meshes), the ground, the ring, the overlay and the text.
-    /// Returns the draw calls.
+    /// Records the main pass into `target`, its shadows read from the map
+    /// of `side`: the characters (when `frame` shows meshes), the ground,
+    /// the ring, the overlay and the text. Returns the draw calls.
     fn main_pass(
         &self,
         enc: &mut wgpu::CommandEncoder,
         frame: &FrameDesc<'_>,
-        target: &wgpu::TextureView,
+        (target, side): (&wgpu::TextureView, u32),
         plan: &DrawPlan,
     ) -> usize {
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -93,7 +94,7 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.scene.group, &[]);
-        pass.set_bind_group(1, &self.shadow.group, &[]);
+        pass.set_bind_group(1, self.shadow.group(side), &[]);
         // The bodies before the ground: the ground's pixels behind them
         // then fail the depth test before they are shaded (on a software
         // rasteriser, a tenth of the frame with the arena in view).

@@ -1,14 +1,45 @@
 //! The shadow map: the light's view of the characters, a depth texture
 //! written by a pass of its own and read by the main pass (bind group 1).
+//!
+//! Its side follows the view ([`side_for`]): a texel is kept about a pixel
+//! on screen where the camera looks, so a far camera (the crowd seen from
+//! 30 m) draws and reads a map of a quarter or a sixteenth of the texels of
+//! a near one, which would have spent them on detail no pixel shows. Each
+//! side has its texture, made once; a frame picks one.
 
 use glam::{Mat4, Vec3};
+
+use super::frame::Camera;
 
 use super::characters::{DrawPlan, GpuBody};
 use super::pipeline::{Layouts, PipelineDesc, Pipelines};
 use super::{characters, depth};
 
-/// Side of the shadow map, texels.
+/// Side of the shadow map at its sharpest, texels.
 pub const SHADOW_SIZE: u32 = 2048;
+
+/// The sides a frame's shadow map may take, texels, sharpest first.
+const SIDES: [u32; 3] = [SHADOW_SIZE, SHADOW_SIZE / 2, SHADOW_SIZE / 4];
+
+/// The side of the shadow map for a frame seen by `camera` on a target
+/// `height` pixels tall, with the light's box `focus` (centre, half size):
+/// the smallest of the sides whose texels, at the box's centre, span at
+/// most a pixel (the box's width in texels at least the pixels it spans
+/// there); the sharpest when none does, or for a camera at the centre or
+/// a NaN anywhere. (A texel lies longer on the ground than across the
+/// light, by 1.15 for the game's sun: "about a pixel".)
+#[must_use]
+pub fn side_for(camera: &Camera, focus: (Vec3, f32), height: u32) -> u32 {
+    let distance = (focus.0 - camera.eye).length();
+    let per_metre = height as f32 / (2.0 * distance * (camera.fov_y * 0.5).tan());
+    let spans = 2.0 * focus.1 * per_metre;
+    SIDES
+        .iter()
+        .rev()
+        .copied()
+        .find(|&side| side as f32 >= spans)
+        .unwrap_or(SHADOW_SIZE)
+}
 
 /// Group 1: the shadow map and its comparison sampler.
 pub(super) fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
@@ -44,24 +75,23 @@ pub(super) fn light_view_proj(light: Vec3, focus: Vec3, half: f32) -> Mat4 {
     light_proj * light_view
 }
 
-/// The shadow pass: its target, the bind group the main pass reads it
-/// through, and the depth-only pipeline drawing the characters into it.
-pub(super) struct ShadowMap {
+/// One side's map: its target and the bind group the main pass reads it
+/// through.
+struct Map {
+    side: u32,
     view: wgpu::TextureView,
-    /// Group 1 of the main pass.
-    pub(super) group: wgpu::BindGroup,
+    group: wgpu::BindGroup,
+}
+
+/// The shadow pass: a map of each of [`SIDES`] and the depth-only pipeline
+/// drawing the characters into one.
+pub(super) struct ShadowMap {
+    maps: Vec<Map>,
     pipeline: wgpu::RenderPipeline,
 }
 
 impl ShadowMap {
     pub(super) fn new(device: &wgpu::Device, layouts: &Layouts, pipelines: &Pipelines) -> ShadowMap {
-        let view = depth::texture(
-            device,
-            "shadow map",
-            (SHADOW_SIZE, SHADOW_SIZE),
-            depth::SHADOW_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -69,20 +99,33 @@ impl ShadowMap {
             compare: Some(wgpu::CompareFunction::LessEqual),
             ..wgpu::SamplerDescriptor::default()
         });
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow"),
-            layout: &layouts.shadow,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-            ],
-        });
+        let maps = SIDES
+            .iter()
+            .map(|&side| {
+                let view = depth::texture(
+                    device,
+                    "shadow map",
+                    (side, side),
+                    depth::SHADOW_FORMAT,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                );
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("shadow"),
+                    layout: &layouts.shadow,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                    ],
+                });
+                Map { side, view, group }
+            })
+            .collect();
         let pipeline = pipelines.build(PipelineDesc {
             label: "shadow",
             layout: &layouts.depth_only,
@@ -97,20 +140,26 @@ impl ShadowMap {
             blend: false,
             cull_back: true,
         });
-        ShadowMap {
-            view,
-            group,
-            pipeline,
-        }
+        ShadowMap { maps, pipeline }
     }
 
-    /// Records the shadow pass: the characters' depth seen from the light
-    /// (without a `plan`, the map is only cleared: nothing casts a
-    /// shadow). Returns the draw calls.
+    /// The map of `side` (one of [`SIDES`]; the sharpest otherwise).
+    fn map(&self, side: u32) -> &Map {
+        self.maps.iter().find(|m| m.side == side).unwrap_or(&self.maps[0])
+    }
+
+    /// Group 1 of a main pass reading the map of `side`.
+    pub(super) fn group(&self, side: u32) -> &wgpu::BindGroup {
+        &self.map(side).group
+    }
+
+    /// Records the shadow pass into the map of `side`: the characters'
+    /// depth seen from the light (without a `plan`, the map is only
+    /// cleared: nothing casts a shadow). Returns the draw calls.
     pub(super) fn record(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        scene_group: &wgpu::BindGroup,
+        (scene_group, side): (&wgpu::BindGroup, u32),
         plan: Option<&DrawPlan>,
         bodies: &[GpuBody],
         casters: &[usize],
@@ -118,7 +167,7 @@ impl ShadowMap {
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow"),
             color_attachments: &[],
-            depth_stencil_attachment: Some(depth::cleared(&self.view)),
+            depth_stencil_attachment: Some(depth::cleared(&self.map(side).view)),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
@@ -127,5 +176,50 @@ impl ShadowMap {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, scene_group, &[]);
         plan.draw(&mut pass, bodies, casters, true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A camera `distance` from the origin with tan(fov / 2) = 0.5: on a
+    /// 720-pixel target a metre there spans 720 / distance pixels, the box
+    /// of half size 18 m 25,920 / distance.
+    fn at(distance: f32) -> Camera {
+        Camera {
+            eye: Vec3::new(0.0, 0.6, 0.8) * distance,
+            target: Vec3::ZERO,
+            fov_y: 2.0 * 0.5f32.atan(),
+        }
+    }
+
+    #[test]
+    fn the_side_keeps_a_texel_within_a_pixel_where_the_camera_looks() {
+        let side = |d: f32| side_for(&at(d), (Vec3::ZERO, 18.0), 720);
+        // 1,296 pixels across the box: only the sharpest map is enough.
+        assert_eq!(side(20.0), 2048);
+        assert_eq!(side(24.0), 2048);
+        // 1,024 pixels exactly, then fewer: half the side.
+        assert_eq!(side(25.5), 1024);
+        assert_eq!(side(30.0), 1024);
+        assert_eq!(side(50.0), 1024);
+        // 512 pixels and fewer: a quarter, however far.
+        assert_eq!(side(51.0), 512);
+        assert_eq!(side(1000.0), 512);
+        // Too near for any: the sharpest.
+        assert_eq!(side(2.0), 2048);
+        // Twice the target's height needs twice the texels.
+        assert_eq!(side_for(&at(30.0), (Vec3::ZERO, 18.0), 1440), 2048);
+        assert_eq!(side_for(&at(30.0), (Vec3::ZERO, 9.0), 720), 512);
+    }
+
+    #[test]
+    fn a_camera_at_the_focus_or_a_nan_gets_the_sharpest_map() {
+        assert_eq!(side_for(&at(0.0), (Vec3::ZERO, 18.0), 720), SHADOW_SIZE);
+        let mut nan = at(30.0);
+        nan.fov_y = f32::NAN;
+        assert_eq!(side_for(&nan, (Vec3::ZERO, 18.0), 720), SHADOW_SIZE);
+        assert_eq!(side_for(&at(30.0), (Vec3::NAN, 18.0), 720), SHADOW_SIZE);
     }
 }
