@@ -31,7 +31,10 @@ struct Instance {
     flags: u32,
 }
 
-type Matrix = [[f32; 4]; 4];
+/// A joint's affine transform as the shader reads it: the top three rows
+/// of its 4x4 matrix (the fourth is always 0, 0, 0, 1), 48 bytes where a
+/// whole matrix would take 64, and three fewer loads per joint and vertex.
+type Matrix = [[f32; 4]; 3];
 
 impl Globals {
     fn new(frame: &FrameDesc<'_>, view_proj: Mat4, light_view_proj: Mat4) -> Globals {
@@ -88,7 +91,13 @@ fn look_flags(look: &Look) -> u32 {
 }
 
 fn mat(m: &Affine3A) -> Matrix {
-    Mat4::from(*m).to_cols_array_2d()
+    let (x, y, z, t) = (
+        m.matrix3.x_axis,
+        m.matrix3.y_axis,
+        m.matrix3.z_axis,
+        m.translation,
+    );
+    [[x.x, y.x, z.x, t.x], [x.y, y.y, z.y, t.y], [x.z, y.z, z.z, t.z]]
 }
 
 /// Group 0: the globals (uniform) and the palettes and instances (storage).
@@ -251,6 +260,26 @@ fn bind_group(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rows the shader dots with a point (w = 1) or a direction (w =
+    /// 0) give the affine's own transform.
+    #[test]
+    fn a_palette_entry_is_the_affine_by_rows() {
+        let m = Affine3A::from_scale_rotation_translation(
+            glam::Vec3::new(1.0, 2.0, 0.5),
+            glam::Quat::from_euler(glam::EulerRot::YXZ, 0.3, -1.1, 2.0),
+            glam::Vec3::new(4.0, -5.0, 6.0),
+        );
+        let rows = mat(&m);
+        let apply = |p: Vec4| glam::Vec3::from_array(rows.map(|r| Vec4::from_array(r).dot(p)));
+        let (p, d) = (glam::Vec3::new(0.7, -0.2, 1.9), glam::Vec3::new(-0.4, 0.8, 0.1));
+        assert!((apply(p.extend(1.0)) - m.transform_point3(p)).length() < 1e-5);
+        assert!((apply(d.extend(0.0)) - m.transform_vector3(d)).length() < 1e-5);
+        assert_eq!(
+            mat(&Affine3A::IDENTITY),
+            [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
+        );
+    }
 
     #[test]
     fn looks_pack_into_the_shaders_bits() {

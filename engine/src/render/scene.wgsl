@@ -23,7 +23,15 @@ struct Instance {
 };
 
 @group(0) @binding(0) var<uniform> g: Globals;
-@group(0) @binding(1) var<storage, read> palette: array<mat4x4<f32>>;
+// A joint's affine transform: the top three rows of its matrix (the fourth
+// is 0, 0, 0, 1).
+struct Joint {
+    x: vec4<f32>,
+    y: vec4<f32>,
+    z: vec4<f32>,
+};
+
+@group(0) @binding(1) var<storage, read> palette: array<Joint>;
 @group(0) @binding(2) var<storage, read> instances: array<Instance>;
 @group(1) @binding(0) var shadow_map: texture_depth_2d;
 @group(1) @binding(1) var shadow_sampler: sampler_comparison;
@@ -55,20 +63,32 @@ fn visible(inst: Instance, part: u32) -> bool {
     return ((inst.mask_hi >> (part - 32u)) & 1u) == 1u;
 }
 
-// Linear blend of up to four joints' matrices (a rigid part has one weight of 1).
-fn skin_matrix(inst: Instance, v: VertexIn) -> mat4x4<f32> {
+// `m` + `j` weighted by `w`.
+fn add_joint(m: Joint, j: Joint, w: f32) -> Joint {
+    return Joint(m.x + j.x * w, m.y + j.y * w, m.z + j.z * w);
+}
+
+// Linear blend of up to four joints' transforms (a rigid part has one
+// weight of 1).
+fn skin_matrix(inst: Instance, v: VertexIn) -> Joint {
     let b = inst.palette_base;
-    var m = palette[b + v.joints.x] * v.weights.x;
+    let first = palette[b + v.joints.x];
+    var m = Joint(first.x * v.weights.x, first.y * v.weights.x, first.z * v.weights.x);
     if v.weights.y > 0.0 {
-        m = m + palette[b + v.joints.y] * v.weights.y;
+        m = add_joint(m, palette[b + v.joints.y], v.weights.y);
     }
     if v.weights.z > 0.0 {
-        m = m + palette[b + v.joints.z] * v.weights.z;
+        m = add_joint(m, palette[b + v.joints.z], v.weights.z);
     }
     if v.weights.w > 0.0 {
-        m = m + palette[b + v.joints.w] * v.weights.w;
+        m = add_joint(m, palette[b + v.joints.w], v.weights.w);
     }
     return m;
+}
+
+// `m` applied to `p` (w = 1 for a point, 0 for a direction).
+fn apply(m: Joint, p: vec4<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(m.x, p), dot(m.y, p), dot(m.z, p));
 }
 
 @vertex
@@ -85,9 +105,9 @@ fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
         return out;
     }
     let m = skin_matrix(inst, v);
-    let world = (m * vec4<f32>(v.position, 1.0)).xyz;
+    let world = apply(m, vec4<f32>(v.position, 1.0));
     out.clip = g.view_proj * vec4<f32>(world, 1.0);
-    out.normal = normalize((m * vec4<f32>(v.normal, 0.0)).xyz);
+    out.normal = normalize(apply(m, vec4<f32>(v.normal, 0.0)));
     out.shadow = shadow_coord(world + out.normal * 0.02);
     var color = v.color;
     if (inst.flags & 1u) == 1u {
@@ -110,7 +130,7 @@ fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @built
         return vec4<f32>(0.0, 0.0, -2.0, 1.0);
     }
     let m = skin_matrix(inst, v);
-    return g.light_view_proj * (m * vec4<f32>(v.position, 1.0));
+    return g.light_view_proj * vec4<f32>(apply(m, vec4<f32>(v.position, 1.0)), 1.0);
 }
 
 // Where `world` falls in the shadow map (an orthographic light): its uv and
