@@ -127,13 +127,13 @@ mod tests {
         let content = Content::load(&assets()).unwrap();
         for (def, near) in content.bodies.iter().zip(load_bodies(&content).unwrap()) {
             let far = load_far(def, &near).unwrap();
-            assert_eq!(far.len(), 2, "{}", def.name);
+            assert_eq!(far.len(), 3, "{}", def.name);
             let mut triangles = near.model.triangle_count();
-            // Under half the model's triangles, then fewer still (the
+            // Under 0.6 of the model's triangles, then fewer still (the
             // robot's boxes have no fewer to give).
             for (k, m) in far.iter().enumerate() {
                 assert_eq!(m.parts, near.model.parts, "{}", def.name);
-                let most = if k == 0 { triangles / 2 } else { triangles };
+                let most = if k == 0 { triangles * 3 / 5 } else { triangles };
                 assert!(
                     m.triangle_count() < most,
                     "{}: {} triangles after {triangles}",

@@ -547,7 +547,7 @@ fn author(dir: &Path, out: &mut dyn Write) -> Result<(), Messages> {
     let triangles: Vec<String> = written
         .triangles
         .iter()
-        .map(|(b, near, far, distant)| format!("{b} {near} (far {far}, distant {distant})"))
+        .map(|(b, near, [mid, far, distant])| format!("{b} {near} (mid {mid}, far {far}, distant {distant})"))
         .collect();
     writeln!(
         out,

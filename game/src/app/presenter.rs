@@ -43,10 +43,12 @@ pub struct Presenter {
 const CROSS: f32 = 0.06;
 
 /// A character whose bounding sphere spans less than this share of the
-/// view's height (144 pixels of 720: the body some 100 pixels tall, where
-/// a third of the triangles cannot be told from all) is drawn with its
-/// body's far-away model.
-pub const FAR: f32 = 0.2;
+/// view's height (288 pixels of 720: the body some 200 pixels tall, where
+/// its limbs' eighth side and its head's sixteenth segment are under half
+/// a pixel deep) is drawn with its body's first far-away model (the mid
+/// one: some half the triangles), below half this (the body 100 pixels
+/// tall: a third of them are enough) the next, and so on.
+pub const FAR: f32 = 0.4;
 
 /// The far-away model of `tiers` (coarser and coarser) for a body whose
 /// sphere spans `share` of the view's height: the `k`-th below
@@ -477,48 +479,58 @@ mod tests {
     }
 
     /// With far models set, a character whose sphere looks smaller than
-    /// [`FAR`] of the view's height is drawn with its body's far model,
-    /// below half that with its distant one, one nearer with its own.
+    /// [`FAR`] of the view's height is drawn with its body's mid model,
+    /// below half that with its far one, below a quarter with its distant
+    /// one, one nearer with its own.
     #[test]
     fn far_characters_are_drawn_with_the_far_models() {
         let loaded = loaded();
         let (shot, mut p) = crowd(&loaded, 100, 1);
         let far = loaded.far_bodies();
-        assert!(far.iter().all(|tiers| tiers.len() == 2));
+        assert!(far.iter().all(|tiers| tiers.len() == 3));
         p.set_far(far.clone());
         p.update(&loaded.bodies, &shot, &shot, 1.0, false);
-        let camera = Camera {
-            eye: Vec3::new(0.0, 3.0, -30.0),
-            target: Vec3::ZERO,
-            fov_y: 1.0,
-        };
-        let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
-        let frame = p.frame(&shot, camera, false, &[], &mut draws, &mut skeletons);
-        let (mut near, mut farther, mut distant) = (0, 0, 0);
-        for (c, d) in shot.characters.iter().zip(frame.characters.iter()) {
-            let b = &p.bounds[c.body];
-            let looks = b.reach / (camera.eye.distance(c.position) * (camera.fov_y * 0.5).tan());
-            // Away from the threshold, where the sphere's centre and the
-            // character's position would disagree.
-            if looks > FAR * 1.2 {
-                assert_eq!(d.body, c.body);
-                near += 1;
-            } else if looks < FAR * 0.8 && looks > FAR * 0.6 {
-                assert_eq!(d.body, far[c.body][0]);
-                farther += 1;
-            } else if looks < FAR * 0.4 {
-                assert_eq!(d.body, far[c.body][1]);
-                distant += 1;
+        let (mut near, mut mid, mut farther, mut distant) = (0, 0, 0, 0);
+        // From near the crowd, then from farther away.
+        for eye in [Vec3::new(0.0, 3.0, -16.0), Vec3::new(0.0, 3.0, -40.0)] {
+            let camera = Camera {
+                eye,
+                target: Vec3::ZERO,
+                fov_y: 1.0,
+            };
+            let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
+            let frame = p.frame(&shot, camera, false, &[], &mut draws, &mut skeletons);
+            for (c, d) in shot.characters.iter().zip(frame.characters.iter()) {
+                let b = &p.bounds[c.body];
+                let looks = b.reach / (camera.eye.distance(c.position) * (camera.fov_y * 0.5).tan());
+                // Away from the thresholds, where the sphere's centre and
+                // the character's position would disagree.
+                if looks > FAR * 1.2 {
+                    assert_eq!(d.body, c.body);
+                    near += 1;
+                } else if looks < FAR * 0.8 && looks > FAR * 0.6 {
+                    assert_eq!(d.body, far[c.body][0]);
+                    mid += 1;
+                } else if looks < FAR * 0.4 && looks > FAR * 0.3 {
+                    assert_eq!(d.body, far[c.body][1]);
+                    farther += 1;
+                } else if looks < FAR * 0.2 {
+                    assert_eq!(d.body, far[c.body][2]);
+                    distant += 1;
+                }
             }
         }
         assert!(
-            near > 0 && farther > 3 && distant > 3,
-            "{near} near, {farther} far, {distant} distant"
+            near > 0 && mid > 3 && farther > 3 && distant > 3,
+            "{near} near, {mid} mid, {farther} far, {distant} distant"
         );
         assert_eq!(tier(&[7, 8], FAR), None);
         assert_eq!(tier(&[7, 8], FAR * 0.9), Some(7));
         assert_eq!(tier(&[7, 8], FAR * 0.4), Some(8));
         assert_eq!(tier(&[7, 8], f32::NAN), None);
+        assert_eq!(tier(&[6, 7, 8], FAR * 0.6), Some(6));
+        assert_eq!(tier(&[6, 7, 8], FAR * 0.3), Some(7));
+        assert_eq!(tier(&[6, 7, 8], FAR * 0.15), Some(8));
         assert_eq!(tier(&[], 0.0), None);
     }
 }

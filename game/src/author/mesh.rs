@@ -7,13 +7,16 @@ use std::fmt::Write;
 use glam::DVec3;
 
 /// How finely a part's curved primitives are cut: the full model, or the
-/// ones drawn for characters far from the camera (the same parts with a
-/// third of the triangles, then about a fifth).
+/// ones drawn for characters farther and farther from the camera (the same
+/// parts with some half the triangles, a third, then about a fifth).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Detail {
     /// The full model.
     #[default]
     Near,
+    /// Frustums with two thirds of the sides (at least 4), ellipsoids with
+    /// two thirds of the rings (at least 2) and of the segments (at least 4).
+    Mid,
     /// Frustums with a third of the sides (at least 4), ellipsoids with
     /// half the rings (at least 2) and half the segments (at least 4).
     Far,
@@ -27,6 +30,7 @@ impl Detail {
     fn sides(self, sides: u32) -> u32 {
         match self {
             Detail::Near => sides,
+            Detail::Mid => (sides * 2 / 3).max(4).min(sides),
             Detail::Far => (sides / 3).max(4).min(sides),
             Detail::Distant => sides.min(3),
         }
@@ -36,6 +40,10 @@ impl Detail {
     fn rings(self, rings: u32, segments: u32) -> (u32, u32) {
         match self {
             Detail::Near => (rings, segments),
+            Detail::Mid => (
+                (rings * 2 / 3).max(2).min(rings),
+                (segments * 2 / 3).max(4).min(segments),
+            ),
             Detail::Far => ((rings / 2).max(2).min(rings), (segments / 2).max(4).min(segments)),
             Detail::Distant => (rings.min(2), segments.min(3)),
         }
@@ -326,10 +334,11 @@ mod tests {
         assert_eq!(p.positions.len(), p.normals.len());
     }
 
-    /// Far: a 12-sided frustum has 4 sides (4 · 4 − 4 = 12 triangles
-    /// against 44), an ellipsoid of 8 rings and 12 segments 4 and 6
-    /// (2 · 6 · 3 = 36 against 2 · 12 · 7 = 168); distant, 3 sides, 2 rings
-    /// and 3 segments; all still face outward.
+    /// Mid: a 12-sided frustum has 8 sides, an ellipsoid of 8 rings and 12
+    /// segments 5 and 8. Far: the frustum 4 sides (4 · 4 − 4 = 12 triangles
+    /// against 44), the ellipsoid 4 rings and 6 segments (2 · 6 · 3 = 36
+    /// against 2 · 12 · 7 = 168); distant, 3 sides, 2 rings and 3 segments;
+    /// all still face outward.
     #[test]
     fn far_primitives_are_cut_coarser() {
         let count = |detail| {
@@ -342,12 +351,16 @@ mod tests {
             (f.triangle_count(), e.triangle_count())
         };
         assert_eq!(count(Detail::Near), (44, 168));
+        // 4 · 8 − 4 = 28, and 2 · 8 · 4 = 64.
+        assert_eq!(count(Detail::Mid), (28, 64));
         assert_eq!(count(Detail::Far), (12, 36));
         // 4 · 3 − 4 = 8, and 2 · 3 · 1 = 6.
         assert_eq!(count(Detail::Distant), (8, 6));
         // Never below the least that closes a shape, never above the ask.
         assert_eq!((Detail::Far.sides(3), Detail::Far.sides(24)), (3, 8));
         assert_eq!(Detail::Far.rings(2, 4), (2, 4));
+        assert_eq!((Detail::Mid.sides(3), Detail::Mid.sides(5)), (3, 4));
+        assert_eq!(Detail::Mid.rings(2, 4), (2, 4));
     }
 
     #[test]

@@ -176,8 +176,8 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
         .collect();
     format!(
         "# {HEADER}\n# {about}\nskeleton = \"../../skeleton/rest.pts\"\nmodel = \"{name}.obj\"\npoints = \"{name}.pts\"\n\
-         # The same parts with fewer triangles, drawn for characters far from the camera, then further.\n\
-         far = [\"{name}_far.obj\", \"{name}_distant.obj\"]\n\
+         # The same parts with fewer triangles, drawn for characters farther and farther from the camera.\n\
+         far = [\"{name}_mid.obj\", \"{name}_far.obj\", \"{name}_distant.obj\"]\n\
          # Swappable parts (JOINT.LABEL objects) worn by default; the model also has: {all}.\nwears = [{wears}]\n",
         about = spec.about,
         name = spec.name,
@@ -191,9 +191,9 @@ fn body_text(spec: &BodySpec, parts: &[Part]) -> String {
 pub struct Written {
     /// Files written.
     pub files: usize,
-    /// Triangles per body (base parts and swappable parts together), near,
-    /// far and distant.
-    pub triangles: Vec<(&'static str, usize, usize, usize)>,
+    /// Triangles per body (base parts and swappable parts together): near,
+    /// then mid, far and distant.
+    pub triangles: Vec<(&'static str, usize, [usize; 3])>,
 }
 
 /// Writes every asset under `out` (created if missing).
@@ -238,6 +238,7 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
         let rest = bodies::rest_positions(spec);
         let parts = bodies::parts(spec, &rest, Detail::Near);
         let coarser = [
+            ("mid", bodies::parts(spec, &rest, Detail::Mid)),
             ("far", bodies::parts(spec, &rest, Detail::Far)),
             ("distant", bodies::parts(spec, &rest, Detail::Distant)),
         ];
@@ -272,7 +273,7 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
         )?;
         written
             .triangles
-            .push((name, count(&parts), count(&coarser[0].1), count(&coarser[1].1)));
+            .push((name, count(&parts), coarser.each_ref().map(|(_, p)| count(p))));
         bodies.push((spec, rest, parts));
     }
     let sheet = contact_sheet(&pose_texts, &bodies)?;
