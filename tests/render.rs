@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use engine::animate::Figure;
 use engine::render::{
-    Camera, DrawCharacter, FrameDesc, Look, Offscreen, Renderer, SkeletonLines, device, instance,
+    Camera, DrawCharacter, FrameDesc, FrameStats, Look, Offscreen, Renderer, SkeletonLines, device, instance,
 };
 use game::app::Loaded;
 use glam::Vec3;
@@ -56,6 +56,18 @@ fn rig() -> Rig {
 /// its default parts; drawn GPU-skinned or CPU-skinned, with or without the
 /// overlay.
 fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, cpu: bool) -> Vec<u8> {
+    render_lit(rig, body, pair, (t, overlay, cpu), None).0
+}
+
+/// [`render`], the light's box (centre, half size in the body's heights)
+/// given or four heights about the body, with the frame's statistics.
+fn render_lit(
+    rig: &mut Rig,
+    body: &str,
+    pair: (&str, &str),
+    (t, overlay, cpu): (f32, bool, bool),
+    light_box: Option<(Vec3, f32)>,
+) -> (Vec<u8>, FrameStats) {
     let content = &rig.loaded.content;
     let b = content.bodies.iter().position(|x| x.name == body).unwrap();
     let (def, body) = (&content.bodies[b], &rig.loaded.bodies[b]);
@@ -90,7 +102,7 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
     let frame = FrameDesc {
         camera,
         light_dir: Vec3::new(-0.45, -1.0, -0.35),
-        shadow_focus: (Vec3::ZERO, 4.0 * height),
+        shadow_focus: light_box.map_or((Vec3::ZERO, 4.0 * height), |(c, half)| (c, half * height)),
         characters: &draws,
         meshes: true,
         skeletons: if overlay { &skeletons } else { &[] },
@@ -98,10 +110,12 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
         texts: &[],
         marker: None,
     };
-    rig.renderer.render(&frame, &rig.target.view);
-    rig.target
+    let stats = rig.renderer.render(&frame, &rig.target.view);
+    let pixels = rig
+        .target
         .read(rig.renderer.device(), rig.renderer.queue())
-        .unwrap()
+        .unwrap();
+    (pixels, stats)
 }
 
 fn read_png(path: &Path) -> Option<(u32, u32, Vec<u8>)> {
@@ -277,6 +291,48 @@ fn gpu_skinning_matches_the_cpu_fast_path() {
         assert!(
             bad <= limit,
             "{body}: GPU and CPU skinning differ in {bad} pixels"
+        );
+    }
+}
+
+/// Each of the shadow map's sides (the light's box wider and narrower, so
+/// that its texels are finer or coarser than the pixels) is drawn and read
+/// back: the knight darkens the same pixels at 2048, 1024 and 512 texels,
+/// against the same frame with the box 500 m away (no shadow at all).
+#[test]
+fn every_side_of_the_shadow_map_casts_the_same_shadow() {
+    let mut rig = rig();
+    let pose = ("idle_a", "attack_windup");
+    let mut shadows = Vec::new();
+    for (half, side) in [(6.0, 2048), (3.0, 1024), (1.5, 512)] {
+        let (lit, stats) = render_lit(
+            &mut rig,
+            "knight",
+            pose,
+            (0.5, false, false),
+            Some((Vec3::ZERO, half)),
+        );
+        assert_eq!(stats.shadow_side, side, "a box of half size {half}");
+        let away = Some((Vec3::new(500.0, 0.0, 500.0), half));
+        let (unshadowed, stats) = render_lit(&mut rig, "knight", pose, (0.5, false, false), away);
+        assert_eq!(stats.shadow_side, side);
+        let luma = |p: &[u8]| u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2]);
+        let dark: Vec<bool> = lit
+            .chunks(4)
+            .zip(unshadowed.chunks(4))
+            .map(|(a, b)| luma(a) + 30 < luma(b))
+            .collect();
+        let count = dark.iter().filter(|&&d| d).count();
+        assert!(count > 300, "{side}: {count} pixels in shadow");
+        shadows.push((side, dark, count));
+    }
+    let (_, sharpest, _) = &shadows[0];
+    for (side, dark, count) in &shadows[1..] {
+        let both = dark.iter().zip(sharpest).filter(|(a, b)| **a && **b).count();
+        let either = dark.iter().zip(sharpest).filter(|(a, b)| **a || **b).count();
+        assert!(
+            both * 10 >= either * 8,
+            "{side}: {both} of {either} shadowed pixels shared with 2048 ({count} in shadow)"
         );
     }
 }

@@ -54,7 +54,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         // Without meshes the shadow map is only cleared: no shadow of a
         // mesh that is not drawn.
-        stats.shadow_side = super::shadow::side_for(&frame.camera, frame.shadow_focus, height);
+        stats.shadow_side = super::shadow::side_for(&frame.camera, frame.shadow_focus.1, height);
         stats.draw_calls += self.shadow.record(
             &mut enc,
             (&self.scene.group, stats.shadow_side),

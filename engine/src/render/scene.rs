@@ -34,7 +34,7 @@ struct Instance {
 /// A joint's affine transform as the shader reads it: the top three rows
 /// of its 4x4 matrix (the fourth is always 0, 0, 0, 1), 48 bytes where a
 /// whole matrix would take 64, and three fewer loads per joint and vertex.
-type Matrix = [[f32; 4]; 3];
+type JointRows = [[f32; 4]; 3];
 
 impl Globals {
     fn new(frame: &FrameDesc<'_>, view_proj: Mat4, light_view_proj: Mat4) -> Globals {
@@ -90,7 +90,7 @@ fn look_flags(look: &Look) -> u32 {
     flags
 }
 
-fn mat(m: &Affine3A) -> Matrix {
+fn mat(m: &Affine3A) -> JointRows {
     let (x, y, z, t) = (
         m.matrix3.x_axis,
         m.matrix3.y_axis,
@@ -139,7 +139,7 @@ pub(super) struct Scene {
     instances: GrowBuffer,
     /// Group 0 (made again when a buffer grows).
     pub(super) group: wgpu::BindGroup,
-    palette_scratch: Vec<Matrix>,
+    palette_scratch: Vec<JointRows>,
     instance_scratch: Vec<Instance>,
 }
 
@@ -155,7 +155,7 @@ impl Scene {
             std::mem::size_of::<Globals>(),
             wgpu::BufferUsages::UNIFORM,
         );
-        let palette = storage("palette", std::mem::size_of::<Matrix>(), 1024);
+        let palette = storage("palette", std::mem::size_of::<JointRows>(), 1024);
         let instances = storage("instances", std::mem::size_of::<Instance>(), 64);
         let group = bind_group(device, layout, &globals, &palette, &instances);
         Scene {
@@ -224,7 +224,7 @@ impl Scene {
             .write(queue, bytemuck::cast_slice(&self.palette_scratch));
         self.instances
             .write(queue, bytemuck::cast_slice(&self.instance_scratch));
-        self.palette_scratch.len() * std::mem::size_of::<Matrix>()
+        self.palette_scratch.len() * std::mem::size_of::<JointRows>()
             + self.instance_scratch.len() * std::mem::size_of::<Instance>()
             + std::mem::size_of::<Globals>()
     }

@@ -22,17 +22,20 @@ pub const SHADOW_SIZE: u32 = 2048;
 const SIDES: [u32; 3] = [SHADOW_SIZE, SHADOW_SIZE / 2, SHADOW_SIZE / 4];
 
 /// The side of the shadow map for a frame seen by `camera` on a target
-/// `height` pixels tall, with the light's box `focus` (centre, half size):
-/// the smallest of the sides whose texels, at the box's centre, span at
-/// most a pixel (the box's width in texels at least the pixels it spans
-/// there); the sharpest when none does, or for a camera at the centre or
-/// a NaN anywhere. (A texel lies longer on the ground than across the
-/// light, by 1.15 for the game's sun: "about a pixel".)
+/// `height` pixels tall, with the light's box of half size `half`: the
+/// smallest of the sides whose texels, where the camera looks (at its
+/// target's distance), span at most a pixel (the box's width in texels at
+/// least the pixels it would span there); the sharpest when none does, or
+/// for a camera at its target or a NaN anywhere. The box's centre does not
+/// enter: the game's sits ahead of the player, and an orbit about the
+/// player would move it nearer and farther, the side flipping back and
+/// forth at a threshold. (A texel lies longer on the ground than across the light, by
+/// 1.15 for the game's sun: "about a pixel".)
 #[must_use]
-pub fn side_for(camera: &Camera, focus: (Vec3, f32), height: u32) -> u32 {
-    let distance = (focus.0 - camera.eye).length();
+pub fn side_for(camera: &Camera, half: f32, height: u32) -> u32 {
+    let distance = (camera.target - camera.eye).length();
     let per_metre = height as f32 / (2.0 * distance * (camera.fov_y * 0.5).tan());
-    let spans = 2.0 * focus.1 * per_metre;
+    let spans = 2.0 * half * per_metre;
     SIDES
         .iter()
         .rev()
@@ -183,9 +186,9 @@ impl ShadowMap {
 mod tests {
     use super::*;
 
-    /// A camera `distance` from the origin with tan(fov / 2) = 0.5: on a
-    /// 720-pixel target a metre there spans 720 / distance pixels, the box
-    /// of half size 18 m 25,920 / distance.
+    /// A camera `distance` from the origin, looking at it, with tan(fov / 2)
+    /// = 0.5: on a 720-pixel target a metre there spans 720 / distance
+    /// pixels, a box of half size 18 m 25,920 / distance.
     fn at(distance: f32) -> Camera {
         Camera {
             eye: Vec3::new(0.0, 0.6, 0.8) * distance,
@@ -196,11 +199,11 @@ mod tests {
 
     #[test]
     fn the_side_keeps_a_texel_within_a_pixel_where_the_camera_looks() {
-        let side = |d: f32| side_for(&at(d), (Vec3::ZERO, 18.0), 720);
+        let side = |d: f32| side_for(&at(d), 18.0, 720);
         // 1,296 pixels across the box: only the sharpest map is enough.
         assert_eq!(side(20.0), 2048);
         assert_eq!(side(24.0), 2048);
-        // 1,024 pixels exactly, then fewer: half the side.
+        // Just under 1,024 pixels (1,016), then fewer: half the side.
         assert_eq!(side(25.5), 1024);
         assert_eq!(side(30.0), 1024);
         assert_eq!(side(50.0), 1024);
@@ -210,16 +213,19 @@ mod tests {
         // Too near for any: the sharpest.
         assert_eq!(side(2.0), 2048);
         // Twice the target's height needs twice the texels.
-        assert_eq!(side_for(&at(30.0), (Vec3::ZERO, 18.0), 1440), 2048);
-        assert_eq!(side_for(&at(30.0), (Vec3::ZERO, 9.0), 720), 512);
+        assert_eq!(side_for(&at(30.0), 18.0, 1440), 2048);
+        assert_eq!(side_for(&at(30.0), 9.0, 720), 512);
     }
 
     #[test]
-    fn a_camera_at_the_focus_or_a_nan_gets_the_sharpest_map() {
-        assert_eq!(side_for(&at(0.0), (Vec3::ZERO, 18.0), 720), SHADOW_SIZE);
+    fn a_camera_at_its_target_or_a_nan_gets_the_sharpest_map() {
+        assert_eq!(side_for(&at(0.0), 18.0, 720), SHADOW_SIZE);
         let mut nan = at(30.0);
         nan.fov_y = f32::NAN;
-        assert_eq!(side_for(&nan, (Vec3::ZERO, 18.0), 720), SHADOW_SIZE);
-        assert_eq!(side_for(&at(30.0), (Vec3::NAN, 18.0), 720), SHADOW_SIZE);
+        assert_eq!(side_for(&nan, 18.0, 720), SHADOW_SIZE);
+        assert_eq!(side_for(&at(30.0), f32::NAN, 720), SHADOW_SIZE);
+        nan = at(30.0);
+        nan.target = Vec3::NAN;
+        assert_eq!(side_for(&nan, 18.0, 720), SHADOW_SIZE);
     }
 }

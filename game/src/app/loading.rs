@@ -91,14 +91,18 @@ impl Loaded {
     }
 
     /// For each of [`Loaded::models`], the model casting its shadow
-    /// ([`engine::render::Renderer::cast_shadows_with`]): a body's first
-    /// far-away model, each far-away model the next coarser; the coarsest,
-    /// and a body without any, cast their own.
+    /// ([`engine::render::Renderer::cast_shadows_with`]): each far-away
+    /// model the next coarser; a body's own model its second far-away one
+    /// (the far one after the mid one: the full model is drawn only near,
+    /// where the shadow map's texels are about the pixels, and the mid one
+    /// would draw twice its triangles into the map for a shadow no finer on
+    /// screen), or its first when it has one; the coarsest, and a body
+    /// without any, cast their own.
     #[must_use]
     pub fn shadow_casters(&self) -> Vec<Option<usize>> {
         let mut casters = vec![None; self.bodies.len() + 1 + self.far.iter().map(Vec::len).sum::<usize>()];
         for (b, tiers) in self.far_bodies().iter().enumerate() {
-            casters[b] = tiers.first().copied();
+            casters[b] = tiers.get(1).or(tiers.first()).copied();
             for pair in tiers.windows(2) {
                 casters[pair[0]] = Some(pair[1]);
             }
@@ -111,4 +115,29 @@ impl Loaded {
 #[must_use]
 pub fn render_error(e: RenderError) -> Messages {
     vec![format!("ossos: {e}")]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The full model and the mid one cast the far one's shadow, the far
+    /// one the distant one's; the distant ones and the terrain their own.
+    #[test]
+    fn each_model_casts_the_shadow_of_a_coarser_one() {
+        let loaded =
+            Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap();
+        let casters = loaded.shadow_casters();
+        assert_eq!(casters.len(), loaded.models().len());
+        assert_eq!(casters[loaded.bodies.len()], None, "the terrain");
+        for (b, tiers) in loaded.far_bodies().iter().enumerate() {
+            let [mid, far, distant] = tiers[..] else {
+                panic!("three far-away models: {tiers:?}")
+            };
+            assert_eq!(casters[b], Some(far));
+            assert_eq!(casters[mid], Some(far));
+            assert_eq!(casters[far], Some(distant));
+            assert_eq!(casters[distant], None);
+        }
+    }
 }

@@ -256,7 +256,7 @@ pub fn write_assets(out: &Path) -> Result<Written, String> {
             put(
                 format!("bodies/{name}/{name}_{tier}.obj"),
                 obj_text(
-                    &format!("{header}\nThe same parts with fewer triangles, drawn {tier} from the camera."),
+                    &format!("{header}\nThe same parts with fewer triangles: the {tier} model, for characters farther from the camera."),
                     &format!("{name}.mtl"),
                     parts,
                 )
