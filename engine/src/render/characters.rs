@@ -103,8 +103,12 @@ impl GpuBody {
     /// Its joints, its parts (the soft skin counting as one) and each
     /// label's parts, which a shadow caster standing in for it must share.
     pub(super) fn shape(&self) -> (usize, usize, Vec<&[usize]>) {
-        let labels = self.worn.iter().map(|w| w.parts.as_slice()).collect();
-        (self.joints, self.parts, labels)
+        (self.joints, self.parts, self.labels())
+    }
+
+    /// Each label's parts, in the order of its worn parts' draws.
+    fn labels(&self) -> Vec<&[usize]> {
+        self.worn.iter().map(|w| w.parts.as_slice()).collect()
     }
 }
 
@@ -390,10 +394,7 @@ impl DrawPlan {
                 shadow.end = slot + 1;
             }
         }
-        let labels: Vec<Vec<&[usize]>> = bodies
-            .iter()
-            .map(|b| b.worn.iter().map(|w| w.parts.as_slice()).collect())
-            .collect();
+        let labels: Vec<Vec<&[usize]>> = bodies.iter().map(GpuBody::labels).collect();
         let shows = |slot: u32, part: usize| {
             let visible = frame.characters[order[slot as usize].0].visible;
             visible.get(part).copied().unwrap_or(false)

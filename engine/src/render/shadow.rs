@@ -9,9 +9,8 @@
 
 use glam::{Mat4, Vec3};
 
-use super::frame::Camera;
-
 use super::characters::{DrawPlan, GpuBody};
+use super::frame::Camera;
 use super::pipeline::{Layouts, PipelineDesc, Pipelines};
 use super::{characters, depth};
 
@@ -29,8 +28,8 @@ const SIDES: [u32; 3] = [SHADOW_SIZE, SHADOW_SIZE / 2, SHADOW_SIZE / 4];
 /// for a camera at its target or a NaN anywhere. The box's centre does not
 /// enter: the game's sits ahead of the player, and an orbit about the
 /// player would move it nearer and farther, the side flipping back and
-/// forth at a threshold. (A texel lies longer on the ground than across the light, by
-/// 1.15 for the game's sun: "about a pixel".)
+/// forth at a threshold. (A texel lies longer on the ground than across
+/// the light, by 1.15 for the game's sun: "about a pixel".)
 #[must_use]
 pub fn side_for(camera: &Camera, half: f32, height: u32) -> u32 {
     let distance = (camera.target - camera.eye).length();

@@ -118,15 +118,19 @@ pub fn render_error(e: RenderError) -> Messages {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
+
+    /// The demo's assets, loaded (for the app's tests).
+    pub(in crate::app) fn loaded() -> Loaded {
+        Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap()
+    }
 
     /// The full model and the mid one cast the far one's shadow, the far
     /// one the distant one's; the distant ones and the terrain their own.
     #[test]
     fn each_model_casts_the_shadow_of_a_coarser_one() {
-        let loaded =
-            Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap();
+        let loaded = loaded();
         let casters = loaded.shadow_casters();
         assert_eq!(casters.len(), loaded.models().len());
         assert_eq!(casters[loaded.bodies.len()], None, "the terrain");

@@ -375,11 +375,8 @@ pub fn occludes(eye: Vec3, player: &[Vec3], joints: &[Vec3]) -> bool {
 mod tests {
     use super::*;
     use crate::app::Loaded;
+    use crate::app::loading::tests::loaded;
     use crate::app::snapshot::Snapshot;
-
-    fn loaded() -> Loaded {
-        Loaded::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")).unwrap()
-    }
 
     /// A crowd of `n` after `ticks` ticks, its snapshot and a presenter
     /// for it.
