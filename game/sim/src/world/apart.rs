@@ -6,12 +6,13 @@
 //! pass and applied together (a Jacobi pass), so that no character's push
 //! depends on the order of the others'. Only pairs that can overlap are
 //! looked at: the discs are filed into square cells twice the largest
-//! overlap distance wide (hashed into buckets, sorted by counting), and
-//! each disc meets the discs of the nine cells around its own. A disc's pushes are summed in the order of the pairs
-//! `(i, j)`, `i < j`, taken lexicographically, as a loop over every pair
-//! would: the grid changes the cost, never a bit ([`Apart::push`]'s test
-//! holds it to that loop). Nothing is allocated once the scratch has grown
-//! to the crowd.
+//! overlap distance wide (hashed into buckets by row, a row's cells in
+//! neighbouring buckets, sorted by counting), and each disc meets the
+//! discs of the nine cells around its own, three runs of buckets. A disc's
+//! pushes are summed in the order of the pairs `(i, j)`, `i < j`, taken
+//! lexicographically, as a loop over every pair would: the grid changes
+//! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
+//! Nothing is allocated once the scratch has grown to the crowd.
 
 use glam::DVec3;
 
@@ -38,6 +39,8 @@ pub(super) struct Apart {
     starts: Vec<u32>,
     /// The discs by bucket, each bucket's in increasing order.
     order: Vec<u32>,
+    /// The cell of each disc of `order`, beside it (read in runs).
+    filed: Vec<(i64, i64)>,
     /// The discs after the current one that share its neighbourhood (and
     /// while filing, each bucket's next free slot in `order`).
     near: Vec<u32>,
@@ -53,6 +56,7 @@ impl Apart {
             cells: Vec::with_capacity(n),
             starts: Vec::with_capacity(buckets(n) + 1),
             order: Vec::with_capacity(n),
+            filed: Vec::with_capacity(n),
             // Also each bucket's next free slot while filing.
             near: Vec::with_capacity(buckets(n)),
         }
@@ -77,13 +81,13 @@ impl Apart {
         self.cells
             .extend(discs.iter().map(|d| (cell(d.at.x), cell(d.at.z))));
         // The cells hashed into buckets, the discs sorted by bucket by
-        // counting (stable: each bucket's discs in increasing order).
+        // counting (stable: each bucket's discs in increasing order). A
+        // row's hash plus the column: the three cells of a row about a
+        // disc's are three neighbouring buckets, one run of `order` (unless
+        // it wraps past the last bucket).
         let mask = buckets(n) - 1;
-        let bucket = |(x, z): (i64, i64)| {
-            let h = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (z as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-            (h >> 32) as usize & mask
-        };
+        let row = |z: i64| ((z as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize;
+        let bucket = |(x, z): (i64, i64)| row(z).wrapping_add(x as usize) & mask;
         self.starts.clear();
         self.starts.resize(mask + 2, 0);
         for &c in &self.cells {
@@ -94,30 +98,47 @@ impl Apart {
         }
         self.order.clear();
         self.order.resize(n, 0);
+        self.filed.clear();
+        self.filed.resize(n, (0, 0));
         // `near` lends its storage as each bucket's next free slot.
         self.near.clear();
         self.near.extend_from_slice(&self.starts[..=mask]);
         for (i, &c) in self.cells.iter().enumerate() {
             let slot = &mut self.near[bucket(c)];
             self.order[*slot as usize] = i as u32;
+            self.filed[*slot as usize] = c;
             *slot += 1;
         }
         for (i, a) in discs.iter().enumerate() {
             let (cx, cz) = self.cells[i];
             self.near.clear();
-            for dx in -1..=1 {
-                for dz in -1..=1 {
-                    let (Some(x), Some(z)) = (cx.checked_add(dx), cz.checked_add(dz)) else {
-                        continue;
-                    };
-                    let b = bucket((x, z));
-                    let run = &self.order[self.starts[b] as usize..self.starts[b + 1] as usize];
-                    // A bucket may hold other cells: only this one's, and
-                    // only discs after `i` (each pair once).
+            for dz in -1..=1 {
+                let Some(z) = cz.checked_add(dz) else {
+                    continue;
+                };
+                // The buckets of cells (cx - 1, z) to (cx + 1, z): one run,
+                // or two where they wrap.
+                let first = bucket((cx.wrapping_sub(1), z));
+                let last = (first + 2) & mask;
+                let runs = if first <= last {
+                    [first..last + 1, 0..0]
+                } else {
+                    [first..mask + 1, 0..last + 1]
+                };
+                for buckets in runs {
+                    let run = self.starts[buckets.start] as usize..self.starts[buckets.end] as usize;
+                    // Only discs after `i` (each pair once), and of these
+                    // three cells (a bucket may hold others).
                     self.near.extend(
-                        run.iter()
-                            .copied()
-                            .filter(|&j| j as usize > i && self.cells[j as usize] == (x, z)),
+                        self.order[run.clone()]
+                            .iter()
+                            .zip(&self.filed[run])
+                            .filter(|&(&j, &(x, cell_z))| {
+                                j as usize > i
+                                    && cell_z == z
+                                    && x.checked_sub(cx).is_some_and(|d| (-1..=1).contains(&d))
+                            })
+                            .map(|(&j, _)| j),
                     );
                 }
             }
@@ -133,9 +154,10 @@ impl Apart {
     }
 }
 
-/// Buckets for `n` discs: a power of two, at least twice `n`.
+/// Buckets for `n` discs: a power of two, at least twice `n`, and at least
+/// 4 (the three buckets of a row's cells about a disc's are distinct).
 fn buckets(n: usize) -> usize {
-    (2 * n).max(1).next_power_of_two()
+    (2 * n).max(4).next_power_of_two()
 }
 
 /// The push `b` takes from `a` (and `a` its opposite), or `None` when they
@@ -195,6 +217,39 @@ mod tests {
                     "round {round} pushes someone"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn cells_at_the_ends_of_the_range_and_wrapping_buckets_give_the_same_bits() {
+        // Discs at huge coordinates (cells saturating at the ends of i64),
+        // infinities and NaNs among a packed few, and crowds small enough
+        // that a row's three buckets wrap past the last.
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut apart = Apart::default();
+        let odd = [
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            0.0,
+            0.4,
+            -0.4,
+        ];
+        for round in 0..200 {
+            let n = 2 + rng.next_u32() as usize % 12;
+            apart.discs = (0..n)
+                .map(|_| {
+                    let mut pick = || odd[rng.next_u32() as usize % odd.len()];
+                    Disc {
+                        at: DVec3::new(pick(), 0.0, pick()),
+                        scale: 1.0,
+                    }
+                })
+                .collect();
+            apart.push();
+            assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
         }
     }
 

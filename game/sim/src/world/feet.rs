@@ -38,7 +38,7 @@ use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
 
 use super::Character;
-use super::terrain::ground_height;
+use super::terrain::{flat_near, ground_height};
 use crate::content::Content;
 use crate::machine::Gait;
 
@@ -72,6 +72,8 @@ pub const STRETCH: f64 = 0.25;
 pub const MAX_DROP: f64 = 0.05;
 /// The most the body may turn from a held foot before it steps (radians).
 pub const MAX_TURN: f64 = 0.6;
+/// `libm::cos(MAX_TURN)`, to the bit (a test holds it to that).
+const COS_MAX_TURN: f64 = 0.825_335_614_909_678_3;
 /// Ticks a step takes.
 pub const STEP_TICKS: u32 = 8;
 /// How high a step lifts the ankle at its middle.
@@ -282,7 +284,7 @@ fn turned(foot: &Foot, forward: DVec3) -> bool {
     let d = foot.toe.point - foot.ankle.point;
     let (held, facing) = (DVec3::new(d.x, 0.0, d.z), DVec3::new(forward.x, 0.0, forward.z));
     let n = (held.length_squared() * facing.length_squared()).sqrt();
-    n > 0.0 && held.dot(facing) < n * libm::cos(MAX_TURN)
+    n > 0.0 && held.dot(facing) < n * COS_MAX_TURN
 }
 
 /// The toe at the foot's length from `ankle`, as near `target` as that
@@ -300,6 +302,10 @@ fn place_toe(ankle: DVec3, target: DVec3, len: f64, floor: f64, forward: DVec3) 
 /// [`SUPPORT`] of it, so a sole over a step's edge stands on the step
 /// rather than flipping between the two heights.
 fn support(p: DVec3) -> f64 {
+    // Most of a crowd stands away from every piece: one test, the same 0.
+    if flat_near(p.x, p.z, SUPPORT) {
+        return 0.0;
+    }
     [
         (0.0, 0.0),
         (SUPPORT, 0.0),
@@ -426,8 +432,11 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             foot.ankle.step();
         }
         let (hip, reach) = (p[0], REACH * (leg.lengths[0] + leg.lengths[1]));
+        // Where the locks hold the ankle (found once: the target when the
+        // foot does not step).
+        let mut held = None;
         if foot.step == 0 && !other_steps && (foot.ankle.held || foot.toe.held) {
-            let held = held_ankle(foot, ankle, toe, len, forward);
+            let held = *held.insert(held_ankle(foot, ankle, toe, len, forward));
             let dragged =
                 (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
             let strays = dragged
@@ -448,7 +457,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             foot.step = if foot.step >= STEP_TICKS { 0 } else { foot.step + 1 };
             foot.step_from + (ankle - foot.step_from) * smoothstep(t) + lift
         } else {
-            held_ankle(foot, ankle, toe, len, forward)
+            held.unwrap_or_else(|| held_ankle(foot, ankle, toe, len, forward))
         };
         target.y = target.y.max(floor(&foot.ankle, support(target), leg.rest[0]));
         targets[k] = target;
@@ -548,6 +557,11 @@ mod tests {
             assert!(Leg::of(&b.own, &b.retarget.map, 0.0).is_none());
             assert!(Leg::of(&b.own, &b.retarget.map, f64::NAN).is_none());
         }
+    }
+
+    #[test]
+    fn the_turn_limit_s_cosine_is_libm_s() {
+        assert_eq!(COS_MAX_TURN.to_bits(), libm::cos(MAX_TURN).to_bits());
     }
 
     #[test]

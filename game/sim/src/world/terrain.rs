@@ -67,6 +67,20 @@ pub fn ground_height(x: f64, z: f64) -> f64 {
     PIECES.iter().filter_map(|p| p.height(x, z)).fold(0.0, f64::max)
 }
 
+/// Whether the ground is flat (at 0) over the whole square of half side
+/// `margin` about `(x, z)`: no piece comes that near. Conservative: a
+/// point a little (1 mm) farther away may still be called not flat, never
+/// the other way. A NaN point is flat, as [`ground_height`] has it.
+#[must_use]
+pub fn flat_near(x: f64, z: f64, margin: f64) -> bool {
+    let m = margin + 1e-3;
+    let near = Bounds {
+        x: (BOUNDS.x.0 - m, BOUNDS.x.1 + m),
+        z: (BOUNDS.z.0 - m, BOUNDS.z.1 + m),
+    };
+    !near.contains(x, z)
+}
+
 /// The smallest rectangle holding every piece.
 const BOUNDS: Bounds = Bounds::of(&PIECES);
 
@@ -122,5 +136,39 @@ mod tests {
         // The outer edges belong to the pieces too.
         assert_eq!(ground_height(1.4, 12.0), 0.08);
         assert_eq!(ground_height(1.4 + 1e-9, 12.0), 0.0);
+    }
+
+    #[test]
+    fn flat_near_is_never_wrong_about_a_piece() {
+        // The steps' outer edge at x = 1.4: 4 cm off it is within 4 cm.
+        assert!(!flat_near(1.44, 11.0, 0.04));
+        assert!(!flat_near(1.4405, 11.0, 0.04), "within the millimetre kept");
+        assert!(flat_near(1.45, 11.0, 0.04));
+        assert!(!flat_near(0.0, 9.97, 0.04));
+        assert!(flat_near(0.0, 9.9, 0.04));
+        assert!(flat_near(f64::NAN, 11.0, 0.04));
+        // Every point called flat has flat ground over its square.
+        let mut v = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..20_000 {
+            v ^= v << 13;
+            v ^= v >> 7;
+            v ^= v << 17;
+            let (x, z) = (
+                (v % 10_000) as f64 * 1e-3 - 5.0,
+                ((v >> 20) % 10_000) as f64 * 1e-3 + 6.0,
+            );
+            if flat_near(x, z, 0.04) {
+                for (dx, dz) in [
+                    (0.0, 0.0),
+                    (0.04, 0.0),
+                    (-0.04, 0.0),
+                    (0.0, 0.04),
+                    (0.0, -0.04),
+                    (0.04, 0.04),
+                ] {
+                    assert_eq!(ground_height(x + dx, z + dz), 0.0, "at ({x}, {z})");
+                }
+            }
+        }
     }
 }

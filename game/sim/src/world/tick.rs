@@ -43,20 +43,26 @@ impl World {
         let smooth = self.smooth;
         let mut strikes = std::mem::take(&mut self.strikes);
         for i in 0..self.characters.len() {
-            let context = self.context(i, content);
-            let c = &mut self.characters[i];
-            let v = &mut self.velocities;
-            if c.base.motion.step >= c.base.motion.divisor
-                && let Some(effect) = arrived_base(c, content, &context, smooth, v)
-            {
-                strikes.push((i, effect));
+            // What it knows, found once and only for a decision (an arrival
+            // changes nothing it reads).
+            let mut context = None;
+            if self.characters[i].base.motion.step >= self.characters[i].base.motion.divisor {
+                let known = *context.insert(self.context(i, content));
+                let c = &mut self.characters[i];
+                if let Some(effect) = arrived_base(c, content, &known, smooth, &mut self.velocities) {
+                    strikes.push((i, effect));
+                }
             }
-            if c.upper
+            if self.characters[i]
+                .upper
                 .as_ref()
                 .is_some_and(|u| u.motion.step >= u.motion.divisor)
-                && let Some(effect) = arrived_upper(c, content, &context, smooth, v)
             {
-                strikes.push((i, effect));
+                let known = context.unwrap_or_else(|| self.context(i, content));
+                let c = &mut self.characters[i];
+                if let Some(effect) = arrived_upper(c, content, &known, smooth, &mut self.velocities) {
+                    strikes.push((i, effect));
+                }
             }
             self.locomote(i, content, input);
         }
