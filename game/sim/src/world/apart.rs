@@ -8,7 +8,8 @@
 //! looked at: the discs are filed into square cells twice the largest
 //! overlap distance wide (hashed into buckets by row, a row's cells in
 //! neighbouring buckets, sorted by counting), and each disc meets the
-//! discs of the nine cells around its own, three runs of buckets. A disc's
+//! discs of the nine cells around its own, three runs of buckets (up to
+//! six where a row's wrap past the last bucket). A disc's
 //! pushes are summed in the order of the pairs `(i, j)`, `i < j`, taken
 //! lexicographically, as a loop over every pair would: the grid changes
 //! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
@@ -125,8 +126,8 @@ impl Apart {
                 } else {
                     [first..mask + 1, 0..last + 1]
                 };
-                for buckets in runs {
-                    let run = self.starts[buckets.start] as usize..self.starts[buckets.end] as usize;
+                for span in runs {
+                    let run = self.starts[span.start] as usize..self.starts[span.end] as usize;
                     // Only discs after `i` (each pair once), and of these
                     // three cells (a bucket may hold others).
                     self.near.extend(
@@ -224,7 +225,10 @@ mod tests {
     fn cells_at_the_ends_of_the_range_and_wrapping_buckets_give_the_same_bits() {
         // Discs at huge coordinates (cells saturating at the ends of i64),
         // infinities and NaNs among a packed few, and crowds small enough
-        // that a row's three buckets wrap past the last.
+        // that a row's three buckets wrap past the last: the discs that push
+        // stand about the origin, where the rows of cells -1 and 0 wrap (a
+        // pair missed or met twice there changes the bits), the others
+        // guard the saturated ends against panics and pairs met twice.
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let mut apart = Apart::default();
         let odd = [

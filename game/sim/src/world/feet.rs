@@ -434,9 +434,9 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         let (hip, reach) = (p[0], REACH * (leg.lengths[0] + leg.lengths[1]));
         // Where the locks hold the ankle (found once: the target when the
         // foot does not step).
-        let mut held = None;
+        let mut held_at = None;
         if foot.step == 0 && !other_steps && (foot.ankle.held || foot.toe.held) {
-            let held = *held.insert(held_ankle(foot, ankle, toe, len, forward));
+            let held = *held_at.insert(held_ankle(foot, ankle, toe, len, forward));
             let dragged =
                 (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
             let strays = dragged
@@ -457,7 +457,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             foot.step = if foot.step >= STEP_TICKS { 0 } else { foot.step + 1 };
             foot.step_from + (ankle - foot.step_from) * smoothstep(t) + lift
         } else {
-            held.unwrap_or_else(|| held_ankle(foot, ankle, toe, len, forward))
+            held_at.unwrap_or_else(|| held_ankle(foot, ankle, toe, len, forward))
         };
         target.y = target.y.max(floor(&foot.ankle, support(target), leg.rest[0]));
         targets[k] = target;
@@ -557,6 +557,55 @@ mod tests {
             assert!(Leg::of(&b.own, &b.retarget.map, 0.0).is_none());
             assert!(Leg::of(&b.own, &b.retarget.map, f64::NAN).is_none());
         }
+    }
+
+    /// `support`'s one test away from the pieces gives the bits of its
+    /// five samples: at points about every edge of the pieces' bounds,
+    /// just inside and outside the millimetre `flat_near` keeps, and at
+    /// NaN and the infinities.
+    #[test]
+    fn support_s_shortcut_gives_the_five_samples_bits() {
+        let five = |p: DVec3| {
+            [
+                (0.0, 0.0),
+                (SUPPORT, 0.0),
+                (-SUPPORT, 0.0),
+                (0.0, SUPPORT),
+                (0.0, -SUPPORT),
+            ]
+            .iter()
+            .map(|(dx, dz)| ground_height(p.x + dx, p.z + dz))
+            .fold(f64::MIN, f64::max)
+        };
+        let mut points = vec![
+            DVec3::NAN,
+            DVec3::new(f64::INFINITY, 0.0, 11.0),
+            DVec3::new(f64::NEG_INFINITY, 0.0, 11.0),
+            DVec3::new(0.0, 0.0, f64::INFINITY),
+        ];
+        // The bounds: x from -2.4 to 1.4, z from 10 to 12.
+        for edge in [-2.4, 1.4] {
+            for d in [
+                -0.05, -0.041, -0.0405, -0.04, -0.0399, 0.0, 0.0399, 0.04, 0.0405, 0.041, 0.05,
+            ] {
+                points.push(DVec3::new(edge + d, 0.0, 11.0));
+            }
+        }
+        for edge in [10.0, 12.0] {
+            for d in [
+                -0.05, -0.041, -0.0405, -0.04, -0.0399, 0.0, 0.0399, 0.04, 0.0405, 0.041, 0.05,
+            ] {
+                points.push(DVec3::new(0.0, 0.0, edge + d));
+                points.push(DVec3::new(1.42, 0.0, edge + d));
+            }
+        }
+        let mut shortcuts = 0;
+        for p in points {
+            shortcuts += usize::from(flat_near(p.x, p.z, SUPPORT));
+            assert_eq!(support(p).to_bits(), five(p).to_bits(), "at {p}");
+        }
+        // NaN, the three infinities, and the six points 5 cm off an edge.
+        assert_eq!(shortcuts, 10, "the shortcut was taken {shortcuts} times");
     }
 
     #[test]

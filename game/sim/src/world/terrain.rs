@@ -71,6 +71,8 @@ pub fn ground_height(x: f64, z: f64) -> f64 {
 /// `margin` about `(x, z)`: no piece comes that near. Conservative: a
 /// point a little (1 mm) farther away may still be called not flat, never
 /// the other way. A NaN point is flat, as [`ground_height`] has it.
+/// `margin` is at least 0 (a NaN or negative one would call flat what is
+/// not).
 #[must_use]
 pub fn flat_near(x: f64, z: f64, margin: f64) -> bool {
     let m = margin + 1e-3;

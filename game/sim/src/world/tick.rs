@@ -43,8 +43,8 @@ impl World {
         let smooth = self.smooth;
         let mut strikes = std::mem::take(&mut self.strikes);
         for i in 0..self.characters.len() {
-            // What it knows, found once and only for a decision (an arrival
-            // changes nothing it reads).
+            // What it knows, found at most once, before either layer's
+            // decision, as before; and only when one decides.
             let mut context = None;
             if self.characters[i].base.motion.step >= self.characters[i].base.motion.divisor {
                 let known = *context.insert(self.context(i, content));
