@@ -3,9 +3,12 @@
 //! the CPU cost per frame split into animation (simulation tick + posing
 //! the palettes of the characters the camera or the light may show, as
 //! the window does), upload + command recording (`render`), the GPU's
-//! work (waiting for the frame to finish), and the shadow map's side the
-//! view chose. `cargo bench -p game --bench frame`. Prints one table; a
-//! benchmark binary, not a test.
+//! work (waiting for the frame to finish), the shadow map's side the view
+//! chose, and the CPU time of the whole process (every thread: the
+//! software rasteriser's too) a frame, where the system says (Linux): on a
+//! shared machine a steadier measure of a build's work than the wall
+//! clock's frame time. `cargo bench -p game --bench frame`. Prints one
+//! table; a benchmark binary, not a test.
 
 use std::time::Instant;
 
@@ -44,7 +47,7 @@ fn main() {
         info.name, info.backend, size.0, size.1
     );
     println!(
-        "characters | posed | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB | shadow map"
+        "characters | posed | frame ms | fps   | animation ms | upload+record ms | GPU ms | draw calls | upload KiB | shadow map | CPU ms"
     );
     for n in counts {
         let mut world = World::crowd(content, 7, n).expect("crowd");
@@ -53,8 +56,12 @@ fn main() {
         let mut presenter = Presenter::new(&loaded.bodies, &cur);
         presenter.set_far(loaded.far_bodies());
         let (mut anim, mut record, mut gpu, mut total) = (0.0, 0.0, 0.0, 0.0);
+        let mut cpu_from = None;
         let mut stats = Default::default();
         for f in 0..frames + 5 {
+            if f == 5 {
+                cpu_from = cpu_seconds();
+            }
             let t0 = Instant::now();
             std::mem::swap(&mut prev, &mut cur);
             world.step(content, TickInput::default());
@@ -84,8 +91,11 @@ fn main() {
             }
         }
         let per = |x: f64| x * 1000.0 / f64::from(frames);
+        let cpu = cpu_from
+            .zip(cpu_seconds())
+            .map_or_else(|| "-".to_owned(), |(from, to)| format!("{:.1}", per(to - from)));
         println!(
-            "{n:>10} | {:>5} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1} | {:>10}",
+            "{n:>10} | {:>5} | {:>8.2} | {:>5.1} | {:>12.3} | {:>16.3} | {:>6.2} | {:>10} | {:>10.1} | {:>10} | {cpu:>6}",
             presenter.posed(),
             per(total),
             f64::from(frames) / total,
@@ -97,6 +107,18 @@ fn main() {
             format!("{0}x{0}", stats.shadow_side)
         );
     }
+}
+
+/// The CPU time this process has used, every thread, user and system,
+/// from `/proc/self/stat` (in its clock ticks, a hundredth of a second on
+/// Linux); `None` where there is no such file or it does not parse.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // After the command's name (in parentheses, maybe with spaces): the
+    // state, then fields 4 on; user time is field 14, system time 15.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k - 3)?.parse::<u64>().ok();
+    Some((ticks(14)? + ticks(15)?) as f64 / 100.0)
 }
 
 fn cur_position(world: &World) -> glam::Vec3 {
