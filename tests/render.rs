@@ -15,7 +15,10 @@
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
-use engine::animate::Figure;
+use engine::Skeleton;
+use engine::animate::skin::Streams;
+use engine::animate::{Body, Figure};
+use engine::model::{Model, SKIN_OBJECT, read_obj};
 use engine::render::{
     Camera, DrawCharacter, FrameDesc, FrameStats, Look, Offscreen, Renderer, SkeletonLines, device, instance,
 };
@@ -60,7 +63,8 @@ fn render(rig: &mut Rig, body: &str, pair: (&str, &str), t: f32, overlay: bool, 
 }
 
 /// [`render`], the light's box (centre, half size in the body's heights)
-/// given or four heights about the body, with the frame's statistics.
+/// given or four heights about the body, with the frame's statistics
+/// ([`draw`]).
 fn render_lit(
     rig: &mut Rig,
     body: &str,
@@ -70,21 +74,54 @@ fn render_lit(
 ) -> (Vec<u8>, FrameStats) {
     let content = &rig.loaded.content;
     let b = content.bodies.iter().position(|x| x.name == body).unwrap();
-    let (def, body) = (&content.bodies[b], &rig.loaded.bodies[b]);
+    let fig = posed(&rig.loaded, b, &rig.loaded.bodies[b], pair, t);
+    draw(
+        (&mut rig.renderer, &rig.target),
+        (b, &rig.loaded.bodies[b], &fig),
+        (overlay, cpu, None),
+        light_box,
+    )
+}
+
+/// `body` (drawn as body `b` of `loaded`, wearing its default parts) at
+/// fraction `t` of table row (from, to), skinned on the CPU too.
+fn posed(loaded: &Loaded, b: usize, body: &Body, pair: (&str, &str), t: f32) -> Figure {
+    let content = &loaded.content;
     let row = content.table.index(pair.0, pair.1).unwrap();
     let mut fig = Figure::new(body);
-    for w in &def.wears {
+    for w in &content.bodies[b].wears {
         fig.wear(body, &w.label, true);
     }
     fig.pose(body, &body.keys(&content.transitions[row]), t).unwrap();
     fig.skin(body).unwrap();
+    fig
+}
+
+/// `fig` of `body` (the renderer's body `b`) at the origin, drawn
+/// GPU-skinned or CPU-skinned, with or without the overlay, the light's box
+/// (centre, half size in the body's heights) given or four heights about
+/// the body; seen whole from its left, or from 0.7 m to its right front
+/// looking at `near`; the pixels and the frame's statistics.
+fn draw(
+    (renderer, target): (&mut Renderer, &Offscreen),
+    (b, body, fig): (usize, &Body, &Figure),
+    (overlay, cpu, near): (bool, bool, Option<Vec3>),
+    light_box: Option<(Vec3, f32)>,
+) -> (Vec<u8>, FrameStats) {
     let height = body.model.skeleton.joints()[body.model.skeleton.find("head").unwrap()]
         .rest
         .y as f32;
-    let camera = Camera {
-        eye: Vec3::new(1.3, 0.95, 2.3) * height,
-        target: Vec3::new(0.0, 0.52, 0.0) * height,
-        fov_y: 40f32.to_radians(),
+    let camera = match near {
+        None => Camera {
+            eye: Vec3::new(1.3, 0.95, 2.3) * height,
+            target: Vec3::new(0.0, 0.52, 0.0) * height,
+            fov_y: 40f32.to_radians(),
+        },
+        Some(at) => Camera {
+            eye: at + Vec3::new(-1.0, 0.3, 1.5).normalize() * 0.5,
+            target: at,
+            fov_y: 40f32.to_radians(),
+        },
     };
     let parents = body.rig.parents().to_vec();
     let draws = [DrawCharacter {
@@ -92,7 +129,7 @@ fn render_lit(
         palette: &fig.matrices,
         visible: &fig.visible,
         look: Look::default(),
-        cpu_skinned: cpu.then_some(&fig.skinned),
+        cpu_skinned: cpu.then_some([&fig.skinned, &fig.skinned_skin]),
     }];
     let skeletons = [SkeletonLines {
         positions: &fig.positions,
@@ -110,11 +147,8 @@ fn render_lit(
         texts: &[],
         marker: None,
     };
-    let stats = rig.renderer.render(&frame, &rig.target.view);
-    let pixels = rig
-        .target
-        .read(rig.renderer.device(), rig.renderer.queue())
-        .unwrap();
+    let stats = renderer.render(&frame, &target.view);
+    let pixels = target.read(renderer.device(), renderer.queue()).unwrap();
     (pixels, stats)
 }
 
@@ -293,6 +327,80 @@ fn gpu_skinning_matches_the_cpu_fast_path() {
             "{body}: GPU and CPU skinning differ in {bad} pixels"
         );
     }
+}
+
+/// A soft skin (its own pipelines, four joints a vertex) drawn by the GPU
+/// where the CPU's linear blend puts it: the knight with its right upper
+/// arm and forearm one soft skin, the elbow bent mid-way into the attack's
+/// wind-up, seen from near, drawn GPU-skinned and CPU-skinned; and not
+/// where the rigid parts' one joint a vertex would put it.
+#[test]
+fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
+    let loaded = Loaded::load(&root().join("assets")).unwrap();
+    let b = loaded
+        .content
+        .bodies
+        .iter()
+        .position(|x| x.name == "knight")
+        .unwrap();
+    let dir = root().join("assets/bodies/knight");
+    let mut objects = read_obj(&dir.join("knight.obj")).unwrap();
+    for o in &mut objects {
+        if o.name == "ruparm" || o.name == "rforearm" {
+            o.name = SKIN_OBJECT.to_owned();
+        }
+    }
+    let skeleton = Skeleton::load(&dir.join("knight.pts")).unwrap();
+    let model = Model::from_objects("knight.obj", skeleton, objects).unwrap();
+    let body = Body::new(model, &loaded.content.skeleton).unwrap();
+    let skin = body.skin.as_ref().expect("the arm is a soft skin");
+    let blended = skin
+        .weights()
+        .iter()
+        .filter(|w| w.iter().filter(|&&x| x > 0.0).count() >= 2);
+    assert!(blended.count() >= 20, "the skin blends joints about the elbow");
+    let inst = instance();
+    let (_adapter, dev, queue) = device(&inst, None).expect("an adapter");
+    let target = Offscreen::new(&dev, SIZE.0, SIZE.1);
+    // The sleeved knight is the renderer's only body: body 0.
+    let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, SIZE, &[&body.model]);
+    let mut fig = posed(&loaded, b, &body, ("idle_a", "attack_windup"), 1.0);
+    let elbow = fig.positions[body.model.skeleton.find("ruparm").unwrap()];
+    let mut picture = |fig: &Figure, cpu| {
+        draw(
+            (&mut renderer, &target),
+            (0, &body, fig),
+            (false, cpu, Some(elbow)),
+            None,
+        )
+        .0
+    };
+    let gpu = picture(&fig, false);
+    let cpu = picture(&fig, true);
+    let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
+    let (bad, _) = compare(&gpu, &cpu);
+    assert!(bad <= limit, "GPU and CPU skinning differ in {bad} pixels");
+    // The CPU's skin posed by each vertex's first joint alone, as a rigid
+    // part would be: the arm drawn elsewhere.
+    let set = |s: &mut Streams, i: usize, v: Vec3| (s.x[i], s.y[i], s.z[i]) = (v.x, v.y, v.z);
+    for i in 0..skin.len() {
+        let m = fig.matrices[usize::from(skin.joints()[i][0])];
+        set(
+            &mut fig.skinned_skin.positions,
+            i,
+            m.transform_point3(skin.positions.get(i)),
+        );
+        set(
+            &mut fig.skinned_skin.normals,
+            i,
+            m.transform_vector3(skin.normals.get(i)),
+        );
+    }
+    let (rigid_bad, _) = compare(&gpu, &picture(&fig, true));
+    assert!(
+        rigid_bad > 2 * limit,
+        "the blend shows: {rigid_bad} pixels differ from the arm posed rigidly"
+    );
 }
 
 /// Each of the shadow map's sides (the light's box wider and narrower, so

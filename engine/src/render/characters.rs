@@ -1,11 +1,14 @@
 //! The characters' geometry on the GPU and their draws: each body's
 //! vertices (rigid parts with one joint of weight 1, soft skins with four)
-//! in one vertex buffer, its triangles grouped by label; characters
-//! grouped by body, each run of GPU-skinned ones one instanced draw of the
-//! unlabelled parts and one per label worn in the run (of the characters
-//! wearing it), each CPU-skinned one a draw of its own from a buffer of its
-//! posed vertices. The GPU-skinned characters' draw calls grow with the
-//! bodies and labels, never with the crowd.
+//! in one vertex buffer, its triangles grouped by label (the soft skin's
+//! apart); characters grouped by body, each run of GPU-skinned ones one
+//! instanced draw of the unlabelled rigid parts, one per label worn in the
+//! run (of the characters wearing it) and one of the soft skin, each
+//! CPU-skinned one a draw of its own from a buffer of its posed vertices.
+//! The rigid parts are drawn by a vertex shader reading one joint a
+//! vertex, the soft skins by one blending four ([`BodyPipelines`]). The
+//! GPU-skinned characters' draw calls grow with the bodies and labels,
+//! never with the crowd.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -37,29 +40,55 @@ pub(super) fn vertex_buffer() -> [Option<wgpu::VertexBufferLayout<'static>>; 1] 
     pipeline::vertex_buffer::<Vertex>(&VERTEX_ATTRIBUTES)
 }
 
-/// The character pipeline: bodies skinned in the vertex shader, shaded
-/// with the shadow map.
-pub(super) fn pipeline(layouts: &Layouts, pipelines: &Pipelines) -> wgpu::RenderPipeline {
-    pipelines.build(PipelineDesc {
+/// A pass's two pipelines for bodies, skinned in the vertex shader: one
+/// for the rigid parts (one joint a vertex), one for the soft skins (up to
+/// four), which [`DrawPlan::draw`] draws from their own triangles.
+pub(super) struct BodyPipelines {
+    pub(super) rigid: wgpu::RenderPipeline,
+    pub(super) skin: wgpu::RenderPipeline,
+}
+
+impl BodyPipelines {
+    /// The pipelines `desc` describes given the vertex entry point, with
+    /// the entry points `rigid` and `skin`.
+    pub(super) fn new<'a>(
+        pipelines: &Pipelines,
+        desc: impl Fn(&'static str) -> PipelineDesc<'a>,
+        (rigid, skin): (&'static str, &'static str),
+    ) -> BodyPipelines {
+        BodyPipelines {
+            rigid: pipelines.build(desc(rigid)),
+            skin: pipelines.build(desc(skin)),
+        }
+    }
+}
+
+/// The main pass's body pipelines: shaded with the shadow map.
+pub(super) fn pipelines(layouts: &Layouts, pipelines: &Pipelines) -> BodyPipelines {
+    let buffers = vertex_buffer();
+    let desc = |vertex| PipelineDesc {
         label: "body",
         layout: &layouts.main,
-        vertex: "vs_body",
+        vertex,
         fragment: Some("fs_body"),
-        buffers: &vertex_buffer(),
+        buffers: &buffers,
         topology: wgpu::PrimitiveTopology::TriangleList,
         depth: depth::state(true, wgpu::CompareFunction::Less),
         blend: false,
         cull_back: true,
-    })
+    };
+    BodyPipelines::new(pipelines, desc, ("vs_body_rigid", "vs_body"))
 }
 
 /// One body's buffers.
 pub(super) struct GpuBody {
     vertices: wgpu::Buffer,
-    /// Its triangles: the unlabelled parts' and the soft skin's first (up
-    /// to `base_end`), then each label's together ([`Worn`]).
+    /// Its triangles: the unlabelled rigid parts' first (up to
+    /// `skin_start`), the soft skin's (up to `base_end`), then each label's
+    /// together ([`Worn`]).
     indices: wgpu::Buffer,
     index_count: u32,
+    skin_start: u32,
     base_end: u32,
     worn: Vec<Worn>,
     /// Joints of its skeleton (its palette's length).
@@ -68,8 +97,10 @@ pub(super) struct GpuBody {
     parts: usize,
     /// The sphere that holds it in every pose.
     bounds: Bounds,
-    /// Its vertices, for posing on the CPU.
+    /// Its vertices, for posing on the CPU: the rigid parts', then the
+    /// soft skin's (the last `skin_vertices`).
     cpu_template: Vec<Vertex>,
+    skin_vertices: usize,
 }
 
 /// Each body's shadow caster: body `b` itself, or `stand_ins[b]` where
@@ -135,6 +166,7 @@ impl GpuBody {
         );
         let mut vertices = rigid_vertices(m);
         let (mut indices, labelled) = by_label(m);
+        let skin_start = indices.len() as u32;
         if let Some(skin) = &m.skin {
             let first = vertices.len() as u32;
             let skin_part = m.parts.len() as u32;
@@ -176,26 +208,35 @@ impl GpuBody {
                 wgpu::BufferUsages::INDEX,
             ),
             index_count: indices.len() as u32,
+            skin_start,
             base_end,
             worn,
             joints: m.skeleton.len(),
             parts: m.parts.len() + usize::from(m.skin.is_some()),
             bounds: Bounds::of(m),
             cpu_template: vertices,
+            skin_vertices: m.skin.as_ref().map_or(0, |skin| skin.positions.len()),
         }
     }
 
     /// A vertex buffer of this body's vertices posed on the CPU.
-    fn cpu_buffer(&self, device: &wgpu::Device, skinned: &Skinned) -> wgpu::Buffer {
+    fn cpu_buffer(&self, device: &wgpu::Device, [rigid, skin]: [&Skinned; 2]) -> wgpu::Buffer {
+        // The template's rigid vertices come first, the soft skin's after.
+        let rigid_len = self.cpu_template.len() - self.skin_vertices;
         let vertices: Vec<Vertex> = self
             .cpu_template
             .iter()
             .enumerate()
             .map(|(i, v)| {
-                let (p, n) = if i < skinned.positions.len() {
+                let (skinned, k) = if i < rigid_len {
+                    (rigid, i)
+                } else {
+                    (skin, i - rigid_len)
+                };
+                let (p, n) = if k < skinned.positions.len() {
                     (
-                        skinned.positions.get(i).to_array(),
-                        skinned.normals.get(i).to_array(),
+                        skinned.positions.get(k).to_array(),
+                        skinned.normals.get(k).to_array(),
                     )
                 } else {
                     (v.position, v.normal)
@@ -404,18 +445,22 @@ impl DrawPlan {
     }
 
     /// Draws every body the pass draws (`shadow`: the shadow pass, else
-    /// the main pass; a pipeline and the scene group bound), the shadow
-    /// pass a GPU-skinned body `b` with the mesh of body `casters[b]` (of
-    /// `b`'s shape, [`casters`]).
+    /// the main pass; the scene group bound) with the pass's `pipelines`,
+    /// the shadow pass a GPU-skinned body `b` with the mesh of body
+    /// `casters[b]` (of `b`'s shape, [`casters`]). The rigid parts' and the
+    /// worn parts' triangles take the rigid pipeline, a soft skin's the
+    /// skin one; the CPU-skinned characters, posed already and given an
+    /// identity palette, the rigid one.
     /// Returns the draw calls.
     pub(super) fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         bodies: &[GpuBody],
         casters: &[usize],
-        shadow: bool,
+        (pipelines, shadow): (&BodyPipelines, bool),
     ) -> usize {
         let mut calls = 0;
+        pass.set_pipeline(&pipelines.rigid);
         for ((b, main, shadows), worn) in self.runs.iter().zip(&self.worn) {
             let slots = if shadow { shadows } else { main };
             if slots.is_empty() {
@@ -423,13 +468,25 @@ impl DrawPlan {
             }
             // A caster has its body's labels ([`casters`]).
             let body = &bodies[if shadow { casters[*b] } else { *b }];
-            draw_body(pass, body, &body.vertices, 0..body.base_end, slots.clone());
+            draw_body(pass, body, &body.vertices, 0..body.skin_start, slots.clone());
             calls += 1;
             for (w, instances) in body.worn.iter().zip(&worn[usize::from(shadow)]) {
                 if !instances.is_empty() {
                     draw_body(pass, body, &body.vertices, w.indices.clone(), instances.clone());
                     calls += 1;
                 }
+            }
+            if body.skin_start < body.base_end {
+                pass.set_pipeline(&pipelines.skin);
+                draw_body(
+                    pass,
+                    body,
+                    &body.vertices,
+                    body.skin_start..body.base_end,
+                    slots.clone(),
+                );
+                pass.set_pipeline(&pipelines.rigid);
+                calls += 1;
             }
         }
         for (b, slot, passes, vertices) in &self.cpu {

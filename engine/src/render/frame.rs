@@ -38,9 +38,11 @@ pub struct DrawCharacter<'a> {
     pub visible: &'a [bool],
     /// How it looks beyond its colours: tinted, faded, flashing.
     pub look: Look,
-    /// Already skinned on the CPU: draw these vertices (the body's rigid
-    /// vertices, posed) instead of skinning on the GPU.
-    pub cpu_skinned: Option<&'a Skinned>,
+    /// Already skinned on the CPU: draw these vertices instead of skinning
+    /// on the GPU: the body's rigid vertices posed, then its soft skin's
+    /// (the figure's `skinned` and `skinned_skin`; a vertex past either's
+    /// length is drawn where the model has it).
+    pub cpu_skinned: Option<[&'a Skinned; 2]>,
 }
 
 /// How a drawn character looks beyond its own colours.

@@ -6,9 +6,11 @@
 //! 1, soft skins with four) live in one vertex buffer; per frame the CPU
 //! uploads only the characters' matrix palettes (a storage buffer, no joint
 //! cap) and one small instance record each (palette offset, which parts
-//! show); every body is then one instanced draw of its unlabelled parts and
-//! one per label worn (weapons, armours: of the characters wearing them,
-//! their records repeated), however many characters use it. A character
+//! show); every body is then one instanced draw of its unlabelled rigid
+//! parts, one per label worn (weapons, armours: of the characters wearing
+//! them, their records repeated) and one of its soft skin, however many
+//! characters use it; the rigid parts' vertex shader reads one joint a
+//! vertex, the soft skin's blends four. A character
 //! may instead come CPU-skinned (the fast path of [`crate::animate`]), for
 //! comparing the two. Characters are culled
 //! first: one whose bounding sphere (about its root, holding every pose)
@@ -66,7 +68,7 @@ pub struct Renderer {
     scene: scene::Scene,
     shadow: shadow::ShadowMap,
     depth: depth::DepthTarget,
-    body_pipeline: wgpu::RenderPipeline,
+    body_pipelines: characters::BodyPipelines,
     ground: ground::Ground,
     overlay: overlay::Overlay,
     panels: panel::Panels,
@@ -94,7 +96,7 @@ impl Renderer {
         let scene = scene::Scene::new(&device, &layouts.scene);
         let pipelines = pipeline::Pipelines::new(&device, format);
         let shadow = shadow::ShadowMap::new(&device, &layouts, &pipelines);
-        let body_pipeline = characters::pipeline(&layouts, &pipelines);
+        let body_pipelines = characters::pipelines(&layouts, &pipelines);
         let ground = ground::Ground::new(&layouts, &pipelines);
         let overlay = overlay::Overlay::new(&device, &layouts, &pipelines);
         let panels = panel::Panels::new(&device, &layouts, &pipelines);
@@ -108,7 +110,7 @@ impl Renderer {
             scene,
             shadow,
             depth,
-            body_pipeline,
+            body_pipelines,
             ground,
             overlay,
             panels,

@@ -25,8 +25,9 @@ impl Renderer {
         let (view_proj, light_view_proj) = sight.matrices;
 
         // Palettes and instance records, characters grouped by body so that
-        // each body is one instanced draw (and one per label worn). CPU-skinned
-        // characters get an identity palette and a draw of their own.
+        // each body is one instanced draw (and one per label worn, one of its
+        // soft skin). CPU-skinned characters get an identity palette and a
+        // draw of their own.
         let order = characters::draw_order(frame.characters, &self.bodies, &sight);
         let max_joints = self.bodies.iter().map(|b| b.joints).max().unwrap_or(1);
         let plan = DrawPlan::new(&self.device, &self.bodies, frame, &order);
@@ -100,8 +101,12 @@ impl Renderer {
         // rasteriser, a tenth of the frame with the arena in view).
         let mut draw_calls = 0;
         if frame.meshes {
-            pass.set_pipeline(&self.body_pipeline);
-            draw_calls += plan.draw(&mut pass, &self.bodies, &self.casters, false);
+            draw_calls += plan.draw(
+                &mut pass,
+                &self.bodies,
+                &self.casters,
+                (&self.body_pipelines, false),
+            );
         }
         draw_calls += self.ground.draw(&mut pass);
         if frame.marker.is_some() {

@@ -68,8 +68,13 @@ fn add_joint(m: Joint, j: Joint, w: f32) -> Joint {
     return Joint(m.x + j.x * w, m.y + j.y * w, m.z + j.z * w);
 }
 
-// Linear blend of up to four joints' transforms (a rigid part has one
-// weight of 1).
+// A rigid part's transform: its one joint's (of weight 1; exactly what
+// `skin_matrix` gives it, with one palette entry read instead of four).
+fn rigid_matrix(inst: Instance, v: VertexIn) -> Joint {
+    return palette[inst.palette_base + v.joints.x];
+}
+
+// Linear blend of up to four joints' transforms (a soft skin's vertex).
 fn skin_matrix(inst: Instance, v: VertexIn) -> Joint {
     let b = inst.palette_base;
     let first = palette[b + v.joints.x];
@@ -91,20 +96,45 @@ fn apply(m: Joint, p: vec4<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m.x, p), dot(m.y, p), dot(m.z, p));
 }
 
+// The bodies come in two vertex shaders: the rigid parts' (`vs_body_rigid`,
+// `vs_body_shadow_rigid`: one joint a vertex) and the soft skins' (`vs_body`,
+// `vs_body_shadow`: up to four), drawn from separate ranges of a body's
+// triangles; a software rasteriser runs every branch of `skin_matrix`, so
+// the rigid parts would read four palette entries a vertex.
+
+// A vertex of a part the instance does not show: outside the clip volume,
+// so that its triangles are dropped.
+fn hidden() -> VertexOut {
+    var out: VertexOut;
+    out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
+    out.normal = vec3<f32>(0.0, 1.0, 0.0);
+    out.color = vec3<f32>(0.0);
+    out.flags = 0u;
+    out.shadow = vec3<f32>(0.0);
+    return out;
+}
+
 @vertex
 fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
     let inst = instances[instance];
-    var out: VertexOut;
     if !visible(inst, v.part) {
-        // Outside the clip volume: the part's triangles are dropped.
-        out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
-        out.normal = vec3<f32>(0.0, 1.0, 0.0);
-        out.color = vec3<f32>(0.0);
-        out.flags = 0u;
-        out.shadow = vec3<f32>(0.0);
-        return out;
+        return hidden();
     }
-    let m = skin_matrix(inst, v);
+    return body_vertex(inst, v, skin_matrix(inst, v));
+}
+
+@vertex
+fn vs_body_rigid(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
+    let inst = instances[instance];
+    if !visible(inst, v.part) {
+        return hidden();
+    }
+    return body_vertex(inst, v, rigid_matrix(inst, v));
+}
+
+// The vertex `v` of `inst` posed by `m`.
+fn body_vertex(inst: Instance, v: VertexIn, m: Joint) -> VertexOut {
+    var out: VertexOut;
     let world = apply(m, vec4<f32>(v.position, 1.0));
     out.clip = g.view_proj * vec4<f32>(world, 1.0);
     out.normal = normalize(apply(m, vec4<f32>(v.normal, 0.0)));
@@ -129,8 +159,16 @@ fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @built
     if !visible(inst, v.part) {
         return vec4<f32>(0.0, 0.0, -2.0, 1.0);
     }
-    let m = skin_matrix(inst, v);
-    return g.light_view_proj * vec4<f32>(apply(m, vec4<f32>(v.position, 1.0)), 1.0);
+    return g.light_view_proj * vec4<f32>(apply(skin_matrix(inst, v), vec4<f32>(v.position, 1.0)), 1.0);
+}
+
+@vertex
+fn vs_body_shadow_rigid(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
+    let inst = instances[instance];
+    if !visible(inst, v.part) {
+        return vec4<f32>(0.0, 0.0, -2.0, 1.0);
+    }
+    return g.light_view_proj * vec4<f32>(apply(rigid_matrix(inst, v), vec4<f32>(v.position, 1.0)), 1.0);
 }
 
 // Where `world` falls in the shadow map (an orthographic light): its uv and

@@ -9,7 +9,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::characters::{DrawPlan, GpuBody};
+use super::characters::{BodyPipelines, DrawPlan, GpuBody};
 use super::frame::Camera;
 use super::pipeline::{Layouts, PipelineDesc, Pipelines};
 use super::{characters, depth};
@@ -85,11 +85,11 @@ struct Map {
     group: wgpu::BindGroup,
 }
 
-/// The shadow pass: a map of each of [`SIDES`] and the depth-only pipeline
-/// drawing the characters into one.
+/// The shadow pass: a map of each of [`SIDES`] and the depth-only pipelines
+/// (rigid parts, soft skins) drawing the characters into one.
 pub(super) struct ShadowMap {
     maps: Vec<Map>,
-    pipeline: wgpu::RenderPipeline,
+    pipelines: BodyPipelines,
 }
 
 impl ShadowMap {
@@ -128,12 +128,13 @@ impl ShadowMap {
                 Map { side, view, group }
             })
             .collect();
-        let pipeline = pipelines.build(PipelineDesc {
+        let buffers = characters::vertex_buffer();
+        let desc = |vertex| PipelineDesc {
             label: "shadow",
             layout: &layouts.depth_only,
-            vertex: "vs_body_shadow",
+            vertex,
             fragment: None,
-            buffers: &characters::vertex_buffer(),
+            buffers: &buffers,
             topology: wgpu::PrimitiveTopology::TriangleList,
             depth: wgpu::DepthStencilState {
                 format: depth::SHADOW_FORMAT,
@@ -141,8 +142,9 @@ impl ShadowMap {
             },
             blend: false,
             cull_back: true,
-        });
-        ShadowMap { maps, pipeline }
+        };
+        let pipelines = BodyPipelines::new(pipelines, desc, ("vs_body_shadow_rigid", "vs_body_shadow"));
+        ShadowMap { maps, pipelines }
     }
 
     /// The map of `side` (one of [`SIDES`]; the sharpest otherwise).
@@ -175,9 +177,8 @@ impl ShadowMap {
             multiview_mask: None,
         });
         let Some(plan) = plan else { return 0 };
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, scene_group, &[]);
-        plan.draw(&mut pass, bodies, casters, true)
+        plan.draw(&mut pass, bodies, casters, (&self.pipelines, true))
     }
 }
 
