@@ -306,6 +306,12 @@ fn support(p: DVec3) -> f64 {
     if flat_near(p.x, p.z, SUPPORT) {
         return 0.0;
     }
+    sampled_support(p)
+}
+
+/// [`support`] by its definition: the highest of the ground's heights at
+/// `p` and [`SUPPORT`] from it along x and z.
+fn sampled_support(p: DVec3) -> f64 {
     [
         (0.0, 0.0),
         (SUPPORT, 0.0),
@@ -565,18 +571,6 @@ mod tests {
     /// NaN and the infinities.
     #[test]
     fn support_s_shortcut_gives_the_five_samples_bits() {
-        let five = |p: DVec3| {
-            [
-                (0.0, 0.0),
-                (SUPPORT, 0.0),
-                (-SUPPORT, 0.0),
-                (0.0, SUPPORT),
-                (0.0, -SUPPORT),
-            ]
-            .iter()
-            .map(|(dx, dz)| ground_height(p.x + dx, p.z + dz))
-            .fold(f64::MIN, f64::max)
-        };
         let mut points = vec![
             DVec3::NAN,
             DVec3::new(f64::INFINITY, 0.0, 11.0),
@@ -602,7 +596,7 @@ mod tests {
         let mut shortcuts = 0;
         for p in points {
             shortcuts += usize::from(flat_near(p.x, p.z, SUPPORT));
-            assert_eq!(support(p).to_bits(), five(p).to_bits(), "at {p}");
+            assert_eq!(support(p).to_bits(), sampled_support(p).to_bits(), "at {p}");
         }
         // NaN, the three infinities, and the six points 5 cm off an edge.
         assert_eq!(shortcuts, 10, "the shortcut was taken {shortcuts} times");
