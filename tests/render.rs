@@ -83,7 +83,7 @@ fn render_lit(
     )
 }
 
-/// `body` (drawn as body `b` of `loaded`, wearing its default parts) at
+/// `body`, wearing the default parts of `loaded`'s body `b`, at
 /// fraction `t` of table row (from, to), skinned on the CPU too.
 fn posed(loaded: &Loaded, b: usize, body: &Body, pair: (&str, &str), t: f32) -> Figure {
     let content = &loaded.content;
@@ -100,12 +100,13 @@ fn posed(loaded: &Loaded, b: usize, body: &Body, pair: (&str, &str), t: f32) -> 
 /// `fig` of `body` (the renderer's body `b`) at the origin, drawn
 /// GPU-skinned or CPU-skinned, with or without the overlay, the light's box
 /// (centre, half size in the body's heights) given or four heights about
-/// the body; seen whole from its left, or from 0.7 m to its right front
-/// looking at `near`; the pixels and the frame's statistics.
+/// the body; seen whole from its left, or from near: `near` = (the point
+/// looked at, the eye's offset from it); the pixels and the frame's
+/// statistics.
 fn draw(
     (renderer, target): (&mut Renderer, &Offscreen),
     (b, body, fig): (usize, &Body, &Figure),
-    (overlay, cpu, near): (bool, bool, Option<Vec3>),
+    (overlay, cpu, near): (bool, bool, Option<(Vec3, Vec3)>),
     light_box: Option<(Vec3, f32)>,
 ) -> (Vec<u8>, FrameStats) {
     let height = body.model.skeleton.joints()[body.model.skeleton.find("head").unwrap()]
@@ -117,8 +118,8 @@ fn draw(
             target: Vec3::new(0.0, 0.52, 0.0) * height,
             fov_y: 40f32.to_radians(),
         },
-        Some(at) => Camera {
-            eye: at + Vec3::new(-1.0, 0.3, 1.5).normalize() * 0.5,
+        Some((at, offset)) => Camera {
+            eye: at + offset,
             target: at,
             fov_y: 40f32.to_radians(),
         },
@@ -330,10 +331,12 @@ fn gpu_skinning_matches_the_cpu_fast_path() {
 }
 
 /// A soft skin (its own pipelines, four joints a vertex) drawn by the GPU
-/// where the CPU's linear blend puts it: the knight with its right upper
-/// arm and forearm one soft skin, the elbow bent mid-way into the attack's
-/// wind-up, seen from near, drawn GPU-skinned and CPU-skinned; and not
-/// where the rigid parts' one joint a vertex would put it.
+/// where the CPU's linear blend puts it, and its shadow cast likewise: the
+/// knight with its right upper arm and forearm one soft skin, the elbow
+/// bent at the end of the attack's wind-up, seen from near (the elbow from
+/// its right front, the elbow's shadow on the ground from above), drawn
+/// GPU-skinned and CPU-skinned; and not where the rigid parts' one joint a
+/// vertex would put it.
 #[test]
 fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
     let loaded = Loaded::load(&root().join("assets")).unwrap();
@@ -366,22 +369,34 @@ fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
     let mut renderer = Renderer::new(dev, queue, engine::render::COLOR_FORMAT, SIZE, &[&body.model]);
     let mut fig = posed(&loaded, b, &body, ("idle_a", "attack_windup"), 1.0);
     let elbow = fig.positions[body.model.skeleton.find("ruparm").unwrap()];
-    let mut picture = |fig: &Figure, cpu| {
+    // Where the light (the frame's direction) casts the elbow on the ground.
+    let light = Vec3::new(-0.45, -1.0, -0.35).normalize();
+    let shadow = elbow + light * (elbow.y / -light.y);
+    let views = [
+        (elbow, Vec3::new(-1.0, 0.3, 1.5).normalize() * 0.5),
+        (shadow, Vec3::new(0.0, 1.0, 0.3).normalize() * 0.4),
+    ];
+    let mut picture = |fig: &Figure, cpu, view| {
         draw(
             (&mut renderer, &target),
             (0, &body, fig),
-            (false, cpu, Some(elbow)),
+            (false, cpu, Some(view)),
             None,
         )
         .0
     };
-    let gpu = picture(&fig, false);
-    let cpu = picture(&fig, true);
     let limit = (f64::from(SIZE.0 * SIZE.1) * PIXEL_FRACTION) as usize;
-    let (bad, _) = compare(&gpu, &cpu);
-    assert!(bad <= limit, "GPU and CPU skinning differ in {bad} pixels");
+    let blended: Vec<_> = views
+        .iter()
+        .map(|&view| {
+            let (gpu, cpu) = (picture(&fig, false, view), picture(&fig, true, view));
+            let (bad, _) = compare(&gpu, &cpu);
+            assert!(bad <= limit, "GPU and CPU skinning differ in {bad} pixels");
+            cpu
+        })
+        .collect();
     // The CPU's skin posed by each vertex's first joint alone, as a rigid
-    // part would be: the arm drawn elsewhere.
+    // part would be: the arm, and its shadow, drawn elsewhere.
     let set = |s: &mut Streams, i: usize, v: Vec3| (s.x[i], s.y[i], s.z[i]) = (v.x, v.y, v.z);
     for i in 0..skin.len() {
         let m = fig.matrices[usize::from(skin.joints()[i][0])];
@@ -396,11 +411,13 @@ fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
             m.transform_vector3(skin.normals.get(i)),
         );
     }
-    let (rigid_bad, _) = compare(&gpu, &picture(&fig, true));
-    assert!(
-        rigid_bad > 2 * limit,
-        "the blend shows: {rigid_bad} pixels differ from the arm posed rigidly"
-    );
+    for (&view, blended) in views.iter().zip(&blended) {
+        let (rigid_bad, _) = compare(blended, &picture(&fig, true, view));
+        assert!(
+            rigid_bad > 2 * limit,
+            "the blend shows: {rigid_bad} pixels differ from the arm posed rigidly"
+        );
+    }
 }
 
 /// Each of the shadow map's sides (the light's box wider and narrower, so

@@ -233,7 +233,7 @@ impl GpuBody {
                 } else {
                     (skin, i - rigid_len)
                 };
-                let (p, n) = if k < skinned.positions.len() {
+                let (p, n) = if k < skinned.positions.len().min(skinned.normals.len()) {
                     (
                         skinned.positions.get(k).to_array(),
                         skinned.normals.get(k).to_array(),
@@ -468,8 +468,10 @@ impl DrawPlan {
             }
             // A caster has its body's labels ([`casters`]).
             let body = &bodies[if shadow { casters[*b] } else { *b }];
-            draw_body(pass, body, &body.vertices, 0..body.skin_start, slots.clone());
-            calls += 1;
+            if body.skin_start > 0 {
+                draw_body(pass, body, &body.vertices, 0..body.skin_start, slots.clone());
+                calls += 1;
+            }
             for (w, instances) in body.worn.iter().zip(&worn[usize::from(shadow)]) {
                 if !instances.is_empty() {
                     draw_body(pass, body, &body.vertices, w.indices.clone(), instances.clone());
