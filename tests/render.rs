@@ -16,7 +16,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
 use engine::Skeleton;
-use engine::animate::skin::Streams;
+use engine::animate::skin::{SkinVertices, Streams, skin_linear};
 use engine::animate::{Body, Figure};
 use engine::model::{Model, SKIN_OBJECT, read_obj};
 use engine::render::{
@@ -26,6 +26,8 @@ use game::app::Loaded;
 use glam::Vec3;
 
 const SIZE: (u32, u32) = (320, 240);
+/// The direction the light travels in every frame drawn here.
+const LIGHT: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
 /// A pixel differs when a channel differs by more than this (of 255).
 const CHANNEL_TOLERANCE: u8 = 24;
 /// At most this fraction of pixels may differ.
@@ -139,7 +141,7 @@ fn draw(
     }];
     let frame = FrameDesc {
         camera,
-        light_dir: Vec3::new(-0.45, -1.0, -0.35),
+        light_dir: LIGHT,
         shadow_focus: light_box.map_or((Vec3::ZERO, 4.0 * height), |(c, half)| (c, half * height)),
         characters: &draws,
         meshes: true,
@@ -370,7 +372,7 @@ fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
     let mut fig = posed(&loaded, b, &body, ("idle_a", "attack_windup"), 1.0);
     let elbow = fig.positions[body.model.skeleton.find("ruparm").unwrap()];
     // Where the light (the frame's direction) casts the elbow on the ground.
-    let light = Vec3::new(-0.45, -1.0, -0.35).normalize();
+    let light = LIGHT.normalize();
     let shadow = elbow + light * (elbow.y / -light.y);
     let views = [
         (elbow, Vec3::new(-1.0, 0.3, 1.5).normalize() * 0.5),
@@ -397,20 +399,14 @@ fn a_soft_skin_is_drawn_where_the_cpu_blends_it() {
         .collect();
     // The CPU's skin posed by each vertex's first joint alone, as a rigid
     // part would be: the arm, and its shadow, drawn elsewhere.
-    let set = |s: &mut Streams, i: usize, v: Vec3| (s.x[i], s.y[i], s.z[i]) = (v.x, v.y, v.z);
-    for i in 0..skin.len() {
-        let m = fig.matrices[usize::from(skin.joints()[i][0])];
-        set(
-            &mut fig.skinned_skin.positions,
-            i,
-            m.transform_point3(skin.positions.get(i)),
-        );
-        set(
-            &mut fig.skinned_skin.normals,
-            i,
-            m.transform_vector3(skin.normals.get(i)),
-        );
-    }
+    let vectors = |s: &Streams| (0..s.len()).map(|i| s.get(i)).collect::<Vec<_>>();
+    let rigidly = SkinVertices::new(
+        &vectors(&skin.positions),
+        &vectors(&skin.normals),
+        skin.joints().to_vec(),
+        vec![[1.0, 0.0, 0.0, 0.0]; skin.len()],
+    );
+    skin_linear(&rigidly, &fig.matrices, &mut fig.skinned_skin).unwrap();
     for (&view, blended) in views.iter().zip(&blended) {
         let (rigid_bad, _) = compare(blended, &picture(&fig, true, view));
         assert!(

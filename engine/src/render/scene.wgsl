@@ -102,11 +102,14 @@ fn apply(m: Joint, p: vec4<f32>) -> vec3<f32> {
 // triangles; a software rasteriser runs every branch of `skin_matrix`, so
 // the rigid parts would read four palette entries a vertex.
 
-// A vertex of a part the instance does not show: outside the clip volume,
-// so that its triangles are dropped.
+// Where a vertex of a part the instance does not show goes: outside the
+// clip volume, so that its triangles are dropped.
+const HIDDEN_CLIP = vec4<f32>(0.0, 0.0, -2.0, 1.0);
+
+// Such a vertex in the main pass.
 fn hidden() -> VertexOut {
     var out: VertexOut;
-    out.clip = vec4<f32>(0.0, 0.0, -2.0, 1.0);
+    out.clip = HIDDEN_CLIP;
     out.normal = vec3<f32>(0.0, 1.0, 0.0);
     out.color = vec3<f32>(0.0);
     out.flags = 0u;
@@ -157,18 +160,23 @@ fn body_vertex(inst: Instance, v: VertexIn, m: Joint) -> VertexOut {
 fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
     let inst = instances[instance];
     if !visible(inst, v.part) {
-        return vec4<f32>(0.0, 0.0, -2.0, 1.0);
+        return HIDDEN_CLIP;
     }
-    return g.light_view_proj * vec4<f32>(apply(skin_matrix(inst, v), vec4<f32>(v.position, 1.0)), 1.0);
+    return light_clip(skin_matrix(inst, v), v.position);
 }
 
 @vertex
 fn vs_body_shadow_rigid(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
     let inst = instances[instance];
     if !visible(inst, v.part) {
-        return vec4<f32>(0.0, 0.0, -2.0, 1.0);
+        return HIDDEN_CLIP;
     }
-    return g.light_view_proj * vec4<f32>(apply(rigid_matrix(inst, v), vec4<f32>(v.position, 1.0)), 1.0);
+    return light_clip(rigid_matrix(inst, v), v.position);
+}
+
+// `position` posed by `m`, seen from the light.
+fn light_clip(m: Joint, position: vec3<f32>) -> vec4<f32> {
+    return g.light_view_proj * vec4<f32>(apply(m, vec4<f32>(position, 1.0)), 1.0);
 }
 
 // Where `world` falls in the shadow map (an orthographic light): its uv and

@@ -577,18 +577,18 @@ mod tests {
             DVec3::new(f64::NEG_INFINITY, 0.0, 11.0),
             DVec3::new(0.0, 0.0, f64::INFINITY),
         ];
-        // The bounds: x from -2.4 to 1.4, z from 10 to 12.
+        // The bounds: x from -2.4 to 1.4, z from 10 to 12; points off each
+        // edge by these.
+        let offsets = [
+            -0.05, -0.041, -0.0405, -0.04, -0.0399, 0.0, 0.0399, 0.04, 0.0405, 0.041, 0.05,
+        ];
         for edge in [-2.4, 1.4] {
-            for d in [
-                -0.05, -0.041, -0.0405, -0.04, -0.0399, 0.0, 0.0399, 0.04, 0.0405, 0.041, 0.05,
-            ] {
+            for d in offsets {
                 points.push(DVec3::new(edge + d, 0.0, 11.0));
             }
         }
         for edge in [10.0, 12.0] {
-            for d in [
-                -0.05, -0.041, -0.0405, -0.04, -0.0399, 0.0, 0.0399, 0.04, 0.0405, 0.041, 0.05,
-            ] {
+            for d in offsets {
                 points.push(DVec3::new(0.0, 0.0, edge + d));
                 points.push(DVec3::new(1.42, 0.0, edge + d));
             }
