@@ -11,7 +11,8 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::rotation::{arc_of_lengths, perpendicular};
+use crate::pair::{Lane, Pair, V3};
+use crate::rotation::{arc_holds, arc_of_lengths, arc_parts, perpendicular};
 
 /// A solved two-bone chain.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,17 +80,13 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
     // The bend direction: the knee's side of the root-target line.
     // (A side of rounding noise alone, the knee in line, counts as none.)
     let side = |v: DVec3| {
-        let w = v - to_target * (v.dot(to_target) / d2);
-        (w.length_squared() > 1e-20 * v.length_squared()).then(|| w.normalize())
+        let (w, w2, v2) = off_line(V3::from(v), V3::from(to_target), d2);
+        (w2 > 1e-20 * v2).then(|| w.normalize().glam())
     };
     let v = side(upper)
         .or_else(|| side(pole))
         .unwrap_or_else(|| perpendicular(to_target));
-    // Law of cosines: the knee stands k·line from the root along the leg's
-    // line and h off it, k = (a² + e² - b²) / 2e², h = √(a² - k²e²).
-    let k = (a2 + e2 - b2) / (2.0 * e2);
-    let h = (a2 - k * k * e2).max(0.0).sqrt();
-    let new_mid = root + line * k + v * h;
+    let new_mid = knee(V3::from(root), V3::from(line), V3::from(v), a2, b2, e2).glam();
     let new_end = if reached { target } else { root + line };
     // Each bone keeps its length, so the product of the lengths is known.
     let upper_fix = arc_of_lengths(upper, new_mid - root, a2);
@@ -101,6 +98,80 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
         end: new_end,
         reached,
     }
+}
+
+/// [`solve_two_bone`] for two chains at once (a character's two legs),
+/// lane by lane ([`crate::pair`]): the bits of two calls. The lanes solve
+/// the common case: bones and target away from the root, the target in
+/// reach, the knee off the line to it, neither correction a half turn;
+/// should either chain be otherwise, both are solved by [`solve_two_bone`].
+#[must_use]
+pub fn solve_two_bone_pair(
+    root: V3<Pair>,
+    mid: V3<Pair>,
+    end: V3<Pair>,
+    target: V3<Pair>,
+    pole: DVec3,
+) -> [TwoBone; 2] {
+    let (r, t) = (root, target);
+    let (upper, lower) = (mid - r, end - mid);
+    let (a2, b2) = (upper.length_squared(), lower.length_squared());
+    let (a, b) = (a2.sqrt(), b2.sqrt());
+    let to_target = t - r;
+    let d2 = to_target.length_squared();
+    let (w, w2, v2) = off_line(upper, to_target, d2);
+    // Reached: the leg's line is the target's, `to_target` times 1.
+    let line = to_target.scale(Pair::splat(1.0));
+    let new_mid = knee(r, line, w.normalize(), a2, b2, d2);
+    let one = Pair::splat(1.0);
+    let (uq, un) = arc_parts(upper, new_mid - r, a2);
+    let upper_fix = uq.scale(one / un);
+    let (lq, ln) = arc_parts(upper_fix.rotate(lower), t - new_mid, b2);
+    let lower_fix = lq.scale(one / ln) * upper_fix;
+    let common = |k: usize| {
+        let (a, b, d2) = (a.0[k], b.0[k], d2.0[k]);
+        !(a <= TINY || b <= TINY || d2 <= TINY * TINY)
+            && (a - b) * (a - b) <= d2
+            && d2 <= (a + b) * (a + b)
+            && w2.0[k] > 1e-20 * v2.0[k]
+            && arc_holds(uq.w.0[k], un.0[k])
+            && arc_holds(lq.w.0[k], ln.0[k])
+    };
+    // (Plain indexing: `array::map` is not always inlined.)
+    let both = common(0) && common(1);
+    let lane = |k: usize| {
+        if both {
+            TwoBone {
+                upper: upper_fix.lane(k),
+                lower: lower_fix.lane(k),
+                mid: new_mid.lane(k),
+                end: target.lane(k),
+                reached: true,
+            }
+        } else {
+            solve_two_bone(root.lane(k), mid.lane(k), end.lane(k), target.lane(k), pole)
+        }
+    };
+    [lane(0), lane(1)]
+}
+
+/// `v` less its part along `to_target` (of length squared `d2`), with
+/// the lengths squared of what is left and of `v`: the side counts when the
+/// first is more than `1e-20` times the second.
+#[inline(always)]
+fn off_line<S: Lane>(v: V3<S>, to_target: V3<S>, d2: S) -> (V3<S>, S, S) {
+    let w = v - to_target.scale(v.dot(to_target) / d2);
+    (w, w.length_squared(), v.length_squared())
+}
+
+/// Law of cosines: the knee stands `k·line` from the root along the leg's
+/// line (of length squared `e2`) and `h` off it toward `v`, with
+/// `k = (a² + e² - b²) / 2e²` and `h = √(a² - k²e²)`.
+#[inline(always)]
+fn knee<S: Lane>(root: V3<S>, line: V3<S>, v: V3<S>, a2: S, b2: S, e2: S) -> V3<S> {
+    let k = (a2 + e2 - b2) / (S::splat(2.0) * e2);
+    let h = (a2 - k * k * e2).max0().sqrt();
+    root + line.scale(k) + v.scale(h)
 }
 
 #[cfg(test)]
@@ -181,5 +252,65 @@ mod tests {
             DVec3::Y,
         );
         assert!(s.reached && s.mid.is_finite());
+    }
+
+    /// The bits of a solution, to compare two (`==` calls 0 and -0 equal).
+    fn bits(s: &TwoBone) -> Vec<u64> {
+        let mut v: Vec<u64> = [s.upper.to_array(), s.lower.to_array()]
+            .concat()
+            .into_iter()
+            .chain(s.mid.to_array())
+            .chain(s.end.to_array())
+            .map(f64::to_bits)
+            .collect();
+        v.push(u64::from(s.reached));
+        v
+    }
+
+    #[test]
+    fn two_chains_at_once_give_the_bits_of_two_calls() {
+        // Legs of random lengths and bends, targets within and beyond reach,
+        // and now and then a degenerate chain (a zero bone, a target on the
+        // root, a straight leg pointing at it) in one lane or both: the
+        // lanes' common case and the fallback both.
+        let mut seed = 3u64;
+        let mut unit = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut lanes, mut fallbacks) = (0, 0);
+        for round in 0..20_000 {
+            let mut chain = || {
+                let hip = DVec3::new(unit(), 1.0 + unit() * 0.2, unit());
+                let knee = hip + DVec3::new(unit() * 0.2, -0.45 + unit() * 0.1, unit() * 0.3);
+                let ankle = knee + DVec3::new(unit() * 0.2, -0.45 + unit() * 0.1, unit() * 0.3);
+                let target = hip + DVec3::new(unit() * 0.6, -0.2 - unit().abs() * 1.2, unit() * 0.6);
+                match round % 97 {
+                    0 => [hip, hip, ankle, target],
+                    1 => [hip, knee, ankle, hip],
+                    2 => [hip, hip - DVec3::Y * 0.5, hip - DVec3::Y, hip - DVec3::Y * 0.7],
+                    _ => [hip, knee, ankle, target],
+                }
+            };
+            let (p, q) = (chain(), chain());
+            let pole = DVec3::new(unit(), 0.0, 1.0);
+            let both = |m: usize| V3::lanes([p[m], q[m]]);
+            let pair = solve_two_bone_pair(both(0), both(1), both(2), both(3), pole);
+            let one = [p, q].map(|c| solve_two_bone(c[0], c[1], c[2], c[3], pole));
+            for k in 0..2 {
+                assert_eq!(bits(&pair[k]), bits(&one[k]), "round {round}, lane {k}");
+            }
+            if one.iter().all(|s| s.reached) && round % 97 > 2 {
+                lanes += 1;
+            } else {
+                fallbacks += 1;
+            }
+        }
+        assert!(
+            lanes > 10_000 && fallbacks > 200,
+            "{lanes} in the lanes, {fallbacks} else"
+        );
     }
 }

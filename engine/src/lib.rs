@@ -18,6 +18,8 @@
 //! - [`model`]: models of rigid parts on joints (D5), their own proportions
 //!   (D6) and optional soft skins, read from OBJ + MTL + point files.
 //! - [`ik`]: analytic two-bone inverse kinematics for planted feet (D10).
+//! - [`pair`]: two f64 lanes side by side and glam's vector and quaternion
+//!   arithmetic over them, to the bit (two legs solved at once).
 //! - [`text`]: the rules of every file read: regular files only, a size
 //!   cap per format, UTF-8 with any line ending, hidden characters escaped.
 //! - [`bvh`]: BVH motion capture read into rest and frame skeletons.
@@ -37,6 +39,7 @@ pub mod bvh;
 pub mod error;
 pub mod ik;
 pub mod model;
+pub mod pair;
 pub mod pose;
 pub mod reference;
 #[cfg(feature = "render")]

@@ -6,6 +6,8 @@ use std::f64::consts::PI;
 
 use glam::{DQuat, DVec3};
 
+use crate::pair::{Lane, Pair, Q, V3};
+
 /// Below this `|â × b̂|` two unit directions count as parallel or opposite.
 /// At this size the swing's error is of the same order (1e-12 rad), and the
 /// cross product's direction would be mostly rounding noise.
@@ -95,17 +97,49 @@ pub fn arc(from: DVec3, to: DVec3) -> DQuat {
     arc_of_lengths(from, to, (from.length_squared() * to.length_squared()).sqrt())
 }
 
+/// [`arc`] for two pairs of directions at once, lane by lane: the bits of
+/// two calls. The lanes compute the common case; should a lane need the
+/// fallback (opposite or zero directions), both come from [`arc`].
+#[must_use]
+pub fn arc_pair(from: V3<Pair>, to: V3<Pair>) -> Q<Pair> {
+    let (q, n) = arc_parts(from, to, (from.length_squared() * to.length_squared()).sqrt());
+    if arc_holds(q.w.0[0], n.0[0]) && arc_holds(q.w.0[1], n.0[1]) {
+        return q.scale(Pair::splat(1.0) / n);
+    }
+    Q::lanes([arc(from.lane(0), to.lane(0)), arc(from.lane(1), to.lane(1))])
+}
+
 /// [`arc`] for a caller who knows `|from| · |to|` (say, both are the same
 /// bone): one square root fewer.
 pub(crate) fn arc_of_lengths(from: DVec3, to: DVec3, lengths: f64) -> DQuat {
-    let w = lengths + from.dot(to);
-    let v = from.cross(to);
-    let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
-    let n = q.length();
-    if n <= 0.0 || w <= 1e-12 * n {
+    let (q, n) = arc_parts(V3::from(from), V3::from(to), lengths);
+    if !arc_holds(q.w, n) {
         return swing(from, to);
     }
-    q * n.recip()
+    q.scale(n.recip()).glam()
+}
+
+/// [`arc_of_lengths`]'s quaternion `(|f||t| + f·t, f × t)` before it is
+/// normalised, and its length: the arc is the one over the other where
+/// [`arc_holds`].
+#[inline(always)]
+pub(crate) fn arc_parts<S: Lane>(from: V3<S>, to: V3<S>, lengths: S) -> (Q<S>, S) {
+    let w = lengths + from.dot(to);
+    let v = from.cross(to);
+    let q = Q {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+        w,
+    };
+    (q, q.length())
+}
+
+/// Whether [`arc_parts`] of real part `w` and length `n` gives the arc:
+/// false for opposite directions (or zero ones), where [`swing`] stands in.
+#[inline(always)]
+pub(crate) fn arc_holds(w: f64, n: f64) -> bool {
+    !(n <= 0.0 || w <= 1e-12 * n)
 }
 
 /// A unit vector perpendicular to `v` (nonzero), chosen deterministically:
@@ -229,6 +263,28 @@ mod tests {
     }
 
     const EPS: f64 = 1e-12;
+
+    #[test]
+    fn arcs_in_two_lanes_give_the_bits_of_two_calls() {
+        let dirs = [
+            DVec3::new(0.3, -1.0, 0.2),
+            DVec3::new(-0.3, 1.0, -0.2),
+            DVec3::new(1e-9, 2.0, 0.0),
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.0, 0.0, -4.0),
+        ];
+        let bits = |q: DQuat| q.to_array().map(f64::to_bits);
+        for f in dirs {
+            for t in dirs {
+                for (g, u) in [(f, t), (DVec3::new(0.1, 0.2, 0.3), DVec3::Y)] {
+                    let pair = arc_pair(V3::lanes([f, g]), V3::lanes([t, u]));
+                    assert_eq!(bits(pair.lane(0)), bits(arc(f, t)), "{f} {t}");
+                    assert_eq!(bits(pair.lane(1)), bits(arc(g, u)), "{g} {u}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn swing_of_a_right_angle() {

@@ -1,6 +1,7 @@
 //! Planted feet (D10): after the layers have composed a character's pose,
 //! each foot that touches the ground is held where it landed, and the leg
-//! is solved analytically to reach it ([`engine::ik::solve_two_bone`]).
+//! is solved analytically to reach it ([`engine::ik::solve_two_bone`], the
+//! two legs at once: [`engine::ik::solve_two_bone_pair`]).
 //!
 //! Each foot has two contact points, the ankle (heel) and the toe, with a
 //! lock each. A point *engages* when its animated position comes within
@@ -32,8 +33,9 @@
 //! Every number is f64 with the same bits on every machine. It allocates
 //! nothing, and walks forward kinematics down the legs alone.
 
-use engine::ik::solve_two_bone;
-use engine::rotation::arc;
+use engine::ik::solve_two_bone_pair;
+use engine::pair::{Pair, Q, V3};
+use engine::rotation::arc_pair;
 use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
 
@@ -344,39 +346,26 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     let turn = DQuat::from_rotation_y(c.heading);
     let forward = turn * DVec3::Z;
     let position = c.position;
-    let world = |p: DVec3| turn * p + position;
     let standing = content.machines[c.kind].states[c.base.state].gait == Gait::None;
     // Per leg: animated hip, knee, ankle, toe, and the ankle target.
-    let mut chain = [[DVec3::ZERO; 4]; 2];
     let mut targets = [DVec3::ZERO; 2];
     let mut need = 0.0f64;
-    // Forward kinematics of each leg alone (body space): the world
-    // rotations and positions of hip, knee, ankle and toe.
-    let mut rotations = [[DQuat::IDENTITY; 4]; 2];
+    // Forward kinematics of the legs (the two in lanes where their chains
+    // from the root are of one length, as a biped's are; else each leg in
+    // both lanes): the world rotations (body space) of hip, knee, ankle
+    // and toe, and their positions (world).
+    let (rotations, chain) = if legs[0].chain.len() == legs[1].chain.len() {
+        leg_kinematics([&legs[0], &legs[1]], own, &c.locals, root_offset, turn, position)
+    } else {
+        let one = |leg| leg_kinematics([leg, leg], own, &c.locals, root_offset, turn, position);
+        let (left, right) = (one(&legs[0]), one(&legs[1]));
+        (
+            std::array::from_fn(|m| Q::lanes([left.0[m].lane(0), right.0[m].lane(1)])),
+            std::array::from_fn(|m| V3::lanes([left.1[m].lane(0), right.1[m].lane(1)])),
+        )
+    };
     for (k, leg) in legs.iter().enumerate() {
-        let (mut w, mut at) = (DQuat::IDENTITY, DVec3::ZERO);
-        for &(j, driver) in &leg.chain {
-            (w, at) = match own.parent(j) {
-                None => (c.locals[driver], own.joints()[j].rest + root_offset),
-                Some(_) => {
-                    let w = w * c.locals[driver];
-                    (w, at + w * own.bone(j))
-                }
-            };
-        }
-        rotations[k][0] = w;
-        chain[k][0] = at;
-        for (m, &driver) in leg.driven.iter().enumerate() {
-            w *= c.locals[driver];
-            at += w * own.bone(leg.joints[m + 1]);
-            rotations[k][m + 1] = w;
-            chain[k][m + 1] = at;
-        }
-    }
-    for (k, leg) in legs.iter().enumerate() {
-        let p = chain[k].map(world);
-        chain[k] = p;
-        let (ankle, toe) = (p[2], p[3]);
+        let (hip, ankle, toe) = (chain[0].lane(k), chain[2].lane(k), chain[3].lane(k));
         let foot = &mut c.feet[k];
         let ground = [support(ankle), support(toe)];
         let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
@@ -437,7 +426,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             foot.toe.step();
             foot.ankle.step();
         }
-        let (hip, reach) = (p[0], REACH * (leg.lengths[0] + leg.lengths[1]));
+        let reach = REACH * (leg.lengths[0] + leg.lengths[1]);
         // Where the locks hold the ankle (found once: the target when the
         // foot does not step).
         let mut held_at = None;
@@ -476,24 +465,41 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     };
     let down = DVec3::Y * c.drop;
     c.root_offset.y -= c.drop / scale;
-    for (k, leg) in legs.iter().enumerate() {
-        let [hip, knee, ankle, _] = chain[k].map(|p| p - down);
-        let ik = solve_two_bone(hip, knee, ankle, targets[k], forward);
-        let w = |j: usize| turn * rotations[k][j];
-        let thigh = (ik.upper * w(1)).normalize();
-        let shin = (ik.lower * w(2)).normalize();
-        let carried = (ik.lower * w(3)).normalize();
-        let bone = carried * own.bone(leg.joints[3]);
-        let wanted = c.feet[k].toe.pull(ik.end + bone);
+    // The two legs in the two lanes of each quaternion and vector
+    // (`engine::pair`: the bits of one leg at a time, in about half the
+    // instructions), but for the toe's placing, which branches.
+    let down = V3::splat(down);
+    let ik = solve_two_bone_pair(
+        chain[0] - down,
+        chain[1] - down,
+        chain[2] - down,
+        V3::lanes(targets),
+        forward,
+    );
+    let w = |j: usize| Q::splat(turn) * rotations[j];
+    let (upper, lower) = (
+        Q::lanes([ik[0].upper, ik[1].upper]),
+        Q::lanes([ik[0].lower, ik[1].lower]),
+    );
+    let thigh = (upper * w(1)).normalize();
+    let shin = (lower * w(2)).normalize();
+    let carried = (lower * w(3)).normalize();
+    let bone = carried.rotate(V3::lanes([
+        own.bone(legs[0].joints[3]),
+        own.bone(legs[1].joints[3]),
+    ]));
+    let place = |k: usize| {
+        let (leg, end, bone) = (&legs[k], ik[k].end, bone.lane(k));
+        let wanted = c.feet[k].toe.pull(end + bone);
         let lowest = |at: DVec3| floor(&c.feet[k].toe, support(at), leg.rest[1]);
-        let first = place_toe(ik.end, wanted, leg.lengths[2], lowest(wanted), forward);
+        let first = place_toe(end, wanted, leg.lengths[2], lowest(wanted), forward);
         // Placed, the toe may stand over higher ground (a ramp, a step's
         // riser): placed again against the higher of the two floors, so a
         // toe over a riser's edge does not flip between them.
         let higher = lowest(wanted).max(lowest(first));
-        let toe = if first.y < higher {
+        if first.y < higher {
             place_toe(
-                ik.end,
+                end,
                 DVec3::new(first.x, higher, first.z),
                 leg.lengths[2],
                 higher,
@@ -501,12 +507,59 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
             )
         } else {
             first
-        };
-        let sole = (arc(bone, toe - ik.end) * carried).normalize();
-        c.locals[leg.driven[0]] = (w(0).inverse() * thigh).normalize();
-        c.locals[leg.driven[1]] = (thigh.inverse() * shin).normalize();
-        c.locals[leg.driven[2]] = (shin.inverse() * sole).normalize();
+        }
+    };
+    let toe = [place(0), place(1)];
+    let end = V3::lanes([ik[0].end, ik[1].end]);
+    let sole = (arc_pair(bone, V3::lanes(toe) - end) * carried).normalize();
+    let solved = [
+        (w(0).conjugate() * thigh).normalize(),
+        (thigh.conjugate() * shin).normalize(),
+        (shin.conjugate() * sole).normalize(),
+    ];
+    for (k, leg) in legs.iter().enumerate() {
+        for (&driven, rotation) in leg.driven.iter().zip(solved) {
+            c.locals[driven] = rotation.lane(k);
+        }
     }
+}
+
+/// Forward kinematics down two legs' chains (of one length) in the two
+/// lanes, from the rotations `locals` of the body's own skeleton `own`
+/// (its root offset `root_offset`): the world rotations in body space of
+/// hip, knee, ankle and toe, and their positions in the world (the body
+/// turned by `turn`, standing at `position`).
+fn leg_kinematics(
+    legs: [&Leg; 2],
+    own: &Skeleton,
+    locals: &[DQuat],
+    root_offset: DVec3,
+    turn: DQuat,
+    position: DVec3,
+) -> ([Q<Pair>; 4], [V3<Pair>; 4]) {
+    let [a, b] = legs;
+    let rotation = |da: JointId, db: JointId| Q::lanes([locals[da], locals[db]]);
+    let bone = |ja: JointId, jb: JointId| V3::lanes([own.bone(ja), own.bone(jb)]);
+    // The chain starts at the root (the joint without a parent).
+    let ((ja, da), (jb, db)) = (a.chain[0], b.chain[0]);
+    let mut w = rotation(da, db);
+    let rest = |j: JointId| own.joints()[j].rest + root_offset;
+    let mut at = V3::lanes([rest(ja), rest(jb)]);
+    for m in 1..a.chain.len() {
+        let ((ja, da), (jb, db)) = (a.chain[m], b.chain[m]);
+        w = w * rotation(da, db);
+        at = at + w.rotate(bone(ja, jb));
+    }
+    let (turn, position) = (Q::splat(turn), V3::splat(position));
+    let mut rotations = [w; 4];
+    let mut positions = [turn.rotate(at) + position; 4];
+    for m in 1..4 {
+        w = w * rotation(a.driven[m - 1], b.driven[m - 1]);
+        at = at + w.rotate(bone(a.joints[m], b.joints[m]));
+        rotations[m] = w;
+        positions[m] = turn.rotate(at) + position;
+    }
+    (rotations, positions)
 }
 
 /// Lets go of every lock of `c` (the pass is switched off): its next pass
