@@ -159,6 +159,17 @@ impl<S: Lane> V3<S> {
         }
     }
 
+    /// `DVec3 / f64`.
+    #[inline(always)]
+    #[must_use]
+    pub fn divide(self, s: S) -> V3<S> {
+        V3 {
+            x: self.x / s,
+            y: self.y / s,
+            z: self.z / s,
+        }
+    }
+
     /// `DVec3::normalize` (no check: a zero vector gives NaN or infinities).
     #[inline(always)]
     #[must_use]
@@ -418,7 +429,7 @@ mod tests {
             };
             let (pa, pb) = (V3::lanes([a, b]), V3::lanes([b, a]));
             let (pc, pd) = (Q::lanes([c, d]), Q::lanes([d, c]));
-            let checks: [(DVec3, DVec3, DVec3); 6] = [
+            let checks: [(DVec3, DVec3, DVec3); 7] = [
                 (a + b, (V3::from(a) + V3::from(b)).glam(), (pa + pb).lane(0)),
                 (a - b, (V3::from(a) - V3::from(b)).glam(), (pa - pb).lane(0)),
                 (
@@ -430,6 +441,11 @@ mod tests {
                     a * s,
                     V3::from(a).scale(s).glam(),
                     pa.scale(Pair::splat(s)).lane(0),
+                ),
+                (
+                    a / s,
+                    V3::from(a).divide(s).glam(),
+                    pa.divide(Pair::splat(s)).lane(0),
                 ),
                 (
                     a.normalize(),

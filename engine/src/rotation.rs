@@ -183,6 +183,35 @@ pub fn exp(v: DVec3) -> DQuat {
     DQuat::from_axis_angle(v / angle, angle)
 }
 
+/// [`exp`] of two rotation vectors at once, in the lanes: the bits of two
+/// calls (the sines and cosines are `libm`'s, one lane at a time).
+#[must_use]
+pub fn exp_pair(v: V3<Pair>) -> Q<Pair> {
+    let angle = v.length_squared().sqrt();
+    // `DQuat::from_axis_angle(v / angle, angle)`, lane by lane.
+    let axis = v.divide(angle);
+    let (s0, c0) = libm::sincos(angle.0[0] * 0.5);
+    let (s1, c1) = libm::sincos(angle.0[1] * 0.5);
+    let half = axis.scale(Pair([s0, s1]));
+    let q = Q {
+        x: half.x,
+        y: half.y,
+        z: half.z,
+        w: Pair([c0, c1]),
+    };
+    if angle.0[0] != 0.0 && angle.0[1] != 0.0 {
+        return q;
+    }
+    let lane = |k: usize| {
+        if angle.0[k] == 0.0 {
+            DQuat::IDENTITY
+        } else {
+            q.lane(k)
+        }
+    };
+    Q::lanes([lane(0), lane(1)])
+}
+
 /// The right Jacobian of SO(3)'s exponential at `phi`, applied to `v`:
 /// `J_r(φ)·v`, with `exp(φ + δ) ≈ exp(φ)·exp(J_r(φ)·δ)`. The body-frame
 /// angular velocity of `q·exp(h(s))` is `J_r(h)·h'` (D9).
@@ -263,6 +292,27 @@ mod tests {
     }
 
     const EPS: f64 = 1e-12;
+
+    #[test]
+    fn exponentials_in_two_lanes_give_the_bits_of_two_calls() {
+        // Zero in either lane or both (exactly the identity), tiny, large
+        // and past a half turn.
+        let vectors = [
+            DVec3::ZERO,
+            DVec3::new(1e-300, 0.0, 0.0),
+            DVec3::new(0.1, -0.2, 0.3),
+            DVec3::new(2.0, 1.0, -2.5),
+            DVec3::new(-7.0, 0.5, 1e-9),
+        ];
+        let bits = |q: DQuat| q.to_array().map(f64::to_bits);
+        for a in vectors {
+            for b in vectors {
+                let pair = exp_pair(V3::lanes([a, b]));
+                assert_eq!(bits(pair.lane(0)), bits(exp(a)), "{a}");
+                assert_eq!(bits(pair.lane(1)), bits(exp(b)), "{b}");
+            }
+        }
+    }
 
     #[test]
     fn arcs_in_two_lanes_give_the_bits_of_two_calls() {

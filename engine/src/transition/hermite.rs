@@ -4,6 +4,8 @@
 
 use glam::DVec3;
 
+use crate::pair::{Lane, Pair, V3};
+
 /// Velocities at one moment of a motion (D9), per tick (one step of a
 /// divisor): each joint's angular velocity in its body frame (the frame of
 /// its current local rotation `L`, so that `dL/dt = L · (0, ω/2)`), radians
@@ -57,7 +59,20 @@ impl Cubic {
     /// `h(s)`.
     #[must_use]
     pub fn at(&self, s: f64) -> DVec3 {
-        ((self.a * s + self.b) * s + self.c) * s
+        horner(self.a.into(), self.b.into(), self.c.into(), s).glam()
+    }
+
+    /// [`at`](Self::at) of two cubics at once, in the lanes of a pair
+    /// ([`crate::pair`]): the bits of two calls.
+    #[must_use]
+    pub fn at_pair(pair: [&Cubic; 2], s: f64) -> V3<Pair> {
+        let [p, q] = pair;
+        horner(
+            V3::lanes([p.a, q.a]),
+            V3::lanes([p.b, q.b]),
+            V3::lanes([p.c, q.c]),
+            Pair::splat(s),
+        )
     }
 
     /// `h'(s)`.
@@ -75,4 +90,10 @@ impl Cubic {
             c: self.c * k,
         }
     }
+}
+
+/// `((a·s + b)·s + c)·s`.
+#[inline(always)]
+fn horner<S: Lane>(a: V3<S>, b: V3<S>, c: V3<S>, s: S) -> V3<S> {
+    ((a.scale(s) + b).scale(s) + c).scale(s)
 }

@@ -5,9 +5,10 @@ use std::num::NonZeroU32;
 
 use glam::{DQuat, DVec3};
 
+use crate::pair::Q;
 use crate::pose::{Pose, positive_w};
 use crate::retarget::Retarget;
-use crate::rotation::{AxisAngle, exp, right_jacobian, right_jacobian_inverse};
+use crate::rotation::{AxisAngle, exp, exp_pair, right_jacobian, right_jacobian_inverse};
 
 mod baked;
 mod hermite;
@@ -312,7 +313,22 @@ impl Transition {
                 }
             }
             (Fraction::Between(t), Some(cubics)) => {
-                for ((out, a), h) in locals.iter_mut().zip(&self.from).zip(cubics) {
+                // Two joints at a time in the lanes of a pair (`crate::pair`),
+                // the last alone when they are odd: the bits of one at a time.
+                let mut outs = locals.chunks_exact_mut(2);
+                let (mut froms, mut hs) = (self.from.chunks_exact(2), cubics.chunks_exact(2));
+                for ((out, a), h) in (&mut outs).zip(&mut froms).zip(&mut hs) {
+                    let e = exp_pair(Cubic::at_pair([&h[0], &h[1]], t));
+                    let q = (Q::lanes([a[0], a[1]]) * e).normalize();
+                    out[0] = positive_w(q.lane(0));
+                    out[1] = positive_w(q.lane(1));
+                }
+                let last = outs
+                    .into_remainder()
+                    .iter_mut()
+                    .zip(froms.remainder())
+                    .zip(hs.remainder());
+                for ((out, a), h) in last {
                     *out = positive_w((*a * exp(h.at(t))).normalize());
                 }
             }

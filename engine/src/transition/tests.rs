@@ -396,3 +396,34 @@ fn a_transition_rewritten_in_place_is_the_one_built() {
     );
     assert_eq!(tr.from_locals().as_ptr(), storage, "the storage is kept");
 }
+
+/// The smooth form samples its joints two at a time in the lanes of a
+/// pair (the last of an odd count alone): each has the bits of its own
+/// `L_A(j) · exp(h_j(t))`, normalised, `w` made positive.
+#[test]
+fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
+    let (_, a, b) = folding_arm();
+    let v = velocity(
+        [
+            DVec3::new(0.01, 0.02, -0.03),
+            DVec3::new(0.02, -0.05, 0.01),
+            DVec3::new(0.1, 0.0, -0.03),
+        ],
+        DVec3::ZERO,
+    );
+    let tr = Transition::hermite(&a.locals, a.root_offset, &v, &b, &v, n(9));
+    let cubics = tr.cubics().expect("smooth");
+    let mut l = [DQuat::IDENTITY; 3];
+    for k in 1..9 {
+        let t = f64::from(k) / 9.0;
+        tr.sample(t, &mut l);
+        for (j, got) in l.iter().enumerate() {
+            let one = positive_w((a.locals[j] * exp(cubics[j].at(t))).normalize());
+            assert_eq!(
+                got.to_array().map(f64::to_bits),
+                one.to_array().map(f64::to_bits),
+                "t = {t}, joint {j}"
+            );
+        }
+    }
+}
