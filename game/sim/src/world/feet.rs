@@ -492,11 +492,12 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         let (leg, end, bone) = (&legs[k], ik[k].end, bone.lane(k));
         let wanted = c.feet[k].toe.pull(end + bone);
         let lowest = |at: DVec3| floor(&c.feet[k].toe, support(at), leg.rest[1]);
-        let first = place_toe(end, wanted, leg.lengths[2], lowest(wanted), forward);
+        let under = lowest(wanted);
+        let first = place_toe(end, wanted, leg.lengths[2], under, forward);
         // Placed, the toe may stand over higher ground (a ramp, a step's
         // riser): placed again against the higher of the two floors, so a
         // toe over a riser's edge does not flip between them.
-        let higher = lowest(wanted).max(lowest(first));
+        let higher = under.max(lowest(first));
         if first.y < higher {
             place_toe(
                 end,
