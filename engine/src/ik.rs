@@ -102,9 +102,8 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
 
 /// [`solve_two_bone`] for two chains at once (a character's two legs),
 /// lane by lane ([`crate::pair`]): the bits of two calls. The lanes solve
-/// the common case: bones and target away from the root, the target in
-/// reach, the knee off the line to it, neither correction a half turn;
-/// should either chain be otherwise, both are solved by [`solve_two_bone`].
+/// the common case ([`in_lanes`]); should either chain be otherwise, both
+/// are solved by [`solve_two_bone`].
 #[must_use]
 pub fn solve_two_bone_pair(
     root: V3<Pair>,
@@ -113,21 +112,36 @@ pub fn solve_two_bone_pair(
     target: V3<Pair>,
     pole: DVec3,
 ) -> [TwoBone; 2] {
-    let (r, t) = (root, target);
-    let (upper, lower) = (mid - r, end - mid);
+    in_lanes(root, mid, end, target, |k| {
+        solve_two_bone(root.lane(k), mid.lane(k), end.lane(k), target.lane(k), pole)
+    })
+}
+
+/// Both chains solved in the lanes when both are in the common case of
+/// [`solve_two_bone`]: bones and target away from the root, the target in
+/// reach, the knee off the line to it (so the pole is never needed),
+/// neither correction a half turn; else `one(k)` for each lane `k`.
+fn in_lanes(
+    root: V3<Pair>,
+    mid: V3<Pair>,
+    end: V3<Pair>,
+    target: V3<Pair>,
+    one: impl Fn(usize) -> TwoBone,
+) -> [TwoBone; 2] {
+    let (upper, lower) = (mid - root, end - mid);
     let (a2, b2) = (upper.length_squared(), lower.length_squared());
     let (a, b) = (a2.sqrt(), b2.sqrt());
-    let to_target = t - r;
+    let to_target = target - root;
     let d2 = to_target.length_squared();
     let (w, w2, v2) = off_line(upper, to_target, d2);
     // Reached: the leg's line is the target's, `to_target` times 1.
     let line = to_target.scale(Pair::splat(1.0));
-    let new_mid = knee(r, line, w.normalize(), a2, b2, d2);
-    let one = Pair::splat(1.0);
-    let (uq, un) = arc_parts(upper, new_mid - r, a2);
-    let upper_fix = uq.scale(one / un);
-    let (lq, ln) = arc_parts(upper_fix.rotate(lower), t - new_mid, b2);
-    let lower_fix = lq.scale(one / ln) * upper_fix;
+    let new_mid = knee(root, line, w.normalize(), a2, b2, d2);
+    let unit = Pair::splat(1.0);
+    let (uq, un) = arc_parts(upper, new_mid - root, a2);
+    let upper_fix = uq.scale(unit / un);
+    let (lq, ln) = arc_parts(upper_fix.rotate(lower), target - new_mid, b2);
+    let lower_fix = lq.scale(unit / ln) * upper_fix;
     let common = |k: usize| {
         let (a, b, d2) = (a.0[k], b.0[k], d2.0[k]);
         !(a <= TINY || b <= TINY || d2 <= TINY * TINY)
@@ -149,7 +163,7 @@ pub fn solve_two_bone_pair(
                 reached: true,
             }
         } else {
-            solve_two_bone(root.lane(k), mid.lane(k), end.lane(k), target.lane(k), pole)
+            one(k)
         }
     };
     [lane(0), lane(1)]
@@ -302,7 +316,17 @@ mod tests {
             for k in 0..2 {
                 assert_eq!(bits(&pair[k]), bits(&one[k]), "round {round}, lane {k}");
             }
-            if one.iter().all(|s| s.reached) && round % 97 > 2 {
+            // The lanes are taken where, and only where, both chains are
+            // in the common case.
+            let common = one.iter().all(|s| s.reached) && round % 97 > 2;
+            let fell_back = std::cell::Cell::new(0);
+            in_lanes(both(0), both(1), both(2), both(3), |k| {
+                fell_back.set(fell_back.get() + 1);
+                one[k]
+            });
+            let taken = fell_back.get() == 0;
+            assert_eq!(taken, common, "round {round}");
+            if taken {
                 lanes += 1;
             } else {
                 fallbacks += 1;

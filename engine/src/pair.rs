@@ -5,15 +5,21 @@
 //! order. Addition, subtraction, multiplication, division and the square
 //! root are correctly rounded whatever instruction computes them, and
 //! nothing here is fused (Rust never contracts `a * b + c`), so a lane
-//! gives exactly what glam gives for its inputs, on every machine. LLVM
-//! turns the pairs into packed instructions (SSE2 on x86-64, NEON on
-//! AArch64, both always present): two legs for about the instructions of
-//! one. (The simulation's f64 counterpart of the fast path's blocks of four
-//! f32 lanes, `animate::lanes`.)
+//! gives exactly what glam gives for its inputs, on every machine (a NaN's
+//! sign and payload aside, which no compiler keeps). LLVM packs the pairs'
+//! products, sums and square roots (SSE2 on x86-64, NEON on AArch64, both
+//! always present); with the register copies two-operand SSE2 needs, a
+//! pair runs in well under the instructions of two scalars, and the
+//! planted-feet pass so ran some 15 % faster (see the crowd bench). (The
+//! simulation's f64 counterpart of the fast path's blocks of four f32
+//! lanes, `animate::lanes`.) glam's debug assertions (unit rotations, finite
+//! normalisations) are not repeated here: the lanes take anything.
 //!
 //! The formulas are generic over [`Lane`], which `f64` implements too, so
-//! that one formula serves a scalar caller and a pair
-//! ([`crate::ik::solve_two_bone`] and [`crate::ik::solve_two_bone_pair`]).
+//! that one formula serves a scalar caller and a pair: the two-bone solve
+//! ([`crate::ik::solve_two_bone`] and [`crate::ik::solve_two_bone_pair`]),
+//! the shortest arc ([`crate::rotation::arc`], [`crate::rotation::arc_pair`])
+//! and a Hermite cubic ([`crate::Cubic::at`], [`crate::Cubic::at_pair`]).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -29,7 +35,8 @@ pub trait Lane:
     /// The square root of every lane.
     #[must_use]
     fn sqrt(self) -> Self;
-    /// `f64::max(lane, 0.0)` in every lane (a NaN lane gives 0).
+    /// `f64::max(lane, 0.0)` in every lane (a NaN lane gives 0); a pair's
+    /// is two scalar maxima (NaN's rule is not the packed instruction's).
     #[must_use]
     fn max0(self) -> Self;
 }
@@ -487,7 +494,17 @@ mod tests {
                     "{k}: {glam} {one} {two}"
                 );
             }
-            assert!(same(&[c.length()], &[Q::from(c).length()]));
+            assert!(same(
+                &[c.length(), d.length()],
+                &[Q::from(c).length(), pc.length().0[1]]
+            ));
+            assert!(same(&[c.length()], &pc.length().0[..1]));
+            // The other lane of the vector operations.
+            assert!(same_vec((pa + pb).lane(1), b + a) && same_vec(pa.cross(pb).lane(1), b.cross(a)));
+            assert!(same_vec(
+                pu.rotate(pa).lane(1),
+                Q::from(d).rotate(V3::from(b)).glam()
+            ));
             assert_eq!(s.max(0.0).to_bits(), Pair::splat(s).max0().0[1].to_bits());
         }
     }

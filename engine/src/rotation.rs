@@ -184,7 +184,10 @@ pub fn exp(v: DVec3) -> DQuat {
 }
 
 /// [`exp`] of two rotation vectors at once, in the lanes: the bits of two
-/// calls (the sines and cosines are `libm`'s, one lane at a time).
+/// calls. The sines and cosines are `libm::sincos`, one lane at a time:
+/// what glam's `DQuat::from_axis_angle` calls with its `libm` feature, which
+/// the workspace turns on (without it glam would take std's, and the two
+/// could differ in the last bit).
 #[must_use]
 pub fn exp_pair(v: V3<Pair>) -> Q<Pair> {
     let angle = v.length_squared().sqrt();

@@ -315,6 +315,7 @@ impl Transition {
             (Fraction::Between(t), Some(cubics)) => {
                 // Two joints at a time in the lanes of a pair (`crate::pair`),
                 // the last alone when they are odd: the bits of one at a time.
+                debug_assert_eq!(cubics.len(), self.from.len());
                 let mut outs = locals.chunks_exact_mut(2);
                 let (mut froms, mut hs) = (self.from.chunks_exact(2), cubics.chunks_exact(2));
                 for ((out, a), h) in (&mut outs).zip(&mut froms).zip(&mut hs) {

@@ -418,7 +418,14 @@ fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
         let t = f64::from(k) / 9.0;
         tr.sample(t, &mut l);
         for (j, got) in l.iter().enumerate() {
-            let one = positive_w((a.locals[j] * exp(cubics[j].at(t))).normalize());
+            // The cubic as glam's operators write it (`at` runs the shared formula).
+            let h = &cubics[j];
+            let at = ((h.a * t + h.b) * t + h.c) * t;
+            assert_eq!(
+                at.to_array().map(f64::to_bits),
+                h.at(t).to_array().map(f64::to_bits)
+            );
+            let one = positive_w((a.locals[j] * exp(at)).normalize());
             assert_eq!(
                 got.to_array().map(f64::to_bits),
                 one.to_array().map(f64::to_bits),

@@ -350,20 +350,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     // Per leg: animated hip, knee, ankle, toe, and the ankle target.
     let mut targets = [DVec3::ZERO; 2];
     let mut need = 0.0f64;
-    // Forward kinematics of the legs (the two in lanes where their chains
-    // from the root are of one length, as a biped's are; else each leg in
-    // both lanes): the world rotations (body space) of hip, knee, ankle
-    // and toe, and their positions (world).
-    let (rotations, chain) = if legs[0].chain.len() == legs[1].chain.len() {
-        leg_kinematics([&legs[0], &legs[1]], own, &c.locals, root_offset, turn, position)
-    } else {
-        let one = |leg| leg_kinematics([leg, leg], own, &c.locals, root_offset, turn, position);
-        let (left, right) = (one(&legs[0]), one(&legs[1]));
-        (
-            std::array::from_fn(|m| Q::lanes([left.0[m].lane(0), right.0[m].lane(1)])),
-            std::array::from_fn(|m| V3::lanes([left.1[m].lane(0), right.1[m].lane(1)])),
-        )
-    };
+    let (rotations, chain) = leg_kinematics(legs, own, &c.locals, root_offset, turn, position);
     for (k, leg) in legs.iter().enumerate() {
         let (hip, ankle, toe) = (chain[0].lane(k), chain[2].lane(k), chain[3].lane(k));
         let foot = &mut c.feet[k];
@@ -466,8 +453,8 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     let down = DVec3::Y * c.drop;
     c.root_offset.y -= c.drop / scale;
     // The two legs in the two lanes of each quaternion and vector
-    // (`engine::pair`: the bits of one leg at a time, in about half the
-    // instructions), but for the toe's placing, which branches.
+    // (`engine::pair`: the bits of one leg at a time), but for the toe's
+    // placing, which branches.
     let down = V3::splat(down);
     let ik = solve_two_bone_pair(
         chain[0] - down,
@@ -525,12 +512,34 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     }
 }
 
-/// Forward kinematics down two legs' chains (of one length) in the two
-/// lanes, from the rotations `locals` of the body's own skeleton `own`
-/// (its root offset `root_offset`): the world rotations in body space of
-/// hip, knee, ankle and toe, and their positions in the world (the body
-/// turned by `turn`, standing at `position`).
+/// Forward kinematics of the legs, from the rotations `locals` of the
+/// body's own skeleton `own` (its root offset `root_offset`): per leg (a
+/// lane each), the world rotations in body space of hip, knee, ankle and
+/// toe, and their positions in the world (the body turned by `turn`,
+/// standing at `position`). The two legs are walked in the two lanes
+/// where their chains from the root are of one length, as a biped's are;
+/// else each leg is walked alone (in both lanes).
 fn leg_kinematics(
+    legs: &[Leg; 2],
+    own: &Skeleton,
+    locals: &[DQuat],
+    root_offset: DVec3,
+    turn: DQuat,
+    position: DVec3,
+) -> ([Q<Pair>; 4], [V3<Pair>; 4]) {
+    if legs[0].chain.len() == legs[1].chain.len() {
+        return walk([&legs[0], &legs[1]], own, locals, root_offset, turn, position);
+    }
+    let one = |leg| walk([leg, leg], own, locals, root_offset, turn, position);
+    let (left, right) = (one(&legs[0]), one(&legs[1]));
+    (
+        std::array::from_fn(|m| Q::lanes([left.0[m].lane(0), right.0[m].lane(1)])),
+        std::array::from_fn(|m| V3::lanes([left.1[m].lane(0), right.1[m].lane(1)])),
+    )
+}
+
+/// [`leg_kinematics`] down two chains of one length, a lane each.
+fn walk(
     legs: [&Leg; 2],
     own: &Skeleton,
     locals: &[DQuat],
@@ -659,6 +668,79 @@ mod tests {
     #[test]
     fn the_turn_limit_s_cosine_is_libm_s() {
         assert_eq!(COS_MAX_TURN.to_bits(), libm::cos(MAX_TURN).to_bits());
+    }
+
+    /// The legs' forward kinematics a leg at a time with glam's operators,
+    /// as the pass walked them before it used lanes: the oracle of
+    /// [`leg_kinematics`].
+    fn one_leg_at_a_time(
+        legs: &[Leg; 2],
+        own: &Skeleton,
+        locals: &[DQuat],
+        root_offset: DVec3,
+        turn: DQuat,
+        position: DVec3,
+    ) -> [([DQuat; 4], [DVec3; 4]); 2] {
+        legs.each_ref().map(|leg| {
+            let (mut w, mut at) = (DQuat::IDENTITY, DVec3::ZERO);
+            for &(j, driver) in &leg.chain {
+                (w, at) = match own.parent(j) {
+                    None => (locals[driver], own.joints()[j].rest + root_offset),
+                    Some(_) => {
+                        let w = w * locals[driver];
+                        (w, at + w * own.bone(j))
+                    }
+                };
+            }
+            let (mut rotations, mut points) = ([w; 4], [at; 4]);
+            for (m, &driver) in leg.driven.iter().enumerate() {
+                w *= locals[driver];
+                at += w * own.bone(leg.joints[m + 1]);
+                (rotations[m + 1], points[m + 1]) = (w, at);
+            }
+            (rotations, points.map(|p| turn * p + position))
+        })
+    }
+
+    /// The legs walked in lanes have the bits of a leg at a time, for
+    /// every body of a crowd in motion, and for legs whose chains from the
+    /// root differ in length (each then walked alone).
+    #[test]
+    fn the_legs_walked_in_lanes_have_the_bits_of_one_at_a_time() {
+        let content =
+            Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+        let mut world = crate::World::crowd(&content, 3, 24).unwrap();
+        let bits = |q: DQuat, p: DVec3| {
+            let [x, y, z, w] = q.to_array();
+            [x, y, z, w, p.x, p.y, p.z].map(f64::to_bits)
+        };
+        let (mut walked, mut uneven) = (0, 0);
+        for _ in 0..40 {
+            world.step(&content, crate::input::TickInput::default());
+            for c in &world.characters {
+                let def = &content.bodies[c.body];
+                let legs = def.legs.as_ref().unwrap();
+                let mut longer = legs.clone();
+                // The right leg's chain walks its pelvis twice: one longer.
+                longer[1].chain.push(*longer[1].chain.last().unwrap());
+                for legs in [legs, &longer] {
+                    uneven += usize::from(legs[0].chain.len() != legs[1].chain.len());
+                    let root_offset = def.retarget.root_offset(c.root_offset);
+                    let turn = DQuat::from_rotation_y(c.heading);
+                    let (rotations, points) =
+                        leg_kinematics(legs, &def.own, &c.locals, root_offset, turn, c.position);
+                    let oracle = one_leg_at_a_time(legs, &def.own, &c.locals, root_offset, turn, c.position);
+                    for (k, (r, p)) in oracle.iter().enumerate() {
+                        for m in 0..4 {
+                            let lanes = bits(rotations[m].lane(k), points[m].lane(k));
+                            assert_eq!(lanes, bits(r[m], p[m]), "{}: leg {k}, joint {m}", c.name);
+                        }
+                    }
+                    walked += 1;
+                }
+            }
+        }
+        assert_eq!((walked, uneven), (40 * 24 * 2, 40 * 24));
     }
 
     #[test]
