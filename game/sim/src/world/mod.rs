@@ -81,7 +81,10 @@ pub struct Motion {
 
 /// One layer's cursor over the character's machine (D11): its state, the
 /// pose it is reaching, the transition running and the rotations it gives.
+/// (Laid out in this order: its own transition, read only while its curve
+/// is [`Curve::Own`], last.)
 #[derive(Debug, Clone)]
+#[repr(C)]
 pub struct Track {
     /// Current state of the machine.
     pub state: usize,
@@ -126,30 +129,49 @@ pub struct Fade {
 /// Ticks the upper layer takes to blend back into the body's motion.
 pub const FADE_TICKS: u32 = 10;
 
-/// One character of the arena.
+/// One character of the arena. (Its fields are laid out in this order,
+/// those every pass reads first, the feet's next, the layers', then the
+/// rest: the passes read a few neighbouring cache lines of each.)
 #[derive(Debug, Clone)]
+#[repr(C)]
 pub struct Character {
-    /// Display name.
-    pub name: String,
-    /// Index of its body in the content.
-    pub body: usize,
-    /// Index of its machine in the content.
-    pub kind: usize,
     /// Position: on the ground, its height following the terrain under
     /// it ([`terrain::ground_height`], at most [`CLIMB`] a tick).
     pub position: DVec3,
     /// Facing, radians about +Y; 0 faces +Z.
     pub heading: f64,
+    /// Index of its body in the content.
+    pub body: usize,
+    /// Index of its machine in the content.
+    pub kind: usize,
+    /// Current root offset (skeleton scale).
+    pub root_offset: DVec3,
+    /// Current local rotations (skeleton joints): the layers composed.
+    pub locals: Vec<DQuat>,
+    /// How far its hip is lowered for a held foot to be in reach, metres.
+    pub drop: f64,
+    /// The push of a blow it took, metres a tick (dying away).
+    pub knock: DVec3,
+    /// Ticks since it was last hit (saturating).
+    pub since_hit: u32,
+    /// Patrol corner it walks to.
+    pub waypoint: u32,
+    /// Player presses not yet consumed by a decision.
+    pub pending: u8,
+    /// Its sparring partner.
+    pub partner: Option<usize>,
+    /// Where it patrols around.
+    pub home: DVec3,
+    /// Its feet's contacts (D10), left then right.
+    pub feet: [feet::Foot; 2],
     /// The body layer: every joint, the gait, whole-body actions.
     pub base: Track,
     /// The upper layer while it plays an action of its own (D11).
     pub upper: Option<Track>,
     /// The upper layer blending back into the body's motion.
     pub fade: Option<Fade>,
-    /// Current local rotations (skeleton joints): the layers composed.
-    pub locals: Vec<DQuat>,
-    /// Current root offset (skeleton scale).
-    pub root_offset: DVec3,
+    /// Display name.
+    pub name: String,
     /// Its own reproducible random stream.
     pub rng: ChaCha8Rng,
     /// Index into [`WEAPONS`].
@@ -160,22 +182,6 @@ pub struct Character {
     pub shield: bool,
     /// Wears the helmet.
     pub helmet: bool,
-    /// Its sparring partner.
-    pub partner: Option<usize>,
-    /// Where it patrols around.
-    pub home: DVec3,
-    /// Patrol corner it walks to.
-    pub waypoint: u32,
-    /// Ticks since it was last hit (saturating).
-    pub since_hit: u32,
-    /// Player presses not yet consumed by a decision.
-    pub pending: u8,
-    /// Its feet's contacts (D10), left then right.
-    pub feet: [feet::Foot; 2],
-    /// How far its hip is lowered for a held foot to be in reach, metres.
-    pub drop: f64,
-    /// The push of a blow it took, metres a tick (dying away).
-    pub knock: DVec3,
     /// The last blow it took.
     pub struck: Option<combat::Struck>,
     /// Storage of the layers that do not play.
