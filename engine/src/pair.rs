@@ -8,9 +8,10 @@
 //! gives exactly what glam gives for its inputs, on every machine (a NaN's
 //! sign and payload aside, which no compiler keeps). LLVM packs the pairs'
 //! products, sums and square roots (SSE2 on x86-64, NEON on AArch64, both
-//! always present); with the register copies two-operand SSE2 needs, a
-//! pair runs in well under the instructions of two scalars, and the
-//! planted-feet pass so ran some 15 % faster (see the crowd bench). (The
+//! always present): half the arithmetic of two scalars, though not half
+//! the instructions (two-operand SSE2 adds register copies, which cost the
+//! core little); the crowd's tick so ran some 10 % faster (see the crowd
+//! bench). (The
 //! simulation's f64 counterpart of the fast path's blocks of four f32
 //! lanes, `animate::lanes`.) glam's debug assertions (unit rotations, finite
 //! normalisations) are not repeated here: the lanes take anything.
