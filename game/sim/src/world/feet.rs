@@ -347,10 +347,11 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     let forward = turn * DVec3::Z;
     let position = c.position;
     let standing = content.machines[c.kind].states[c.base.state].gait == Gait::None;
-    // Per leg: animated hip, knee, ankle, toe, and the ankle target.
+    // Per leg (a lane each): the animated hip, knee, ankle and toe, their
+    // world rotations; and the ankle's target, the hip's drop.
+    let (rotations, chain) = leg_kinematics(legs, own, &c.locals, root_offset, turn, position);
     let mut targets = [DVec3::ZERO; 2];
     let mut need = 0.0f64;
-    let (rotations, chain) = leg_kinematics(legs, own, &c.locals, root_offset, turn, position);
     for (k, leg) in legs.iter().enumerate() {
         let (hip, ankle, toe) = (chain[0].lane(k), chain[2].lane(k), chain[3].lane(k));
         let foot = &mut c.feet[k];
