@@ -55,7 +55,7 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
     let (a, b) = (a2.sqrt(), b2.sqrt());
     let to_target = target - root;
     let d2 = to_target.length_squared();
-    if a <= TINY || b <= TINY || d2 <= TINY * TINY {
+    if degenerate(a, b, d2) {
         return TwoBone {
             upper: DQuat::IDENTITY,
             lower: DQuat::IDENTITY,
@@ -64,9 +64,7 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
             reached: (end - target).length() <= 1e-9,
         };
     }
-    // Reachable when |a - b| <= d <= a + b, compared squared: no square
-    // root of d on the common path.
-    let reached = (a - b) * (a - b) <= d2 && d2 <= (a + b) * (a + b);
+    let reached = reachable(a, b, d2);
     // The leg's line toward the target, `along` times `to_target`, and
     // its length squared: the target's when reached, else clamped.
     let (along, e2) = if reached {
@@ -81,7 +79,7 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
     // (A side of rounding noise alone, the knee in line, counts as none.)
     let side = |v: DVec3| {
         let (w, w2, v2) = off_line(V3::from(v), V3::from(to_target), d2);
-        (w2 > 1e-20 * v2).then(|| w.normalize().glam())
+        has_side(w2, v2).then(|| w.normalize().glam())
     };
     let v = side(upper)
         .or_else(|| side(pole))
@@ -144,10 +142,9 @@ fn in_lanes(
     let lower_fix = lq.scale(unit / ln) * upper_fix;
     let common = |k: usize| {
         let (a, b, d2) = (a.0[k], b.0[k], d2.0[k]);
-        !(a <= TINY || b <= TINY || d2 <= TINY * TINY)
-            && (a - b) * (a - b) <= d2
-            && d2 <= (a + b) * (a + b)
-            && w2.0[k] > 1e-20 * v2.0[k]
+        !degenerate(a, b, d2)
+            && reachable(a, b, d2)
+            && has_side(w2.0[k], v2.0[k])
             && arc_holds(uq.w.0[k], un.0[k])
             && arc_holds(lq.w.0[k], ln.0[k])
     };
@@ -169,9 +166,30 @@ fn in_lanes(
     [lane(0), lane(1)]
 }
 
+/// Whether a chain of bones `a` and `b` long with its target `√d2` from
+/// the root is one [`solve_two_bone`] leaves as it is: a bone or the
+/// target's distance next to nothing.
+#[inline(always)]
+fn degenerate(a: f64, b: f64, d2: f64) -> bool {
+    a <= TINY || b <= TINY || d2 <= TINY * TINY
+}
+
+/// Whether the bones `a` and `b` reach a target `√d2` from the root:
+/// `|a - b| <= d <= a + b`, compared squared (no square root of `d2`).
+#[inline(always)]
+fn reachable(a: f64, b: f64, d2: f64) -> bool {
+    (a - b) * (a - b) <= d2 && d2 <= (a + b) * (a + b)
+}
+
+/// Whether what [`off_line`] leaves of a vector (of length squared `w2`,
+/// the vector's `v2`) is a side to bend toward, not rounding noise alone.
+#[inline(always)]
+fn has_side(w2: f64, v2: f64) -> bool {
+    w2 > 1e-20 * v2
+}
+
 /// `v` less its part along `to_target` (of length squared `d2`), with
-/// the lengths squared of what is left and of `v`: the side counts when the
-/// first is more than `1e-20` times the second.
+/// the lengths squared of what is left and of `v` ([`has_side`]).
 #[inline(always)]
 fn off_line<S: Lane>(v: V3<S>, to_target: V3<S>, d2: S) -> (V3<S>, S, S) {
     let w = v - to_target.scale(v.dot(to_target) / d2);

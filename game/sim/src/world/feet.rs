@@ -451,12 +451,11 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     } else {
         need.max(c.drop - RISE * scale)
     };
-    let down = DVec3::Y * c.drop;
     c.root_offset.y -= c.drop / scale;
     // The two legs in the two lanes of each quaternion and vector
     // (`engine::pair`: the bits of one leg at a time), but for the toe's
     // placing, which branches.
-    let down = V3::splat(down);
+    let down = V3::splat(DVec3::Y * c.drop);
     let ik = solve_two_bone_pair(
         chain[0] - down,
         chain[1] - down,
