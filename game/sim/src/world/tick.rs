@@ -30,41 +30,23 @@ impl World {
         }
         self.characters[0].pending |=
             input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET | bits::CHALLENGE);
-        self.each(content, |c, content| {
-            c.since_hit = c.since_hit.saturating_add(1);
-            c.base.ticks = c.base.ticks.saturating_add(1);
-            advance(&mut c.base, content, c.kind);
-            if let Some(u) = &mut c.upper {
-                u.ticks = u.ticks.saturating_add(1);
-                advance(u, content, c.kind);
-            }
-            compose(c, content);
-        });
         let smooth = self.smooth;
         let mut strikes = std::mem::take(&mut self.strikes);
-        for i in 0..self.characters.len() {
-            // What it knows, found at most once, before either layer's
-            // decision, as before; and only when one decides.
-            let mut context = None;
-            if self.characters[i].base.motion.step >= self.characters[i].base.motion.divisor {
-                let known = *context.insert(self.context(i, content));
-                let c = &mut self.characters[i];
-                if let Some(effect) = arrived_base(c, content, &known, smooth, &mut self.velocities) {
-                    strikes.push((i, effect));
-                }
+        if self.threads.get().min(self.characters.len()) <= 1 {
+            // On one thread the first two passes run as one, a character
+            // at a time, while its data is at hand: the same bits, since
+            // the second pass for a character changes only it and reads of
+            // the others only their states, layers and positions, which
+            // the first does not touch.
+            for i in 0..self.characters.len() {
+                layers(&mut self.characters[i], content);
+                self.decide_and_move(i, content, input, smooth, &mut strikes);
             }
-            if self.characters[i]
-                .upper
-                .as_ref()
-                .is_some_and(|u| u.motion.step >= u.motion.divisor)
-            {
-                let known = context.unwrap_or_else(|| self.context(i, content));
-                let c = &mut self.characters[i];
-                if let Some(effect) = arrived_upper(c, content, &known, smooth, &mut self.velocities) {
-                    strikes.push((i, effect));
-                }
+        } else {
+            self.each(content, layers);
+            for i in 0..self.characters.len() {
+                self.decide_and_move(i, content, input, smooth, &mut strikes);
             }
-            self.locomote(i, content, input);
         }
         for &(i, effect) in &strikes {
             self.apply_effect(i, effect, content);
@@ -82,6 +64,41 @@ impl World {
             }
         });
         self.tick += 1;
+    }
+
+    /// Character `i` decides where a layer arrives and moves over the
+    /// ground (the second pass); the effects of its arrivals go to
+    /// `strikes`.
+    fn decide_and_move(
+        &mut self,
+        i: usize,
+        content: &Content,
+        input: TickInput,
+        smooth: bool,
+        strikes: &mut Vec<(usize, Effect)>,
+    ) {
+        // What it knows, found at most once, before either layer's
+        // decision, as before; and only when one decides.
+        let mut context = None;
+        if self.characters[i].base.motion.step >= self.characters[i].base.motion.divisor {
+            let known = *context.insert(self.context(i, content));
+            let c = &mut self.characters[i];
+            if let Some(effect) = arrived_base(c, content, &known, smooth, &mut self.velocities) {
+                strikes.push((i, effect));
+            }
+        }
+        if self.characters[i]
+            .upper
+            .as_ref()
+            .is_some_and(|u| u.motion.step >= u.motion.divisor)
+        {
+            let known = context.unwrap_or_else(|| self.context(i, content));
+            let c = &mut self.characters[i];
+            if let Some(effect) = arrived_upper(c, content, &known, smooth, &mut self.velocities) {
+                strikes.push((i, effect));
+            }
+        }
+        self.locomote(i, content, input);
     }
 
     /// Runs `f` on every character, on [`World::threads`] threads, each
@@ -199,6 +216,19 @@ impl World {
             }
         }
     }
+}
+
+/// The first pass for one character (reading only it and the content):
+/// it ages, steps its layers and composes them.
+fn layers(c: &mut Character, content: &Content) {
+    c.since_hit = c.since_hit.saturating_add(1);
+    c.base.ticks = c.base.ticks.saturating_add(1);
+    advance(&mut c.base, content, c.kind);
+    if let Some(u) = &mut c.upper {
+        u.ticks = u.ticks.saturating_add(1);
+        advance(u, content, c.kind);
+    }
+    compose(c, content);
 }
 
 /// What a decision may look at.
