@@ -1,5 +1,5 @@
 //! Every step of a transition sampled once, for content that many
-//! characters play over and over: playing a step is then a copy.
+//! characters play over and over: playing a step is then a read.
 
 use glam::{DQuat, DVec3};
 
@@ -7,7 +7,8 @@ use super::Transition;
 
 /// The steps `0..=n` of a transition of divisor `n`, each
 /// [`Transition::step`]'s own result (computed from the reference
-/// coordinates, D4 and D9), so that [`Baked::step`] gives its bits exactly.
+/// coordinates, D4 and D9), so that a step read ([`Baked::rotations`], [`Baked::root`]) has its
+/// bits exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Baked {
     divisor: u32,
@@ -62,16 +63,19 @@ impl Baked {
         self.locals.is_empty()
     }
 
-    /// Step `k` (past the divisor, the end) into `locals`, returning the
-    /// root offset: [`Transition::step`]'s bits.
-    ///
-    /// # Panics
-    /// If `locals.len()` is not the joint count.
-    pub fn step(&self, k: u32, locals: &mut [DQuat]) -> DVec3 {
-        assert_eq!(locals.len(), self.joints);
+    /// Step `k`'s rotations (past the divisor, the end's):
+    /// [`Transition::step`]'s bits.
+    #[must_use]
+    pub fn rotations(&self, k: u32) -> &[DQuat] {
         let k = k.min(self.divisor) as usize;
-        locals.copy_from_slice(&self.locals[k * self.joints..(k + 1) * self.joints]);
-        self.roots[k]
+        &self.locals[k * self.joints..(k + 1) * self.joints]
+    }
+
+    /// Step `k`'s root offset (past the divisor, the end's):
+    /// [`Transition::step`]'s bits.
+    #[must_use]
+    pub fn root(&self, k: u32) -> DVec3 {
+        self.roots[k.min(self.divisor) as usize]
     }
 }
 
@@ -104,10 +108,10 @@ mod tests {
         ] {
             let baked = Baked::new(&tr, 1000).unwrap();
             assert_eq!((baked.divisor(), baked.len()), (9, 30));
-            let (mut x, mut y) = ([DQuat::IDENTITY; 3], [DQuat::IDENTITY; 3]);
+            let mut y = [DQuat::IDENTITY; 3];
             for k in 0..=12 {
-                let (rx, ry) = (baked.step(k, &mut x), tr.step(k, &mut y));
-                assert_eq!((x, rx), (y, ry), "step {k}");
+                let ry = tr.step(k, &mut y);
+                assert_eq!((baked.rotations(k), baked.root(k)), (&y[..], ry), "step {k}");
             }
         }
     }

@@ -9,6 +9,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use engine::sequence::{End, Sequence};
 use engine::transition::Baked;
@@ -209,17 +210,18 @@ pub struct Content {
 /// Every step of the transitions the machines play from the content (the
 /// table's rows and the smooth sequences' segments), sampled once at load
 /// ([`Baked`]: the bits of sampling as they play), so that stepping a
-/// crowd through them is a copy. A transition whose steps would pass
+/// crowd through them is a read (each layer shows its step where it lies,
+/// `world::Rotations`). A transition whose steps would pass
 /// [`Steps::EACH`] rotations, or past what is left of [`Steps::ALL`] when
 /// its turn comes (rows first, then segments, in order), is sampled as it
 /// plays.
 #[derive(Debug, Clone, Default)]
 pub struct Steps {
     /// Per table row.
-    pub rows: Vec<Option<Baked>>,
+    pub rows: Vec<Option<Arc<Baked>>>,
     /// Per machine, per state, per segment of its smooth sequence (none
     /// for other states).
-    pub segments: Vec<Vec<Vec<Option<Baked>>>>,
+    pub segments: Vec<Vec<Vec<Option<Arc<Baked>>>>>,
 }
 
 impl Steps {
@@ -233,7 +235,7 @@ impl Steps {
         let mut bake = |tr: &Transition| {
             let baked = Baked::new(tr, Steps::EACH.min(left))?;
             left -= baked.len();
-            Some(baked)
+            Some(Arc::new(baked))
         };
         let rows = transitions.iter().map(&mut bake).collect();
         let segments = sequences
@@ -419,7 +421,7 @@ mod tests {
         let steps = &content.steps;
         assert_eq!(steps.rows.len(), content.transitions.len());
         for (baked, tr) in steps.rows.iter().zip(&content.transitions) {
-            assert_eq!(baked.as_ref().map(Baked::divisor), Some(tr.divisor().get()));
+            assert_eq!(baked.as_ref().map(|b| b.divisor()), Some(tr.divisor().get()));
         }
         let mut segments = 0;
         for (m, states) in content.sequences.iter().enumerate() {
@@ -437,7 +439,7 @@ mod tests {
             .iter()
             .chain(steps.segments.iter().flatten().flatten())
             .flatten()
-            .map(Baked::len)
+            .map(|b| b.len())
             .sum();
         assert!(held <= Steps::ALL, "{held} rotations");
     }

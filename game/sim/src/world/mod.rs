@@ -30,6 +30,7 @@ use std::num::NonZeroUsize;
 use std::sync::Arc;
 
 use engine::Transition;
+use engine::transition::Baked;
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
 
@@ -94,7 +95,7 @@ pub struct Track {
     pub motion: Motion,
     /// The rotations this layer gives, for every skeleton joint (the upper
     /// layer's count only on its subtree).
-    pub locals: Vec<DQuat>,
+    pub locals: Rotations,
     /// The root offset this layer gives (skeleton scale; the body's is the
     /// character's).
     pub root_offset: DVec3,
@@ -104,6 +105,59 @@ pub struct Track {
     /// [`Curve::Own`]; else what was last there, its storage kept so that
     /// the next costs no allocation.
     pub own: Transition,
+}
+
+/// A layer's rotations: a step of the content's baked steps shown where it
+/// lies (no copy: a crowd playing the content's transitions writes none),
+/// or rotations written into the layer's own storage. Read as a slice
+/// (through `Deref`); written only through [`Rotations::write`], which
+/// lets go of a step shown.
+#[derive(Debug, Clone)]
+pub struct Rotations {
+    /// The layer's own rotations, read while no step is shown (and kept as
+    /// storage while one is, so that writing again allocates nothing).
+    written: Vec<DQuat>,
+    /// The baked steps and the step shown.
+    shown: Option<(Arc<Baked>, u32)>,
+}
+
+impl Rotations {
+    /// `joints` identity rotations, written.
+    fn identity(joints: usize) -> Rotations {
+        Rotations {
+            written: vec![DQuat::IDENTITY; joints],
+            shown: None,
+        }
+    }
+
+    /// Shows step `k` of `baked` (its bits, [`Baked::rotations`]),
+    /// returning the step's root offset.
+    fn show(&mut self, baked: &Arc<Baked>, k: u32) -> DVec3 {
+        match &mut self.shown {
+            Some((b, step)) if Arc::ptr_eq(b, baked) => *step = k,
+            shown => *shown = Some((Arc::clone(baked), k)),
+        }
+        baked.root(k)
+    }
+
+    /// The layer's own storage to write all of, which becomes what it
+    /// gives (a step shown is let go; what the storage held before is
+    /// stale, so a writer writes every joint).
+    fn write(&mut self) -> &mut Vec<DQuat> {
+        self.shown = None;
+        &mut self.written
+    }
+}
+
+impl std::ops::Deref for Rotations {
+    type Target = [DQuat];
+
+    fn deref(&self) -> &[DQuat] {
+        match &self.shown {
+            Some((baked, k)) => baked.rotations(*k),
+            None => &self.written,
+        }
+    }
 }
 
 /// What a character keeps of its upper layer and of its fade while they do
@@ -296,5 +350,50 @@ impl World {
     #[must_use]
     pub fn state_hash(&self) -> u64 {
         crate::hash::state_hash(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::num::NonZeroU32;
+
+    use engine::{Pose, Skeleton};
+
+    use super::*;
+
+    fn baked(to: &str) -> Arc<Baked> {
+        let rest = Skeleton::parse("rest.pts", b"j1 - 0 0 0\nj2 j1 0 1 0\n").unwrap();
+        let to = Skeleton::parse("to.pts", to.as_bytes()).unwrap();
+        let tr = Transition::between(
+            &Pose::rest(&rest),
+            &Pose::from_skeleton(&rest, &to).unwrap(),
+            NonZeroU32::new(4).unwrap(),
+        );
+        Arc::new(Baked::new(&tr, 100).unwrap())
+    }
+
+    #[test]
+    fn rotations_read_the_step_shown_until_written() {
+        let (a, b) = (
+            baked("j1 - 0 0 0\nj2 j1 1 0 0\n"),
+            baked("j1 - 0 0 0\nj2 j1 0 0 1\n"),
+        );
+        let mut r = Rotations::identity(2);
+        assert_eq!(*r, [DQuat::IDENTITY; 2]);
+        assert_eq!(r.show(&a, 2), a.root(2));
+        assert_eq!(*r, *a.rotations(2));
+        assert_ne!(*r, [DQuat::IDENTITY; 2], "a step of a turn");
+        r.show(&a, 9);
+        assert_eq!(*r, *a.rotations(4), "past the divisor, the end");
+        r.show(&b, 1);
+        assert_eq!(*r, *b.rotations(1));
+        // Written, the storage is read again: every joint written.
+        let q = DQuat::from_rotation_x(0.3);
+        r.write().copy_from_slice(&[q, q]);
+        assert_eq!(*r, [q, q]);
+        r.show(&b, 3);
+        assert_eq!(*r, *b.rotations(3));
+        let clone = r.clone();
+        assert_eq!(*clone, *b.rotations(3));
     }
 }

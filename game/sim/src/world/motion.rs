@@ -39,8 +39,8 @@ use crate::content::Content;
 use crate::input::bits;
 use crate::machine::{self, Condition, Effect, Gait, Interp, Layer};
 
-/// Steps a track's transition by one and writes the rotations it gives:
-/// copied from the content's steps where they hold the curve at the
+/// Steps a track's transition by one and gives its rotations: the
+/// content's step shown where the content's steps hold the curve at the
 /// motion's divisor (the same bits), sampled else.
 pub(super) fn advance(track: &mut Track, content: &Content, kind: usize) {
     let m = &mut track.motion;
@@ -53,14 +53,14 @@ pub(super) fn advance(track: &mut Track, content: &Content, kind: usize) {
         Curve::Own => None,
     };
     if let Some(b) = baked.filter(|b| b.divisor() == m.divisor) {
-        track.root_offset = b.step(m.step, &mut track.locals);
+        track.root_offset = track.locals.show(b, m.step);
         return;
     }
     let t = step_fraction(m.step, divisor(m.divisor));
     // The curve borrows the track; its rotations are written aside.
-    let mut locals = std::mem::take(&mut track.locals);
+    let mut locals = std::mem::take(track.locals.write());
     track.root_offset = curve_of(track, content, kind).sample(t, &mut locals);
-    track.locals = locals;
+    *track.locals.write() = locals;
 }
 
 /// Composes the layers into the character's rotations: the body's, with
@@ -205,7 +205,7 @@ fn start(
         let within = (track.seq > 0 || state.looping) && from == state.poses[(track.seq + n - 1) % n];
         let on = |pose: &str| {
             let p = &content.poses[pose];
-            track.locals == p.locals && track.root_offset == p.root_offset
+            *track.locals == *p.locals && track.root_offset == p.root_offset
         };
         let curve = match row {
             _ if smooth
@@ -376,7 +376,8 @@ pub(super) fn arrived_upper(
         // Released: blend back into the body's motion.
         end_fade(c);
         let mut from = std::mem::take(&mut c.spare.fade);
-        from.clone_from(&upper.locals);
+        from.clear();
+        from.extend_from_slice(&upper.locals);
         c.fade = Some(Fade { from, step: 0 });
         c.spare.track = Some(upper);
         return effect;
@@ -449,7 +450,7 @@ fn start_upper(c: &mut Character, content: &Content, s: usize, smooth: bool, v: 
     let mut track = c.spare.track.take().unwrap_or_else(|| c.base.clone());
     track.state = s;
     track.seq = 0;
-    track.locals.clone_from(&c.locals);
+    track.locals.write().clone_from(&c.locals);
     track.root_offset = c.root_offset;
     track.ticks = 0;
     let from = c.base.motion.to.clone();
@@ -466,7 +467,7 @@ fn take_whole_body(c: &mut Character) {
         c.spare.track = Some(track);
     }
     end_fade(c);
-    c.base.locals.copy_from_slice(&c.locals);
+    c.base.locals.write().copy_from_slice(&c.locals);
     c.base.root_offset = c.root_offset;
 }
 

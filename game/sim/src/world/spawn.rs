@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use super::apart::Apart;
 use super::locomotion::stride_speed;
 use super::motion::Velocities;
-use super::{ARMOURS, Character, Curve, MissingContent, Motion, Spare, Track, WEAPONS, World};
+use super::{ARMOURS, Character, Curve, MissingContent, Motion, Rotations, Spare, Track, WEAPONS, World};
 use crate::content::{Content, TABLE};
 use crate::input::TickInput;
 
@@ -139,7 +139,7 @@ impl World {
                         divisor: content.table.rows[row].ticks.get(),
                         arrived: false,
                     },
-                    locals: vec![DQuat::IDENTITY; joints],
+                    locals: Rotations::identity(joints),
                     root_offset: DVec3::ZERO,
                     ticks: 0,
                     own: Transition::with_capacity(joints),
