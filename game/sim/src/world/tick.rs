@@ -16,7 +16,7 @@ impl World {
     /// ground (reading where the others stand), and the blows land; the
     /// crowd is kept apart and the bouts settled; last every character
     /// plants its feet (reading only itself). The first and last passes run
-    /// on [`World::threads`] threads.
+    /// on [`World::threads`] threads; on one, the first two run as one.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.input = input;
         if input.has(bits::INTERP) {
