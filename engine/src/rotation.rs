@@ -184,23 +184,23 @@ pub fn exp(v: DVec3) -> DQuat {
 }
 
 /// [`exp`] of two rotation vectors at once, in the lanes: the bits of two
-/// calls. The sines and cosines are `libm::sincos`, one lane at a time:
-/// what glam's `DQuat::from_axis_angle` calls with its `libm` feature, which
-/// the workspace turns on (without it glam would take std's, and the two
-/// could differ in the last bit).
+/// calls. The sines and cosines are `libm::sincos`'s bits
+/// ([`crate::pair::sincos`], its kernels in the lanes where no reduction is
+/// needed): what glam's `DQuat::from_axis_angle` calls with its `libm`
+/// feature, which the workspace turns on (without it glam would take std's,
+/// and the two could differ in the last bit).
 #[must_use]
 pub fn exp_pair(v: V3<Pair>) -> Q<Pair> {
     let angle = v.length_squared().sqrt();
     // `DQuat::from_axis_angle(v / angle, angle)`, lane by lane.
     let axis = v.divide(angle);
-    let (s0, c0) = libm::sincos(angle.0[0] * 0.5);
-    let (s1, c1) = libm::sincos(angle.0[1] * 0.5);
-    let half = axis.scale(Pair([s0, s1]));
+    let (sin, cos) = crate::pair::sincos(angle * Pair::splat(0.5));
+    let half = axis.scale(sin);
     let q = Q {
         x: half.x,
         y: half.y,
         z: half.z,
-        w: Pair([c0, c1]),
+        w: cos,
     };
     if angle.0[0] != 0.0 && angle.0[1] != 0.0 {
         return q;
