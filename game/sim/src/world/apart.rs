@@ -5,9 +5,10 @@
 //! The pushes are found from where everyone stands at the start of the
 //! pass and applied together (a Jacobi pass), so that no character's push
 //! depends on the order of the others'. Only pairs that can overlap are
-//! looked at: the discs are filed into square cells twice the largest
-//! overlap distance wide (hashed into buckets by row, a row's cells in
-//! neighbouring buckets, sorted by counting), and each disc meets the
+//! looked at: the discs are filed into square cells a little wider than
+//! the largest overlap distance (twice it where coordinates are huge;
+//! [`cell_width`]), hashed into buckets by row, a row's cells in
+//! neighbouring buckets, sorted by counting; and each disc meets the
 //! discs of the nine cells around its own, three runs of buckets (up to
 //! six where a row's wrap past the last bucket). A disc's
 //! pushes are summed in the order of the pairs `(i, j)`, `i < j`, taken
@@ -70,11 +71,8 @@ impl Apart {
         self.pushes.clear();
         self.pushes.resize(n, None);
         let largest = discs.iter().map(|d| d.scale).fold(0.0, f64::max);
-        // Twice the largest overlap distance: two discs that overlap are in
-        // the same or neighbouring cells however their coordinates round.
-        // An infinite width puts everyone in one cell; a zero one (no
-        // positive scale) leaves nothing to push.
-        let width = 2.0 * (0.45 * (largest + largest));
+        let overlap = 0.45 * (largest + largest);
+        let width = cell_width(discs, overlap);
         // NaN and out-of-range coordinates saturate; a NaN disc never
         // overlaps anything, wherever it is filed.
         let cell = |v: f64| (v / width).floor() as i64;
@@ -155,6 +153,26 @@ impl Apart {
     }
 }
 
+/// The cells' width for discs of which no pair overlaps farther apart than
+/// `overlap` (the largest overlap distance), such that two discs that
+/// overlap are in the same or neighbouring cells however their
+/// coordinates' quotients by it round: `overlap` and 1/256 more, where
+/// every finite coordinate is under 2⁴⁰ widths (each quotient then rounds
+/// by under 2⁻¹³, and two of them of discs less than `overlap` apart differ
+/// by under 1/(1 + 2⁻⁸) + 2⁻¹² < 1); else twice `overlap` (quotients under
+/// 2⁵¹, or spaced wider than a disc). A non-finite coordinate never
+/// overlaps anything, wherever it is filed. An infinite width puts everyone
+/// in one cell; a zero one (no positive scale) leaves nothing to push.
+fn cell_width(discs: &[Disc], overlap: f64) -> f64 {
+    let narrow = overlap * (1.0 + 1.0 / 256.0);
+    let within = |v: f64| !v.is_finite() || v.abs() < narrow * (1u64 << 40) as f64;
+    if discs.iter().all(|d| within(d.at.x) && within(d.at.z)) {
+        narrow
+    } else {
+        2.0 * overlap
+    }
+}
+
 /// Buckets for `n` discs: a power of two, at least twice `n`, and at least
 /// 4 (the three buckets of a row's cells about a disc's are distinct).
 fn buckets(n: usize) -> usize {
@@ -207,7 +225,9 @@ mod tests {
             apart.discs = (0..n)
                 .map(|_| Disc {
                     at: DVec3::new(unit() * spread * 10.0, unit(), unit() * spread * 10.0),
-                    scale: 0.6 + unit().abs(),
+                    // Every other round of one scale: pairs overlap up to
+                    // the cells' width.
+                    scale: Some(0.6 + unit().abs()).filter(|_| round % 2 == 1).unwrap_or(1.0),
                 })
                 .collect();
             apart.push();
@@ -302,5 +322,50 @@ mod tests {
         assert_eq!(p[2], p[0]);
         assert_eq!(p[3], None);
         assert_eq!(p[4], None);
+    }
+
+    #[test]
+    fn narrow_cells_meet_every_pair_and_give_way_to_wide_ones_where_coordinates_are_huge() {
+        let narrow = 0.9 * (1.0 + 1.0 / 256.0);
+        let mut apart = Apart::default();
+        // Pairs a hair under the overlap distance apart, along x and along
+        // z, from every place in a cell: each is met.
+        for k in 0..1000 {
+            let a = (f64::from(k) / 1000.0 - 7.0) * narrow;
+            for (dx, dz) in [(0.9 - 1e-9, 0.0), (0.0, 0.9 - 1e-9), (-0.9 + 1e-9, 0.0)] {
+                apart.discs = [(a, -a), (a + dx, -a + dz)]
+                    .map(|(x, z)| Disc {
+                        at: DVec3::new(x, 0.0, z),
+                        scale: 1.0,
+                    })
+                    .to_vec();
+                apart.push();
+                assert!(apart.pushes[0].is_some(), "at {a}: {dx}, {dz}");
+                assert_eq!(apart.pushes, every_pair(&apart.discs));
+            }
+        }
+        // Packed crowds about 2⁴⁰ cell widths out, each side of the bound
+        // (past it the quotients round by larger fractions of a cell, and
+        // the cells are wide), and about the origin.
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for round in 0..120 {
+            let out = [0.0, 0.999_9, 1.000_1, 16.0][round % 4] * narrow * (1u64 << 40) as f64;
+            let n = 12 + rng.next_u32() as usize % 40;
+            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+            apart.discs = (0..n)
+                .map(|_| Disc {
+                    at: DVec3::new(out + unit() * 3.0, 0.0, -out + unit() * 3.0),
+                    scale: 1.0,
+                })
+                .collect();
+            let wide = cell_width(&apart.discs, 0.9) == 1.8;
+            assert_eq!(wide, round % 4 >= 2, "round {round}");
+            apart.push();
+            assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
+            assert!(
+                apart.pushes.iter().any(Option::is_some),
+                "round {round} pushes someone"
+            );
+        }
     }
 }
