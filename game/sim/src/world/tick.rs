@@ -102,11 +102,13 @@ impl World {
     }
 
     /// Runs `f` on every character, on [`World::threads`] threads, each
-    /// taking a run of neighbouring characters.
+    /// taking a run of neighbouring characters. On one thread it runs from
+    /// the last character to the first: the pass before ran from the first
+    /// to the last, so what it read last (still in cache) is read first.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
         let threads = self.threads.get().min(self.characters.len());
         if threads <= 1 {
-            for c in &mut self.characters {
+            for c in self.characters.iter_mut().rev() {
                 f(c, content);
             }
             return;
