@@ -519,6 +519,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
 /// standing at `position`). The two legs are walked in the two lanes
 /// where their chains from the root are of one length, as a biped's are;
 /// else each leg is walked alone (in both lanes).
+#[inline(always)]
 fn leg_kinematics(
     legs: &[Leg; 2],
     own: &Skeleton,
@@ -539,6 +540,7 @@ fn leg_kinematics(
 }
 
 /// [`leg_kinematics`] down two chains of one length, a lane each.
+#[inline(always)]
 fn walk(
     legs: [&Leg; 2],
     own: &Skeleton,
