@@ -100,7 +100,7 @@ pub fn solve_two_bone(root: DVec3, mid: DVec3, end: DVec3, target: DVec3, pole: 
 
 /// [`solve_two_bone`] for two chains at once (a character's two legs),
 /// lane by lane ([`crate::pair`]): the bits of two calls. The lanes solve
-/// the common case ([`in_lanes`]); should either chain be otherwise, both
+/// the common case (`in_lanes`); should either chain be otherwise, both
 /// are solved by [`solve_two_bone`].
 #[must_use]
 pub fn solve_two_bone_pair(

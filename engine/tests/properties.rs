@@ -380,11 +380,15 @@ proptest! {
     /// D9: C1 at every interior key and across the close of a cycle. The
     /// local angular velocities of consecutive segments meet (to rounding),
     /// and the joints' world velocities, by one-sided finite differences
-    /// over 1/1000 of a segment on each side, jump by less than 2% of the
+    /// over 1/10,000 of a segment on each side, jump by less than 2% of the
     /// speed there wherever that speed is not tiny. The differences are the
     /// second-order one-sided ones, `(±3p(0) ∓ 4p(±δ) ± p(±2δ)) / 2δ`: the
     /// first-order quotient's own error, `a·δ/2`, is several percent of the
-    /// speed where a short segment accelerates hard.
+    /// speed where a short segment accelerates hard; and at δ = 1/1000 the
+    /// second-order one's, `j·δ²/3`, still passed 2 % of a slow joint's
+    /// speed after a segment of one tick (a case kept in the regressions
+    /// file), so δ is 1/10,000 (its rounding, some 1e-12 of a metre a tick,
+    /// is far under the 2 % of 1e-3 tested).
     #[test]
     fn smooth_sequences_are_c1_at_every_key(c in sequence_case()) {
         let l = load_sequence(&c);
@@ -401,7 +405,7 @@ proptest! {
                 prop_assert!((w_in[j] - w_out[j]).length() <= 1e-9 * (1.0 + w_out[j].length()),
                     "key {} joint {j}: {} vs {}", k + 1, w_in[j], w_out[j]);
             }
-            let delta = 1e-3;
+            let delta = 1e-4;
             let (d_in, d_out) = (f64::from(before.divisor().get()), f64::from(after.divisor().get()));
             let at_key = positions_of(&l.rest, after, 0.0);
             let (left, left2) = (positions_of(&l.rest, before, 1.0 - delta), positions_of(&l.rest, before, 1.0 - 2.0 * delta));
