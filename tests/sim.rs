@@ -127,14 +127,16 @@ fn soak(ticks: u64, every: u64) {
     let mut world = World::new(&content, 77).unwrap();
     let mut pilot = Autopilot::default();
     let (mut w, mut p) = (vec![DQuat::IDENTITY; s.len()], vec![DVec3::ZERO; s.len()]);
+    let mut now = Vec::new();
     for tick in 0..ticks {
         let i = pilot.input(&world);
         world.step(&content, i);
         if tick % every == 0 {
             for c in &world.characters {
-                assert!(c.locals.iter().all(|q| q.is_finite()), "NaN at tick {tick}");
+                let locals = c.locals_now(&mut now);
+                assert!(locals.iter().all(|q| q.is_finite()), "NaN at tick {tick}");
                 assert!(c.position.is_finite() && c.heading.is_finite());
-                joint_positions(s, &c.locals, c.root_offset, &mut w, &mut p);
+                joint_positions(s, locals, c.root_offset, &mut w, &mut p);
                 for (j, want) in rest.iter().enumerate() {
                     if let Some(parent) = s.parent(j) {
                         let got = (p[j] - p[parent]).length();

@@ -141,7 +141,12 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
             vec3(h, c.knock);
         }
         4 => {
-            quats(h, &c.locals);
+            // Its current rotations: the legs solved over the layers (the
+            // last of a joint's, as `Character::locals_now` has it).
+            for (j, &q) in c.locals.iter().enumerate() {
+                let solved = c.solved.iter().flatten().rev().find(|&&(k, _)| k == j);
+                quats(h, &[solved.map_or(q, |&(_, q)| q)]);
+            }
             vec3(h, c.root_offset);
             quats(h, &c.base.locals);
             vec3(h, c.base.root_offset);

@@ -41,6 +41,9 @@ pub struct Snapshot {
     /// A blow the player took or landed at this tick, and how hard it
     /// should shake a gamepad (0 to 1).
     pub(super) jolt: Option<f32>,
+    /// Scratch: a character's current rotations where its legs are solved
+    /// ([`sim::world::Character::locals_now`]).
+    now: Vec<glam::DQuat>,
 }
 
 /// Bytes kept for a character's label and for the bout's line, more than
@@ -74,7 +77,7 @@ impl Snapshot {
             s.body = c.body;
             s.locals.resize(retarget.map.len(), Quat::IDENTITY);
             // Sizes come from the content: the body's joints, the skeleton's.
-            let _ = retarget.locals_f32(&c.locals, &mut s.locals);
+            let _ = retarget.locals_f32(c.locals_now(&mut self.now), &mut s.locals);
             s.root_offset = retarget.root_offset(c.root_offset).as_vec3();
             s.position = c.position.as_vec3();
             s.heading = c.heading as f32;

@@ -505,11 +505,15 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         (thigh.conjugate() * shin).normalize(),
         (shin.conjugate() * sole).normalize(),
     ];
-    for (k, leg) in legs.iter().enumerate() {
-        for (&driven, rotation) in leg.driven.iter().zip(solved) {
-            c.locals[driven] = rotation.lane(k);
-        }
-    }
+    let [l, r] = legs.each_ref().map(|leg| leg.driven);
+    c.solved = Some([
+        (l[0], solved[0].lane(0)),
+        (l[1], solved[1].lane(0)),
+        (l[2], solved[2].lane(0)),
+        (r[0], solved[0].lane(1)),
+        (r[1], solved[1].lane(1)),
+        (r[2], solved[2].lane(1)),
+    ]);
 }
 
 /// Forward kinematics of the legs, from the rotations `locals` of the
@@ -577,6 +581,7 @@ fn walk(
 /// Lets go of every lock of `c` (the pass is switched off): its next pass
 /// starts afresh.
 pub(super) fn release(c: &mut Character) {
+    c.solved = None;
     c.feet = [Foot::default(); 2];
     c.drop = 0.0;
 }

@@ -29,8 +29,8 @@ pub use terrain::ground_height;
 use std::num::NonZeroUsize;
 use std::sync::Arc;
 
-use engine::Transition;
 use engine::transition::Baked;
+use engine::{JointId, Transition};
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
 
@@ -107,11 +107,12 @@ pub struct Track {
     pub own: Transition,
 }
 
-/// A layer's rotations: a step of the content's baked steps shown where it
-/// lies (no copy: a crowd playing the content's transitions writes none),
-/// or rotations written into the layer's own storage. Read as a slice
-/// (through `Deref`); written only through [`Rotations::write`], which
-/// lets go of a step shown.
+/// A layer's rotations, or a character's composed ones: a step of the
+/// content's baked steps shown where it lies (no copy: a crowd playing the
+/// content's transitions writes none), or rotations written into its own
+/// storage. Read as a slice (through `Deref`); written only through
+/// `write` (every joint) or `edit` (some, the step shown
+/// copied first), each letting go of a step shown.
 #[derive(Debug, Clone)]
 pub struct Rotations {
     /// The layer's own rotations, read while no step is shown (and kept as
@@ -123,7 +124,7 @@ pub struct Rotations {
 
 impl Rotations {
     /// `joints` identity rotations, written.
-    fn identity(joints: usize) -> Rotations {
+    pub(crate) fn identity(joints: usize) -> Rotations {
         Rotations {
             written: vec![DQuat::IDENTITY; joints],
             shown: None,
@@ -138,6 +139,26 @@ impl Rotations {
             shown => *shown = Some((Arc::clone(baked), k)),
         }
         baked.root(k)
+    }
+
+    /// Gives what `other` gives: the step it shows, shown too, or its
+    /// rotations copied.
+    fn show_as(&mut self, other: &Rotations) {
+        match &other.shown {
+            Some((baked, k)) => {
+                self.show(baked, *k);
+            }
+            None => self.write().copy_from_slice(&other.written),
+        }
+    }
+
+    /// The rotations to change some of: a step shown is copied into the
+    /// layer's own storage first (the same bits, now written).
+    fn edit(&mut self) -> &mut [DQuat] {
+        if let Some((baked, k)) = self.shown.take() {
+            self.written.copy_from_slice(baked.rotations(k));
+        }
+        &mut self.written
     }
 
     /// The layer's own storage to write all of, which becomes what it
@@ -200,8 +221,17 @@ pub struct Character {
     pub kind: usize,
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,
-    /// Current local rotations (skeleton joints): the layers composed.
-    pub locals: Vec<DQuat>,
+    /// The layers composed (skeleton joints): the body's baked step itself
+    /// while the body plays alone on one. Its current local rotations are
+    /// these with [`Character::solved`] over them
+    /// ([`Character::locals_now`]).
+    pub locals: Rotations,
+    /// The feet pass's rotations of the legs' driven joints (a joint and
+    /// its rotation, thigh, shin and foot of the left leg then the right),
+    /// over [`Character::locals`] from the pass until the next tick
+    /// composes the layers again (`None` then, and while the feet are not
+    /// planted).
+    pub solved: Option<[(JointId, DQuat); 6]>,
     /// How far its hip is lowered for a held foot to be in reach, metres.
     pub drop: f64,
     /// The push of a blow it took, metres a tick (dying away).
@@ -243,6 +273,32 @@ pub struct Character {
 }
 
 impl Character {
+    /// Its current local rotations (skeleton joints): [`Character::locals`]
+    /// itself, or where the feet pass solved the legs, a copy with
+    /// [`Character::solved`] over it, written into `scratch`.
+    pub fn locals_now<'a>(&'a self, scratch: &'a mut Vec<DQuat>) -> &'a [DQuat] {
+        let Some(solved) = &self.solved else {
+            return &self.locals;
+        };
+        scratch.clear();
+        scratch.extend_from_slice(&self.locals);
+        for &(j, q) in solved {
+            scratch[j] = q;
+        }
+        scratch
+    }
+
+    /// Makes its current rotations [`Character::locals`] themselves: the
+    /// solved legs, if any, written into them (the same rotations).
+    fn settle_solved(&mut self) {
+        if let Some(solved) = self.solved.take() {
+            let locals = self.locals.edit();
+            for (j, q) in solved {
+                locals[j] = q;
+            }
+        }
+    }
+
     /// The labels of the parts it wears.
     #[must_use]
     pub fn wears(&self) -> Vec<&'static str> {

@@ -21,6 +21,9 @@ use crate::content::Content;
 #[derive(Debug, Clone)]
 pub struct Placer {
     skeletons: Vec<Skeleton>,
+    /// A character's current rotations (skeleton joints), where its legs
+    /// are solved.
+    now: Vec<DQuat>,
     locals: Vec<DQuat>,
     worlds: Vec<DQuat>,
     positions: Vec<DVec3>,
@@ -35,6 +38,7 @@ impl Placer {
         let most = skeletons.iter().map(Skeleton::len).max().unwrap_or(0);
         Placer {
             skeletons,
+            now: Vec::with_capacity(content.skeleton.len()),
             locals: vec![DQuat::IDENTITY; most],
             worlds: vec![DQuat::IDENTITY; most],
             positions: vec![DVec3::ZERO; most],
@@ -61,7 +65,7 @@ impl Placer {
         let n = skeleton.len();
         for (l, q) in self.locals[..n]
             .iter_mut()
-            .zip(retarget.gather(&character.locals))
+            .zip(retarget.gather(character.locals_now(&mut self.now)))
         {
             *l = *q;
         }
@@ -96,7 +100,8 @@ mod tests {
         let mut placer = Placer::new(&content);
         let world = World::new(&content, 1).unwrap();
         let mut c = world.characters[1].clone();
-        c.locals.iter_mut().for_each(|q| *q = DQuat::IDENTITY);
+        c.locals = crate::world::Rotations::identity(c.locals.len());
+        c.solved = None;
         c.root_offset = DVec3::ZERO;
         c.heading = std::f64::consts::FRAC_PI_2;
         c.position = DVec3::new(2.0, 0.0, -3.0);

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use engine::Transition;
 
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -146,7 +146,8 @@ impl World {
                 },
                 upper: None,
                 fade: None,
-                locals: vec![DQuat::IDENTITY; joints],
+                locals: Rotations::identity(joints),
+                solved: None,
                 root_offset: DVec3::ZERO,
                 rng,
                 weapon: pick(&WEAPONS, 0),

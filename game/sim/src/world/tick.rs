@@ -185,6 +185,9 @@ impl World {
     /// Character `i` is hit: whatever it does is interrupted by its `hit`
     /// state (if its machine has one), from its current rotations (D7).
     pub fn hit(&mut self, i: usize, content: &Content) {
+        // Between ticks its current rotations have the legs solved over
+        // the layers: the interruption starts from those.
+        self.characters[i].settle_solved();
         interrupt(
             &mut self.characters[i],
             content,
@@ -297,7 +300,9 @@ mod tests {
         for _ in 0..7 {
             world.step(&content, TickInput::default());
         }
-        let before = world.characters[1].locals.clone();
+        // Its current rotations, the legs solved over the layers.
+        let mut scratch = Vec::new();
+        let before = world.characters[1].locals_now(&mut scratch).to_vec();
         world.hit(1, &content);
         let c = &world.characters[1];
         assert_eq!(content.machines[c.kind].states[c.base.state].name, "hit");
@@ -305,7 +310,7 @@ mod tests {
         assert_eq!(c.base.motion.curve, Curve::Own, "the hit starts from where it is");
         assert_eq!(c.base.own.from_locals(), before.as_slice());
         world.step(&content, TickInput::default());
-        let after = &world.characters[1].locals;
+        let after = world.characters[1].locals_now(&mut scratch);
         let step = largest_turn(&before, after);
         assert!(step > 0.0 && step < 0.2, "one tick into the hit turns {step} rad");
     }
