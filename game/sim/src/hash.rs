@@ -143,7 +143,7 @@ pub fn feed(h: &mut Fnv1a, c: &Character, group: usize) {
         4 => {
             // Its current rotations: the legs solved over the layers (the
             // last of a joint's, as `Character::locals_now` has it).
-            for (j, &q) in c.locals.iter().enumerate() {
+            for (j, &q) in c.composed().iter().enumerate() {
                 let solved = c.solved.iter().flatten().rev().find(|&&(k, _)| k == j);
                 quats(h, &[solved.map_or(q, |&(_, q)| q)]);
             }

@@ -349,7 +349,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     let standing = content.machines[c.kind].states[c.base.state].gait == Gait::None;
     // Per leg (a lane each): the animated hip, knee, ankle and toe, their
     // world rotations; and the ankle's target, the hip's drop.
-    let (rotations, chain) = leg_kinematics(legs, own, &c.locals, root_offset, turn, position);
+    let (rotations, chain) = leg_kinematics(legs, own, c.composed(), root_offset, turn, position);
     let mut targets = [DVec3::ZERO; 2];
     let mut need = 0.0f64;
     for (k, leg) in legs.iter().enumerate() {
@@ -735,8 +735,9 @@ mod tests {
                     let root_offset = def.retarget.root_offset(c.root_offset);
                     let turn = DQuat::from_rotation_y(c.heading);
                     let (rotations, points) =
-                        leg_kinematics(legs, &def.own, &c.locals, root_offset, turn, c.position);
-                    let oracle = one_leg_at_a_time(legs, &def.own, &c.locals, root_offset, turn, c.position);
+                        leg_kinematics(legs, &def.own, c.composed(), root_offset, turn, c.position);
+                    let oracle =
+                        one_leg_at_a_time(legs, &def.own, c.composed(), root_offset, turn, c.position);
                     for (k, (r, p)) in oracle.iter().enumerate() {
                         for m in 0..4 {
                             let lanes = bits(rotations[m].lane(k), points[m].lane(k));

@@ -107,12 +107,11 @@ pub struct Track {
     pub own: Transition,
 }
 
-/// A layer's rotations, or a character's composed ones: a step of the
-/// content's baked steps shown where it lies (no copy: a crowd playing the
-/// content's transitions writes none), or rotations written into its own
-/// storage. Read as a slice (through `Deref`); written only through
-/// `write` (every joint) or `edit` (some, the step shown
-/// copied first), each letting go of a step shown.
+/// A layer's rotations: a step of the content's baked steps shown where it
+/// lies (no copy: a crowd playing the content's transitions writes none),
+/// or rotations written into the layer's own storage. Read as a slice
+/// (through `Deref`); written only through `write` (every joint), which
+/// lets go of a step shown.
 #[derive(Debug, Clone)]
 pub struct Rotations {
     /// The layer's own rotations, read while no step is shown (and kept as
@@ -124,7 +123,7 @@ pub struct Rotations {
 
 impl Rotations {
     /// `joints` identity rotations, written.
-    pub(crate) fn identity(joints: usize) -> Rotations {
+    fn identity(joints: usize) -> Rotations {
         Rotations {
             written: vec![DQuat::IDENTITY; joints],
             shown: None,
@@ -148,17 +147,8 @@ impl Rotations {
             Some((baked, k)) => {
                 self.show(baked, *k);
             }
-            None => self.write().copy_from_slice(&other.written),
+            None => self.write().clone_from(&other.written),
         }
-    }
-
-    /// The rotations to change some of: a step shown is copied into the
-    /// layer's own storage first (the same bits, now written).
-    fn edit(&mut self) -> &mut [DQuat] {
-        if let Some((baked, k)) = self.shown.take() {
-            self.written.copy_from_slice(baked.rotations(k));
-        }
-        &mut self.written
     }
 
     /// The layer's own storage to write all of, which becomes what it
@@ -221,11 +211,17 @@ pub struct Character {
     pub kind: usize,
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,
-    /// The layers composed (skeleton joints): the body's baked step itself
-    /// while the body plays alone on one. Its current local rotations are
-    /// these with [`Character::solved`] over them
+    /// The layers composed (skeleton joints) at its last tick, while a layer
+    /// played beside the body or faded; while the body played alone
+    /// ([`Character::alone`]) the body's own rotations stand for them and
+    /// these are stale. Read through [`Character::composed`]; its current
+    /// local rotations are those with [`Character::solved`] over them
     /// ([`Character::locals_now`]).
-    pub locals: Rotations,
+    pub locals: Vec<DQuat>,
+    /// Whether the body played alone at its last tick (no upper layer, no
+    /// fade): the layers composed are then the body's rotations
+    /// themselves, not copied.
+    pub alone: bool,
     /// The feet pass's rotations of the legs' driven joints (a joint and
     /// its rotation, thigh, shin and foot of the left leg then the right),
     /// over [`Character::locals`] from the pass until the next tick
@@ -273,28 +269,43 @@ pub struct Character {
 }
 
 impl Character {
-    /// Its current local rotations (skeleton joints): [`Character::locals`]
-    /// itself, or where the feet pass solved the legs, a copy with
-    /// [`Character::solved`] over it, written into `scratch`.
+    /// The layers composed at its last tick (skeleton joints): the body's
+    /// rotations while it played alone, else [`Character::locals`].
+    #[must_use]
+    pub fn composed(&self) -> &[DQuat] {
+        if self.alone {
+            &self.base.locals
+        } else {
+            &self.locals
+        }
+    }
+
+    /// Its current local rotations (skeleton joints): the layers composed
+    /// ([`Character::composed`]), or where the feet pass solved the legs, a
+    /// copy with [`Character::solved`] over it, written into `scratch`.
     pub fn locals_now<'a>(&'a self, scratch: &'a mut Vec<DQuat>) -> &'a [DQuat] {
         let Some(solved) = &self.solved else {
-            return &self.locals;
+            return self.composed();
         };
         scratch.clear();
-        scratch.extend_from_slice(&self.locals);
+        scratch.extend_from_slice(self.composed());
         for &(j, q) in solved {
             scratch[j] = q;
         }
         scratch
     }
 
-    /// Makes its current rotations [`Character::locals`] themselves: the
-    /// solved legs, if any, written into them (the same rotations).
+    /// Makes its current rotations [`Character::locals`] themselves (the
+    /// same rotations): the body's copied there if it played alone, the
+    /// solved legs, if any, written over them.
     fn settle_solved(&mut self) {
         if let Some(solved) = self.solved.take() {
-            let locals = self.locals.edit();
+            if self.alone {
+                self.locals.copy_from_slice(&self.base.locals);
+                self.alone = false;
+            }
             for (j, q) in solved {
-                locals[j] = q;
+                self.locals[j] = q;
             }
         }
     }

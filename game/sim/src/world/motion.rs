@@ -70,14 +70,14 @@ pub(super) fn compose(c: &mut Character, content: &Content) {
     let mask = &content.uppers[c.kind];
     c.root_offset = c.base.root_offset;
     c.solved = None;
-    if c.upper.is_none() && c.fade.is_none() {
-        // The body alone: its step shown, not copied.
-        c.locals.show_as(&c.base.locals);
+    c.alone = c.upper.is_none() && c.fade.is_none();
+    if c.alone {
+        // The body's rotations are the composed ones: nothing to copy.
         return;
     }
-    c.locals.write().copy_from_slice(&c.base.locals);
+    c.locals.copy_from_slice(&c.base.locals);
     if let Some(u) = &c.upper {
-        for (j, l) in c.locals.edit().iter_mut().enumerate() {
+        for (j, l) in c.locals.iter_mut().enumerate() {
             if mask[j] {
                 *l = u.locals[j];
             }
@@ -87,7 +87,7 @@ pub(super) fn compose(c: &mut Character, content: &Content) {
         let x = f64::from(f.step) / f64::from(FADE_TICKS);
         // Smoothstep: the blend starts and ends without a kink.
         let w = x * x * (3.0 - 2.0 * x);
-        for (j, l) in c.locals.edit().iter_mut().enumerate() {
+        for (j, l) in c.locals.iter_mut().enumerate() {
             if mask[j] {
                 *l = engine::pose::positive_w(f.from[j].slerp(*l, w));
             }
@@ -456,7 +456,11 @@ fn start_upper(c: &mut Character, content: &Content, s: usize, smooth: bool, v: 
     let mut track = c.spare.track.take().unwrap_or_else(|| c.base.clone());
     track.state = s;
     track.seq = 0;
-    track.locals.show_as(&c.locals);
+    if c.alone {
+        track.locals.show_as(&c.base.locals);
+    } else {
+        track.locals.write().clone_from(&c.locals);
+    }
     track.root_offset = c.root_offset;
     track.ticks = 0;
     let from = c.base.motion.to.clone();
@@ -473,7 +477,10 @@ fn take_whole_body(c: &mut Character) {
         c.spare.track = Some(track);
     }
     end_fade(c);
-    c.base.locals.show_as(&c.locals);
+    // Played alone, the body's rotations are the composed ones already.
+    if !c.alone {
+        c.base.locals.write().copy_from_slice(&c.locals);
+    }
     c.base.root_offset = c.root_offset;
 }
 

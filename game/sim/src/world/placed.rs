@@ -100,8 +100,8 @@ mod tests {
         let mut placer = Placer::new(&content);
         let world = World::new(&content, 1).unwrap();
         let mut c = world.characters[1].clone();
-        c.locals = crate::world::Rotations::identity(c.locals.len());
-        c.solved = None;
+        c.locals.iter_mut().for_each(|q| *q = DQuat::IDENTITY);
+        (c.alone, c.solved) = (false, None);
         c.root_offset = DVec3::ZERO;
         c.heading = std::f64::consts::FRAC_PI_2;
         c.position = DVec3::new(2.0, 0.0, -3.0);

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use engine::Transition;
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -146,7 +146,8 @@ impl World {
                 },
                 upper: None,
                 fade: None,
-                locals: Rotations::identity(joints),
+                locals: vec![DQuat::IDENTITY; joints],
+                alone: false,
                 solved: None,
                 root_offset: DVec3::ZERO,
                 rng,

@@ -360,7 +360,7 @@ mod tests {
                 // The legs' thighs, shins and feet are the feet pass's (D10).
                 let legs = content.bodies[c.body].legs.as_ref().unwrap();
                 let planted = |j: usize| legs.iter().any(|l| l.driven.contains(&j));
-                for (j, l) in c.locals.iter().enumerate().filter(|(j, _)| !planted(*j)) {
+                for (j, l) in c.composed().iter().enumerate().filter(|(j, _)| !planted(*j)) {
                     let from = if mask[j] { u.locals[j] } else { c.base.locals[j] };
                     assert_eq!(*l, from, "joint {j} comes from its layer");
                 }
