@@ -36,6 +36,7 @@
 
 pub mod animate;
 pub mod bvh;
+pub mod cache;
 pub mod error;
 pub mod ik;
 pub mod model;

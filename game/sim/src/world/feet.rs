@@ -578,6 +578,26 @@ fn walk(
     (rotations, positions)
 }
 
+/// Asks the cache for what [`plant`] reads first of `c`, while the pass
+/// solves the character before it: its feet, and its composed rotations of
+/// the root and of each leg's first and last driven joints (a leg's
+/// joints are neighbours in most skeletons, so these lines hold the rest).
+/// Changes nothing.
+pub(super) fn prefetch(c: &Character, content: &Content) {
+    let Some(legs) = &content.bodies[c.body].legs else {
+        return;
+    };
+    engine::cache::prefetch(&c.feet);
+    let composed = c.composed();
+    let root = legs[0].chain.first().map(|&(_, d)| d);
+    let ends = legs.iter().flat_map(|leg| [leg.driven[0], leg.driven[2]]);
+    for j in root.into_iter().chain(ends) {
+        if let Some(q) = composed.get(j) {
+            engine::cache::prefetch(q);
+        }
+    }
+}
+
 /// Lets go of every lock of `c` (the pass is switched off): its next pass
 /// starts afresh.
 pub(super) fn release(c: &mut Character) {

@@ -56,13 +56,30 @@ impl World {
         self.separate(content);
         self.settle_bouts(content);
         let plant = self.plant;
-        self.each(content, |c, content| {
-            if plant {
-                super::feet::plant(c, content);
-            } else {
-                super::feet::release(c);
+        if self.threads.get().min(self.characters.len()) <= 1 {
+            // From the last character to the first: the pass before ran
+            // from the first to the last, so what it read last (still in
+            // cache) is read first; and each character's feet and legs are
+            // asked of the cache while the one before it is solved.
+            for i in (0..self.characters.len()).rev() {
+                if !plant {
+                    super::feet::release(&mut self.characters[i]);
+                    continue;
+                }
+                if let Some(next) = i.checked_sub(1) {
+                    super::feet::prefetch(&self.characters[next], content);
+                }
+                super::feet::plant(&mut self.characters[i], content);
             }
-        });
+        } else {
+            self.each(content, |c, content| {
+                if plant {
+                    super::feet::plant(c, content);
+                } else {
+                    super::feet::release(c);
+                }
+            });
+        }
         self.tick += 1;
     }
 
@@ -101,18 +118,11 @@ impl World {
         self.locomote(i, content, input);
     }
 
-    /// Runs `f` on every character, on [`World::threads`] threads, each
-    /// taking a run of neighbouring characters. On one thread it runs from
-    /// the last character to the first: the pass before ran from the first
-    /// to the last, so what it read last (still in cache) is read first.
+    /// Runs `f` on every character, on [`World::threads`] threads (two or
+    /// more, for a crowd of two or more), each taking a run of neighbouring
+    /// characters.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
         let threads = self.threads.get().min(self.characters.len());
-        if threads <= 1 {
-            for c in self.characters.iter_mut().rev() {
-                f(c, content);
-            }
-            return;
-        }
         let run = self.characters.len().div_ceil(threads);
         let f = &f;
         std::thread::scope(|scope| {

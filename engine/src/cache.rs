@@ -1,0 +1,65 @@
+//! Hints to the memory system. Nothing here reads or changes a value: a
+//! caller's results are the same bits with or without them.
+
+/// The bytes of a cache line on the targets that take the hint (x86-64).
+const LINE: usize = 64;
+
+/// Asks for the cache lines holding `value` to be brought near the core,
+/// for a read soon after: a pass over many characters asks for the next
+/// one's data while it works on this one. The lines asked for are those of
+/// the bytes `0, 64, …` up to its size rounded up to a line from its
+/// first byte ([`lines`]: every line it touches, wherever it starts, and
+/// at most one past; for a sized value a fixed count, unrolled). A hint
+/// only: it never faults and changes nothing; on other targets it does
+/// nothing.
+#[inline(always)]
+pub fn prefetch<T: ?Sized>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let start: *const u8 = std::ptr::from_ref(value).cast();
+        for k in 0..lines(std::mem::size_of_val(value)) {
+            // SAFETY: a prefetch reads nothing a program can observe and
+            // never faults, whatever the address.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                    start.wrapping_add(k * LINE).cast(),
+                );
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
+/// How many lines [`prefetch`] asks for, `LINE` bytes apart from a value's
+/// first byte, to cover a value of `len` bytes however it sits in its
+/// lines: one more than its size in lines, rounded up.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+const fn lines(len: usize) -> usize {
+    len.div_ceil(LINE) + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lines_asked_for_cover_a_value_wherever_it_starts() {
+        for len in 0..300 {
+            for skew in 0..LINE {
+                let touched = (skew + len.max(1)).div_ceil(LINE);
+                let (first, last) = (skew / LINE, (skew + len.max(1) - 1) / LINE);
+                assert_eq!(last - first + 1, touched);
+                // The bytes skew, skew + 64, … fall in lines first, first + 1, …
+                let asked = (0..lines(len)).map(|k| (skew + k * LINE) / LINE);
+                assert!(asked.clone().eq(first..first + lines(len)));
+                assert!(
+                    lines(len) >= touched && lines(len) <= touched + 1,
+                    "{len} from {skew}"
+                );
+            }
+        }
+        assert_eq!(lines(368), 7, "two feet");
+        assert_eq!(lines(32), 2, "a rotation");
+    }
+}
