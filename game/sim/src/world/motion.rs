@@ -63,6 +63,21 @@ pub(super) fn advance(track: &mut Track, content: &Content, kind: usize) {
     *track.locals.write() = locals;
 }
 
+/// Asks the cache for the first lines of what stepping `c`'s body reads
+/// where it samples a transition of its own (the rotations it starts from
+/// and its curves). Changes nothing.
+pub(super) fn prefetch(c: &Character) {
+    if c.base.motion.curve == Curve::Own {
+        let own = &c.base.own;
+        if let Some(from) = own.from_locals().get(..4) {
+            engine::cache::prefetch(from);
+        }
+        if let Some(cubics) = own.cubics().and_then(|h| h.get(..4)) {
+            engine::cache::prefetch(cubics);
+        }
+    }
+}
+
 /// Composes the layers into the character's rotations: the body's, with
 /// the upper layer's on its subtree, or the blend back into the body's
 /// while the upper layer fades.

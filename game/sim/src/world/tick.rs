@@ -37,8 +37,12 @@ impl World {
             // at a time, while its data is at hand: the same bits, since
             // the second pass for a character changes only it and reads of
             // the others only their states, layers and positions, which
-            // the first does not touch.
+            // the first does not touch. The next character's own curve, if
+            // it plays one, is asked of the cache meanwhile.
             for i in 0..self.characters.len() {
+                if let Some(next) = self.characters.get(i + 1) {
+                    super::motion::prefetch(next);
+                }
                 layers(&mut self.characters[i], content);
                 self.decide_and_move(i, content, input, smooth, &mut strikes);
             }
