@@ -8,10 +8,11 @@
 //! looked at: the discs are filed into square cells a little wider than
 //! the largest overlap distance (twice it where coordinates are huge;
 //! [`cell_width`]), hashed into buckets by row, a row's cells in
-//! neighbouring buckets, sorted by counting; and each disc meets the
-//! discs of the nine cells around its own, three runs of buckets (up to
-//! six where a row's wrap past the last bucket). A disc's
-//! pushes are summed in the order of the pairs `(i, j)`, `i < j`, taken
+//! neighbouring buckets, sorted by counting; and each disc, taken in the
+//! buckets' order (neighbours after one another), meets the discs of the
+//! nine cells around its own, three runs of buckets (up to six where a
+//! row's wrap past the last bucket). The pairs that push are kept and a
+//! disc's pushes summed in the order of the pairs `(i, j)`, `i < j`, taken
 //! lexicographically, as a loop over every pair would: the grid changes
 //! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
 //! Nothing is allocated once the scratch has grown to the crowd.
@@ -43,14 +44,16 @@ pub(super) struct Apart {
     order: Vec<u32>,
     /// The cell of each disc of `order`, beside it (read in runs).
     filed: Vec<(i64, i64)>,
-    /// The discs after the current one that share its neighbourhood (and
-    /// while filing, each bucket's next free slot in `order`).
+    /// While filing, each bucket's next free slot in `order`.
     near: Vec<u32>,
+    /// The pairs `(i, j)`, `i < j`, that push, and the push `j` takes.
+    pairs: Vec<(u32, u32, DVec3)>,
 }
 
 impl Apart {
     /// Scratch for a crowd of `n`: no pass over `n` discs or fewer
-    /// allocates.
+    /// allocates while they push in fewer than `4 n` pairs (and the pairs'
+    /// storage, once grown, stays).
     pub(super) fn with_capacity(n: usize) -> Apart {
         Apart {
             discs: Vec::with_capacity(n),
@@ -59,8 +62,9 @@ impl Apart {
             starts: Vec::with_capacity(buckets(n) + 1),
             order: Vec::with_capacity(n),
             filed: Vec::with_capacity(n),
-            // Also each bucket's next free slot while filing.
+            // Each bucket's next free slot while filing.
             near: Vec::with_capacity(buckets(n)),
+            pairs: Vec::with_capacity(4 * n),
         }
     }
 
@@ -108,9 +112,12 @@ impl Apart {
             self.filed[*slot as usize] = c;
             *slot += 1;
         }
-        for (i, a) in discs.iter().enumerate() {
-            let (cx, cz) = self.cells[i];
-            self.near.clear();
+        // The discs met in the order they are filed (neighbours in the
+        // ground after one another: their buckets are at hand), each pair
+        // that pushes kept, then the pushes summed in the pairs' order.
+        self.pairs.clear();
+        for (&i, &(cx, cz)) in self.order.iter().zip(&self.filed) {
+            let (i, a) = (i as usize, &discs[i as usize]);
             for dz in -1..=1 {
                 let Some(z) = cz.checked_add(dz) else {
                     continue;
@@ -128,27 +135,23 @@ impl Apart {
                     let run = self.starts[span.start] as usize..self.starts[span.end] as usize;
                     // Only discs after `i` (each pair once), and of these
                     // three cells (a bucket may hold others).
-                    self.near.extend(
-                        self.order[run.clone()]
-                            .iter()
-                            .zip(&self.filed[run])
-                            .filter(|&(&j, &(x, cell_z))| {
-                                j as usize > i
-                                    && cell_z == z
-                                    && x.checked_sub(cx).is_some_and(|d| (-1..=1).contains(&d))
-                            })
-                            .map(|(&j, _)| j),
-                    );
+                    for (&j, &(x, cell_z)) in self.order[run.clone()].iter().zip(&self.filed[run]) {
+                        if j as usize > i
+                            && cell_z == z
+                            && x.checked_sub(cx).is_some_and(|d| (-1..=1).contains(&d))
+                            && let Some(push) = pair_push(a, &discs[j as usize])
+                        {
+                            self.pairs.push((i as u32, j, push));
+                        }
+                    }
                 }
             }
-            self.near.sort_unstable();
-            for &j in &self.near {
-                let j = j as usize;
-                if let Some(push) = pair_push(a, &discs[j]) {
-                    add(&mut self.pushes[i], -push);
-                    add(&mut self.pushes[j], push);
-                }
-            }
+        }
+        // Each pair once, so the order is total.
+        self.pairs.sort_unstable_by_key(|&(i, j, _)| (i, j));
+        for &(i, j, push) in &self.pairs {
+            add(&mut self.pushes[i as usize], -push);
+            add(&mut self.pushes[j as usize], push);
         }
     }
 }
