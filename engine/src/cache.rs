@@ -8,8 +8,8 @@ const LINE: usize = 64;
 /// for a read soon after: a pass over many characters asks for the next
 /// one's data while it works on this one. The lines asked for are those of
 /// the bytes `0, 64, …` up to its size rounded up to a line from its
-/// first byte ([`lines`]: every line it touches, wherever it starts, and
-/// at most one past; for a sized value a fixed count, unrolled). A hint
+/// first byte (`lines`: every line it touches, wherever it starts, and at
+/// most one past; for a sized value a fixed count, unrolled). A hint
 /// only: it never faults and changes nothing; on other targets it does
 /// nothing.
 #[inline(always)]
@@ -47,19 +47,19 @@ mod tests {
     fn the_lines_asked_for_cover_a_value_wherever_it_starts() {
         for len in 0..300 {
             for skew in 0..LINE {
-                let touched = (skew + len.max(1)).div_ceil(LINE);
-                let (first, last) = (skew / LINE, (skew + len.max(1) - 1) / LINE);
-                assert_eq!(last - first + 1, touched);
-                // The bytes skew, skew + 64, … fall in lines first, first + 1, …
-                let asked = (0..lines(len)).map(|k| (skew + k * LINE) / LINE);
-                assert!(asked.clone().eq(first..first + lines(len)));
+                // The last line its bytes (at least one) lie in, `skew` into
+                // the first; the bytes asked for lie in lines 0, 1, …
+                let last = (skew + len.max(1) - 1) / LINE;
                 assert!(
-                    lines(len) >= touched && lines(len) <= touched + 1,
-                    "{len} from {skew}"
+                    lines(len) > last,
+                    "{len} bytes from {skew}: line {last} not asked"
+                );
+                assert!(
+                    lines(len) <= last + 2,
+                    "{len} bytes from {skew}: more than one past"
                 );
             }
         }
-        assert_eq!(lines(368), 7, "two feet");
-        assert_eq!(lines(32), 2, "a rotation");
+        assert_eq!((lines(0), lines(32), lines(64), lines(368)), (1, 2, 2, 7));
     }
 }

@@ -387,8 +387,8 @@ proptest! {
     /// speed where a short segment accelerates hard; and at δ = 1/1000 the
     /// second-order one's, `j·δ²/3`, still passed 2 % of a slow joint's
     /// speed after a segment of one tick (a case kept in the regressions
-    /// file), so δ is 1/10,000 (its rounding, some 1e-12 of a metre a tick,
-    /// is far under the 2 % of 1e-3 tested).
+    /// file), so δ is 1/10,000 (its rounding, positions' 1e-15 over 2δ, some
+    /// 1e-11 of a metre a tick, is far under the 2 % of 1e-3 tested).
     #[test]
     fn smooth_sequences_are_c1_at_every_key(c in sequence_case()) {
         let l = load_sequence(&c);

@@ -7,8 +7,8 @@ use super::Transition;
 
 /// The steps `0..=n` of a transition of divisor `n`, each
 /// [`Transition::step`]'s own result (computed from the reference
-/// coordinates, D4 and D9), so that a step read ([`Baked::rotations`], [`Baked::root`]) has its
-/// bits exactly.
+/// coordinates, D4 and D9), so that a step read ([`Baked::rotations`],
+/// [`Baked::root`]) has its bits exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Baked {
     divisor: u32,

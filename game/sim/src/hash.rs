@@ -27,7 +27,8 @@
 //!   last animated ankle and toe and the body's position with them,
 //!   whether they are set, the step's tick and start; the hip's drop; the
 //!   push of a blow;
-//! - `rotations`: each composed local rotation (x, y, z, w), the root
+//! - `rotations`: each current local rotation (x, y, z, w: the layers
+//!   composed, the feet's solved legs over them), the root
 //!   offset; the body layer's rotations and root offset; the upper
 //!   layer's rotations; the fade's starting rotations;
 //! - `rng`: seed, stream, word position;

@@ -229,8 +229,11 @@ mod tests {
                 .map(|_| Disc {
                     at: DVec3::new(unit() * spread * 10.0, unit(), unit() * spread * 10.0),
                     // Every other round of one scale: pairs overlap up to
-                    // the cells' width.
-                    scale: Some(0.6 + unit().abs()).filter(|_| round % 2 == 1).unwrap_or(1.0),
+                    // the cells' width (the stream drawn from either way).
+                    scale: {
+                        let s = 0.6 + unit().abs();
+                        if round % 2 == 1 { s } else { 1.0 }
+                    },
                 })
                 .collect();
             apart.push();

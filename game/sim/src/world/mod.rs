@@ -112,7 +112,7 @@ pub struct Track {
 /// or rotations written into the layer's own storage. Read as a slice
 /// (through `Deref`); written only through `write` (every joint), which
 /// lets go of a step shown.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Rotations {
     /// The layer's own rotations, read while no step is shown (and kept as
     /// storage while one is, so that writing again allocates nothing).
@@ -157,6 +157,13 @@ impl Rotations {
     fn write(&mut self) -> &mut Vec<DQuat> {
         self.shown = None;
         &mut self.written
+    }
+}
+
+/// The rotations given (not the whole baked transition behind a step).
+impl std::fmt::Debug for Rotations {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("Rotations").field(&&**self).finish()
     }
 }
 
@@ -218,9 +225,9 @@ pub struct Character {
     /// local rotations are those with [`Character::solved`] over them
     /// ([`Character::locals_now`]).
     pub locals: Vec<DQuat>,
-    /// Whether the body played alone at its last tick (no upper layer, no
-    /// fade): the layers composed are then the body's rotations
-    /// themselves, not copied.
+    /// Whether the body played alone when its layers were last composed
+    /// (no upper layer, no fade; one may have started since): the layers
+    /// composed are then the body's rotations themselves, not copied.
     pub alone: bool,
     /// The feet pass's rotations of the legs' driven joints (a joint and
     /// its rotation, thigh, shin and foot of the left leg then the right),
@@ -364,7 +371,8 @@ pub struct World {
     /// and the content (stepping its layers, planting its feet): any count
     /// gives the same bits. Not state: neither hashed nor recorded. The
     /// helper threads are started every tick, which allocates; one thread
-    /// allocates nothing.
+    /// allocates nothing (once the separation's scratch has held the most
+    /// pairs that push at once: four a character from the start).
     pub threads: NonZeroUsize,
     /// The separation pass's scratch (no state: rebuilt every tick).
     apart: apart::Apart,

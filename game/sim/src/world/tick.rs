@@ -16,7 +16,9 @@ impl World {
     /// ground (reading where the others stand), and the blows land; the
     /// crowd is kept apart and the bouts settled; last every character
     /// plants its feet (reading only itself). The first and last passes run
-    /// on [`World::threads`] threads; on one, the first two run as one.
+    /// on [`World::threads`] threads; on one, the layers and the decisions
+    /// run as one pass, and the feet pass runs from the last character to
+    /// the first.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.input = input;
         if input.has(bits::INTERP) {
@@ -32,13 +34,15 @@ impl World {
             input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET | bits::CHALLENGE);
         let smooth = self.smooth;
         let mut strikes = std::mem::take(&mut self.strikes);
-        if self.threads.get().min(self.characters.len()) <= 1 {
-            // On one thread the first two passes run as one, a character
-            // at a time, while its data is at hand: the same bits, since
-            // the second pass for a character changes only it and reads of
-            // the others only their states, layers and positions, which
-            // the first does not touch. The next character's own curve, if
-            // it plays one, is asked of the cache meanwhile.
+        let one_thread = self.threads.get().min(self.characters.len()) <= 1;
+        if one_thread {
+            // On one thread the layers and the decisions run as one pass, a
+            // character at a time, while its data is at hand: the same bits,
+            // since the decisions for a character change only it and read
+            // of the others only their layers' states (and whether an upper
+            // layer plays) and positions, which stepping and composing the
+            // layers does not touch. The next character's own curve, if it
+            // plays one, is asked of the cache meanwhile.
             for i in 0..self.characters.len() {
                 if let Some(next) = self.characters.get(i + 1) {
                     super::motion::prefetch(next);
@@ -60,7 +64,7 @@ impl World {
         self.separate(content);
         self.settle_bouts(content);
         let plant = self.plant;
-        if self.threads.get().min(self.characters.len()) <= 1 {
+        if one_thread {
             // From the last character to the first: the pass before ran
             // from the first to the last, so what it read last (still in
             // cache) is read first; and each character's feet and legs are
@@ -127,6 +131,7 @@ impl World {
     /// characters.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
         let threads = self.threads.get().min(self.characters.len());
+        debug_assert!(threads >= 2, "one thread runs its own loops");
         let run = self.characters.len().div_ceil(threads);
         let f = &f;
         std::thread::scope(|scope| {
@@ -371,12 +376,18 @@ mod tests {
                 assert_eq!(world.upper_state_name(0, &content), Some("attack"));
                 assert_eq!(world.state_name(0, &content), "walk", "the legs keep walking");
                 let mask = &content.uppers[c.kind];
-                // The legs' thighs, shins and feet are the feet pass's (D10).
-                let legs = content.bodies[c.body].legs.as_ref().unwrap();
-                let planted = |j: usize| legs.iter().any(|l| l.driven.contains(&j));
-                for (j, l) in c.composed().iter().enumerate().filter(|(j, _)| !planted(*j)) {
+                for (j, l) in c.composed().iter().enumerate() {
                     let from = if mask[j] { u.locals[j] } else { c.base.locals[j] };
                     assert_eq!(*l, from, "joint {j} comes from its layer");
+                }
+                // The legs' thighs, shins and feet are the feet pass's (D10).
+                let legs = content.bodies[c.body].legs.as_ref().unwrap();
+                let solved = c.solved.expect("the legs solved");
+                let mut scratch = Vec::new();
+                let now = c.locals_now(&mut scratch);
+                for (j, q) in solved {
+                    assert!(legs.iter().any(|l| l.driven.contains(&j)));
+                    assert_eq!(now[j], q, "joint {j} is the feet pass's");
                 }
             }
         }
