@@ -234,6 +234,7 @@ fn at_length(from: DVec3, toward: DVec3, length: f64, y: f64, fallback: DVec3) -
 /// Where the ankle goes with the foot's locks: where the animation has it
 /// (`ankle`, `toe`), or while the toe holds, where the animated foot puts
 /// it from the held toe, then pulled toward the held heel.
+#[inline(always)]
 fn held_ankle(foot: &Foot, ankle: DVec3, toe: DVec3, len: f64, forward: DVec3) -> DVec3 {
     let mut free = ankle;
     if foot.toe.weight > 0.0 {
