@@ -64,29 +64,26 @@ impl World {
         self.separate(content);
         self.settle_bouts(content);
         let plant = self.plant;
+        let feet = |c: &mut Character, content: &Content| {
+            if plant {
+                super::feet::plant(c, content);
+            } else {
+                super::feet::release(c);
+            }
+        };
         if one_thread {
             // From the last character to the first: the pass before ran
             // from the first to the last, so what it read last (still in
             // cache) is read first; and each character's feet and legs are
             // asked of the cache while the one before it is solved.
             for i in (0..self.characters.len()).rev() {
-                if !plant {
-                    super::feet::release(&mut self.characters[i]);
-                    continue;
-                }
-                if let Some(next) = i.checked_sub(1) {
+                if let Some(next) = i.checked_sub(1).filter(|_| plant) {
                     super::feet::prefetch(&self.characters[next], content);
                 }
-                super::feet::plant(&mut self.characters[i], content);
+                feet(&mut self.characters[i], content);
             }
         } else {
-            self.each(content, |c, content| {
-                if plant {
-                    super::feet::plant(c, content);
-                } else {
-                    super::feet::release(c);
-                }
-            });
+            self.each(content, feet);
         }
         self.tick += 1;
     }
