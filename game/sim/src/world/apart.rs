@@ -9,10 +9,12 @@
 //! the largest overlap distance (twice it where coordinates are huge;
 //! [`cell_width`]), hashed into buckets by row, a row's cells in
 //! neighbouring buckets, sorted by counting; and each disc, taken in the
-//! buckets' order (neighbours after one another), meets the discs of the
-//! nine cells around its own, three runs of buckets (up to six where a
-//! row's wrap past the last bucket). The pairs that push are kept and a
-//! disc's pushes summed in the order of the pairs `(i, j)`, `i < j`, taken
+//! buckets' order (neighbours after one another), meets the discs after it
+//! in its own cell and those of the four cells after its own (the next in
+//! its row and the three of the next row: so each pair of neighbouring
+//! cells once), two runs of buckets (up to four where a row's wrap past
+//! the last bucket). The pairs that push are kept and a disc's pushes
+//! summed in the order of the pairs `(i, j)`, `i < j`, taken
 //! lexicographically, as a loop over every pair would: the grid changes
 //! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
 //! Nothing is allocated once the scratch has grown to the crowd.
@@ -113,19 +115,21 @@ impl Apart {
             *slot += 1;
         }
         // The discs met in the order they are filed (neighbours in the
-        // ground after one another: their buckets are at hand), each pair
-        // that pushes kept, then the pushes summed in the pairs' order.
+        // ground after one another: their buckets are at hand), each meeting
+        // the cells after its own (the next in its row, the three of the
+        // next row: each pair of neighbouring cells once) and the discs of
+        // its own cell after it; each pair that pushes kept, lower index
+        // first, then the pushes summed in the pairs' order.
         self.pairs.clear();
         for (&i, &(cx, cz)) in self.order.iter().zip(&self.filed) {
-            let (i, a) = (i as usize, &discs[i as usize]);
-            for dz in -1..=1 {
+            for (dz, dx) in [(0, 0..=1), (1, -1..=1)] {
                 let Some(z) = cz.checked_add(dz) else {
                     continue;
                 };
-                // The buckets of cells (cx - 1, z) to (cx + 1, z): one run,
-                // or two where they wrap.
-                let first = bucket((cx.wrapping_sub(1), z));
-                let last = (first + 2) & mask;
+                // The buckets of cells (cx + dx, z): one run, or two where
+                // they wrap.
+                let first = bucket((cx.wrapping_add(*dx.start()), z));
+                let last = (first + (dx.end() - dx.start()) as usize) & mask;
                 let runs = if first <= last {
                     [first..last + 1, 0..0]
                 } else {
@@ -133,15 +137,15 @@ impl Apart {
                 };
                 for span in runs {
                     let run = self.starts[span.start] as usize..self.starts[span.end] as usize;
-                    // Only discs after `i` (each pair once), and of these
-                    // three cells (a bucket may hold others).
+                    // Only these cells (a bucket may hold others), and of
+                    // its own cell only the discs after it.
                     for (&j, &(x, cell_z)) in self.order[run.clone()].iter().zip(&self.filed[run]) {
-                        if j as usize > i
-                            && cell_z == z
-                            && x.checked_sub(cx).is_some_and(|d| (-1..=1).contains(&d))
-                            && let Some(push) = pair_push(a, &discs[j as usize])
-                        {
-                            self.pairs.push((i as u32, j, push));
+                        let meets = cell_z == z
+                            && x.checked_sub(cx)
+                                .is_some_and(|d| dx.contains(&d) && (d != 0 || dz != 0 || j > i));
+                        let (lo, hi) = (i.min(j), i.max(j));
+                        if meets && let Some(push) = pair_push(&discs[lo as usize], &discs[hi as usize]) {
+                            self.pairs.push((lo, hi, push));
                         }
                     }
                 }
