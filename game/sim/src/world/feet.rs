@@ -351,102 +351,19 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     // Per leg (a lane each): the animated hip, knee, ankle and toe, their
     // world rotations; and the ankle's target, the hip's drop.
     let (rotations, chain) = leg_kinematics(legs, own, c.composed(), root_offset, turn, position);
-    let mut targets = [DVec3::ZERO; 2];
-    let mut need = 0.0f64;
-    for (k, leg) in legs.iter().enumerate() {
-        let (hip, ankle, toe) = (chain[0].lane(k), chain[2].lane(k), chain[3].lane(k));
-        let foot = &mut c.feet[k];
-        let ground = [support(ankle), support(toe)];
-        let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
-        // A point is slow over the ground, or, while the body stands (no
-        // gait), slow against it: a foot standing still while the body is
-        // pushed. (A swinging foot passes the body's speed mid-swing.)
-        let speed = if foot.seen {
-            let moved = if standing {
-                position - foot.last_body
-            } else {
-                DVec3::ZERO
-            };
-            let slow = |now: DVec3, was: DVec3| horizontal(now - was).min(horizontal(now - was - moved));
-            [slow(ankle, foot.last[0]), slow(toe, foot.last[1])]
-        } else {
-            [0.0; 2]
-        };
-        foot.last = [ankle, toe];
-        foot.last_body = position;
-        foot.seen = true;
-        let len = leg.lengths[2];
-        let other_steps = c.feet[1 - k].step > 0;
-        let foot = &mut c.feet[k];
-        if foot.step == 0 {
-            // The toe first: a heel that lifts while the toe holds turns about it.
-            let toe_enters = above[1] <= ENTER * scale && speed[1] <= SPEED * scale;
-            if !foot.toe.held && toe_enters {
-                // A lock still blending out is taken up where it holds.
-                if foot.toe.weight <= 0.0 {
-                    // At the foot's length from the heel, where the foot
-                    // is drawn (not where the animation sinks the toe).
-                    let heel = if foot.ankle.weight > 0.0 {
-                        foot.ankle.point
-                    } else {
-                        ankle
-                    };
-                    foot.toe.point = on_ground(heel, toe, len, leg.rest[1], forward);
-                }
-                foot.toe.held = true;
-            } else if foot.toe.held && (above[1] > EXIT * scale) {
-                foot.toe.held = false;
-            }
-            let heel_exit = if foot.toe.held { HEEL_OFF } else { EXIT };
-            let ankle_enters = above[0] <= ENTER * scale && speed[0] <= SPEED * scale;
-            if !foot.ankle.held && ankle_enters && !(foot.toe.held && above[0] > HEEL_OFF * scale) {
-                if foot.ankle.weight <= 0.0 {
-                    // From the held toe (engaged this tick too) at the foot's length.
-                    foot.ankle.point = if foot.toe.held || foot.toe.weight > 0.0 {
-                        on_ground(foot.toe.point, ankle, len, leg.rest[0], -forward)
-                    } else {
-                        DVec3::new(ankle.x, ground[0] + leg.rest[0], ankle.z)
-                    };
-                }
-                foot.ankle.held = true;
-            } else if foot.ankle.held && (above[0] > heel_exit * scale) {
-                foot.ankle.held = false;
-            }
-            foot.toe.step();
-            foot.ankle.step();
-        }
-        let reach = REACH * (leg.lengths[0] + leg.lengths[1]);
-        // Where the locks hold the ankle (found once: the target when the
-        // foot does not step).
-        let mut held_at = None;
-        if foot.step == 0 && !other_steps && (foot.ankle.held || foot.toe.held) {
-            let held = *held_at.insert(held_ankle(foot, ankle, toe, len, forward));
-            let dragged =
-                (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
-            let strays = dragged
-                || horizontal(held - ankle) > STRETCH * scale
-                || drop_for(hip, held, reach) > MAX_DROP * scale
-                || turned(foot, forward);
-            if strays {
-                // Step from where the foot stands to where the animation has it.
-                foot.step_from = held;
-                foot.ankle = Lock::default();
-                foot.toe = Lock::default();
-                foot.step = 1;
-            }
-        }
-        let mut target = if foot.step > 0 {
-            let t = f64::from(foot.step) / f64::from(STEP_TICKS);
-            let lift = DVec3::Y * (4.0 * t * (1.0 - t) * STEP_LIFT * scale);
-            foot.step = if foot.step >= STEP_TICKS { 0 } else { foot.step + 1 };
-            foot.step_from + (ankle - foot.step_from) * smoothstep(t) + lift
-        } else {
-            held_at.unwrap_or_else(|| held_ankle(foot, ankle, toe, len, forward))
-        };
-        target.y = target.y.max(floor(&foot.ankle, support(target), leg.rest[0]));
-        targets[k] = target;
-        need = need.max(drop_for(hip, target, reach));
-    }
+    // The legs one after the other (the right's step may wait on the
+    // left's), each from its lane's hip, ankle and toe.
+    let pass = Pass {
+        scale,
+        forward,
+        position,
+        standing,
+    };
+    let points = |k: usize| [chain[0].lane(k), chain[2].lane(k), chain[3].lane(k)];
+    let (left, left_drop) = one_leg(0, &mut c.feet, &legs[0], points(0), &pass);
+    let (right, right_drop) = one_leg(1, &mut c.feet, &legs[1], points(1), &pass);
+    let targets = [left, right];
+    let need = 0.0f64.max(left_drop).max(right_drop);
     c.drop = if need >= c.drop {
         need
     } else {
@@ -515,6 +432,128 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         (r[1], solved[1].lane(1)),
         (r[2], solved[2].lane(1)),
     ]);
+}
+
+/// What the feet pass knows of the character for each leg.
+struct Pass {
+    /// The body's root scale.
+    scale: f64,
+    /// The body's facing.
+    forward: DVec3,
+    /// The character's position.
+    position: DVec3,
+    /// Whether its body stands (no gait).
+    standing: bool,
+}
+
+/// Leg `k`'s locks stepped, from its animated hip, ankle and toe
+/// (`[hip, ankle, toe]`): its ankle's target, and how far the hip must
+/// come down for it to be in reach. Inlined into each of its two calls, so
+/// each leg's code is its own (no leg's data picked out by an index).
+#[inline(always)]
+fn one_leg(
+    k: usize,
+    feet: &mut [Foot; 2],
+    leg: &Leg,
+    [hip, ankle, toe]: [DVec3; 3],
+    pass: &Pass,
+) -> (DVec3, f64) {
+    let Pass {
+        scale,
+        forward,
+        position,
+        standing,
+    } = *pass;
+    let foot = &mut feet[k];
+    let ground = [support(ankle), support(toe)];
+    let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
+    // A point is slow over the ground, or, while the body stands (no
+    // gait), slow against it: a foot standing still while the body is
+    // pushed. (A swinging foot passes the body's speed mid-swing.)
+    let speed = if foot.seen {
+        let moved = if standing {
+            position - foot.last_body
+        } else {
+            DVec3::ZERO
+        };
+        let slow = |now: DVec3, was: DVec3| horizontal(now - was).min(horizontal(now - was - moved));
+        [slow(ankle, foot.last[0]), slow(toe, foot.last[1])]
+    } else {
+        [0.0; 2]
+    };
+    foot.last = [ankle, toe];
+    foot.last_body = position;
+    foot.seen = true;
+    let len = leg.lengths[2];
+    let other_steps = feet[1 - k].step > 0;
+    let foot = &mut feet[k];
+    if foot.step == 0 {
+        // The toe first: a heel that lifts while the toe holds turns about it.
+        let toe_enters = above[1] <= ENTER * scale && speed[1] <= SPEED * scale;
+        if !foot.toe.held && toe_enters {
+            // A lock still blending out is taken up where it holds.
+            if foot.toe.weight <= 0.0 {
+                // At the foot's length from the heel, where the foot
+                // is drawn (not where the animation sinks the toe).
+                let heel = if foot.ankle.weight > 0.0 {
+                    foot.ankle.point
+                } else {
+                    ankle
+                };
+                foot.toe.point = on_ground(heel, toe, len, leg.rest[1], forward);
+            }
+            foot.toe.held = true;
+        } else if foot.toe.held && (above[1] > EXIT * scale) {
+            foot.toe.held = false;
+        }
+        let heel_exit = if foot.toe.held { HEEL_OFF } else { EXIT };
+        let ankle_enters = above[0] <= ENTER * scale && speed[0] <= SPEED * scale;
+        if !foot.ankle.held && ankle_enters && !(foot.toe.held && above[0] > HEEL_OFF * scale) {
+            if foot.ankle.weight <= 0.0 {
+                // From the held toe (engaged this tick too) at the foot's length.
+                foot.ankle.point = if foot.toe.held || foot.toe.weight > 0.0 {
+                    on_ground(foot.toe.point, ankle, len, leg.rest[0], -forward)
+                } else {
+                    DVec3::new(ankle.x, ground[0] + leg.rest[0], ankle.z)
+                };
+            }
+            foot.ankle.held = true;
+        } else if foot.ankle.held && (above[0] > heel_exit * scale) {
+            foot.ankle.held = false;
+        }
+        foot.toe.step();
+        foot.ankle.step();
+    }
+    let reach = REACH * (leg.lengths[0] + leg.lengths[1]);
+    // Where the locks hold the ankle (found once: the target when the
+    // foot does not step).
+    let mut held_at = None;
+    if foot.step == 0 && !other_steps && (foot.ankle.held || foot.toe.held) {
+        let held = *held_at.insert(held_ankle(foot, ankle, toe, len, forward));
+        let dragged =
+            (foot.ankle.held && speed[0] > FAST * scale) || (foot.toe.held && speed[1] > FAST * scale);
+        let strays = dragged
+            || horizontal(held - ankle) > STRETCH * scale
+            || drop_for(hip, held, reach) > MAX_DROP * scale
+            || turned(foot, forward);
+        if strays {
+            // Step from where the foot stands to where the animation has it.
+            foot.step_from = held;
+            foot.ankle = Lock::default();
+            foot.toe = Lock::default();
+            foot.step = 1;
+        }
+    }
+    let mut target = if foot.step > 0 {
+        let t = f64::from(foot.step) / f64::from(STEP_TICKS);
+        let lift = DVec3::Y * (4.0 * t * (1.0 - t) * STEP_LIFT * scale);
+        foot.step = if foot.step >= STEP_TICKS { 0 } else { foot.step + 1 };
+        foot.step_from + (ankle - foot.step_from) * smoothstep(t) + lift
+    } else {
+        held_at.unwrap_or_else(|| held_ankle(foot, ankle, toe, len, forward))
+    };
+    target.y = target.y.max(floor(&foot.ankle, support(target), leg.rest[0]));
+    (target, drop_for(hip, target, reach))
 }
 
 /// Forward kinematics of the legs, from the rotations `locals` of the
