@@ -184,7 +184,7 @@ impl std::ops::Deref for Rotations {
 /// never hashed, never read but for its storage.
 #[derive(Debug, Clone, Default)]
 struct Spare {
-    track: Option<Track>,
+    track: Option<Box<Track>>,
     fade: Vec<DQuat>,
 }
 
@@ -203,7 +203,9 @@ pub const FADE_TICKS: u32 = 10;
 
 /// One character of the arena. (Its fields are laid out in this order,
 /// those every pass reads first, the feet's next, the layers', then the
-/// rest: the passes read a few neighbouring cache lines of each.)
+/// rest: the passes read a few neighbouring cache lines of each; what is
+/// read only now and then, the upper layer while it plays and the spare
+/// storage, is boxed, so a crowd's characters lie closer together.)
 #[derive(Debug, Clone)]
 #[repr(C)]
 pub struct Character {
@@ -253,8 +255,9 @@ pub struct Character {
     pub feet: [feet::Foot; 2],
     /// The body layer: every joint, the gait, whole-body actions.
     pub base: Track,
-    /// The upper layer while it plays an action of its own (D11).
-    pub upper: Option<Track>,
+    /// The upper layer while it plays an action of its own (D11); its
+    /// track moves between here and the spare storage as a box.
+    pub upper: Option<Box<Track>>,
     /// The upper layer blending back into the body's motion.
     pub fade: Option<Fade>,
     /// Display name.
@@ -272,7 +275,7 @@ pub struct Character {
     /// The last blow it took.
     pub struck: Option<combat::Struck>,
     /// Storage of the layers that do not play.
-    spare: Spare,
+    spare: Box<Spare>,
 }
 
 impl Character {

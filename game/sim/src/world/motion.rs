@@ -468,7 +468,7 @@ fn start_upper(c: &mut Character, content: &Content, s: usize, smooth: bool, v: 
     }
     // Every character is spawned with its spare track; should it lack one,
     // the body's serves as storage (its every field is rewritten below).
-    let mut track = c.spare.track.take().unwrap_or_else(|| c.base.clone());
+    let mut track = c.spare.track.take().unwrap_or_else(|| Box::new(c.base.clone()));
     track.state = s;
     track.seq = 0;
     if c.alone {

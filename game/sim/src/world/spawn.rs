@@ -164,15 +164,15 @@ impl World {
                 drop: 0.0,
                 knock: DVec3::ZERO,
                 struck: None,
-                spare: Spare::default(),
+                spare: Box::default(),
             });
             // The upper layer's storage: a clone keeps no spare capacity,
             // so its own transition's is reserved again.
             let c = characters.last_mut().expect("just pushed");
             let mut upper = c.base.clone();
             upper.own = Transition::with_capacity(joints);
-            c.spare = Spare {
-                track: Some(upper),
+            *c.spare = Spare {
+                track: Some(Box::new(upper)),
                 fade: Vec::with_capacity(joints),
             };
         }
