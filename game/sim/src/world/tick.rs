@@ -42,8 +42,12 @@ impl World {
             // of the others only their layers' states (and whether an upper
             // layer plays) and positions, which stepping and composing the
             // layers does not touch. The next character's own curve, if it
-            // plays one, is asked of the cache meanwhile.
+            // plays one, is asked of the cache meanwhile, and the motion of
+            // the one after it (which tells the next whether it plays one).
             for i in 0..self.characters.len() {
+                if let Some(far) = self.characters.get(i + 2) {
+                    engine::cache::prefetch(&far.base.motion);
+                }
                 if let Some(next) = self.characters.get(i + 1) {
                     super::motion::prefetch(next);
                 }
