@@ -12,8 +12,8 @@
 //! buckets' order (neighbours after one another), meets the discs after it
 //! in its own cell and those of the four cells after its own (the next in
 //! its row and the three of the next row: so each pair of neighbouring
-//! cells once), two runs of buckets (up to four where a row's wrap past
-//! the last bucket). The pairs that push are kept and a disc's pushes
+//! cells once), two runs of buckets (up to four where a row's buckets
+//! wrap past the last). The pairs that push are kept and a disc's pushes
 //! summed in the order of the pairs `(i, j)`, `i < j`, taken
 //! lexicographically, as a loop over every pair would: the grid changes
 //! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
@@ -87,9 +87,9 @@ impl Apart {
             .extend(discs.iter().map(|d| (cell(d.at.x), cell(d.at.z))));
         // The cells hashed into buckets, the discs sorted by bucket by
         // counting (stable: each bucket's discs in increasing order). A
-        // row's hash plus the column: the three cells of a row about a
-        // disc's are three neighbouring buckets, one run of `order` (unless
-        // it wraps past the last bucket).
+        // row's hash plus the column: neighbouring cells of a row are
+        // neighbouring buckets, one run of `order` (unless it wraps past the
+        // last bucket).
         let mask = buckets(n) - 1;
         let row = |z: i64| ((z as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize;
         let bucket = |(x, z): (i64, i64)| row(z).wrapping_add(x as usize) & mask;
@@ -143,8 +143,11 @@ impl Apart {
                         let meets = cell_z == z
                             && x.checked_sub(cx)
                                 .is_some_and(|d| dx.contains(&d) && (d != 0 || dz != 0 || j > i));
+                        if !meets {
+                            continue;
+                        }
                         let (lo, hi) = (i.min(j), i.max(j));
-                        if meets && let Some(push) = pair_push(&discs[lo as usize], &discs[hi as usize]) {
+                        if let Some(push) = pair_push(&discs[lo as usize], &discs[hi as usize]) {
                             self.pairs.push((lo, hi, push));
                         }
                     }

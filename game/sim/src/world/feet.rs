@@ -351,8 +351,9 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     // Per leg (a lane each): the animated hip, knee, ankle and toe, their
     // world rotations; and the ankle's target, the hip's drop.
     let (rotations, chain) = leg_kinematics(legs, own, c.composed(), root_offset, turn, position);
-    // The legs one after the other (the right's step may wait on the
-    // left's), each from its lane's hip, ankle and toe.
+    // The legs one after the other, each from its lane's hip, ankle and
+    // toe (one foot steps at a time: the left sees whether the right
+    // stepped at the last tick, the right whether the left steps now).
     let pass = Pass {
         scale,
         forward,
@@ -360,8 +361,8 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
         standing,
     };
     let points = |k: usize| [chain[0].lane(k), chain[2].lane(k), chain[3].lane(k)];
-    let (left, left_drop) = one_leg(0, &mut c.feet, &legs[0], points(0), &pass);
-    let (right, right_drop) = one_leg(1, &mut c.feet, &legs[1], points(1), &pass);
+    let (left, left_drop) = one_leg(0, &mut c.feet, &legs[0], points(0), pass);
+    let (right, right_drop) = one_leg(1, &mut c.feet, &legs[1], points(1), pass);
     let targets = [left, right];
     let need = 0.0f64.max(left_drop).max(right_drop);
     c.drop = if need >= c.drop {
@@ -435,6 +436,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
 }
 
 /// What the feet pass knows of the character for each leg.
+#[derive(Clone, Copy)]
 struct Pass {
     /// The body's root scale.
     scale: f64,
@@ -456,14 +458,14 @@ fn one_leg(
     feet: &mut [Foot; 2],
     leg: &Leg,
     [hip, ankle, toe]: [DVec3; 3],
-    pass: &Pass,
+    pass: Pass,
 ) -> (DVec3, f64) {
     let Pass {
         scale,
         forward,
         position,
         standing,
-    } = *pass;
+    } = pass;
     let foot = &mut feet[k];
     let ground = [support(ankle), support(toe)];
     let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];

@@ -203,9 +203,10 @@ pub const FADE_TICKS: u32 = 10;
 
 /// One character of the arena. (Its fields are laid out in this order,
 /// those every pass reads first, the feet's next, the layers', then the
-/// rest: the passes read a few neighbouring cache lines of each; what is
-/// read only now and then, the upper layer while it plays and the spare
-/// storage, is boxed, so a crowd's characters lie closer together.)
+/// rest: the passes read a few neighbouring cache lines of each; the upper
+/// layer's track, which plays in a few of a crowd's ticks, and the spare
+/// storage, read only when a layer starts or ends, are boxed, so a crowd's
+/// characters lie closer together.)
 #[derive(Debug, Clone)]
 #[repr(C)]
 pub struct Character {

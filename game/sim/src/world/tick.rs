@@ -43,7 +43,8 @@ impl World {
             // layer plays) and positions, which stepping and composing the
             // layers does not touch. The next character's own curve, if it
             // plays one, is asked of the cache meanwhile, and the motion of
-            // the one after it (which tells the next whether it plays one).
+            // the one after it (read at the next character to learn whether
+            // that one plays its own curve).
             for i in 0..self.characters.len() {
                 if let Some(far) = self.characters.get(i + 2) {
                     engine::cache::prefetch(&far.base.motion);
