@@ -466,6 +466,9 @@ fn one_leg(
         position,
         standing,
     } = pass;
+    // The other foot's step as it stands (its leg not yet stepped this
+    // tick, or already): this leg may not step while it does.
+    let other_steps = feet[1 - k].step > 0;
     let foot = &mut feet[k];
     let ground = [support(ankle), support(toe)];
     let above = [ankle.y - ground[0] - leg.rest[0], toe.y - ground[1] - leg.rest[1]];
@@ -487,8 +490,6 @@ fn one_leg(
     foot.last_body = position;
     foot.seen = true;
     let len = leg.lengths[2];
-    let other_steps = feet[1 - k].step > 0;
-    let foot = &mut feet[k];
     if foot.step == 0 {
         // The toe first: a heel that lifts while the toe holds turns about it.
         let toe_enters = above[1] <= ENTER * scale && speed[1] <= SPEED * scale;
