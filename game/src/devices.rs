@@ -38,6 +38,7 @@ pub fn gamepad_button(b: gilrs::Button) -> Option<Button> {
         G::DPadDown => Button::Feet,
         G::DPadLeft => Button::ZoomIn,
         G::DPadRight => Button::ZoomOut,
+        G::RightThumb => Button::Recentre,
         _ => return None,
     })
 }
@@ -84,6 +85,7 @@ pub fn key_button(key: winit::keyboard::KeyCode) -> Option<Button> {
         K::KeyI => Button::Interp,
         K::KeyF => Button::Feet,
         K::KeyC => Button::Challenge,
+        K::KeyV => Button::Recentre,
         _ => return None,
     })
 }
@@ -126,7 +128,8 @@ pub fn rumble(gilrs: &mut gilrs::Gilrs, strength: f32) -> Option<gilrs::ff::Effe
 pub const KEY_HELP: &str = "\
 WASD / arrows  move (hold Ctrl to run)
 mouse drag     orbit the camera (up and down: tilt)
-mouse wheel    zoom
+mouse wheel    zoom (the camera swings back behind you as you move)
+V              camera back behind you
 Space / J      attack
 Shift / K      block (hold)
 E              wave
@@ -159,6 +162,7 @@ mod tests {
         assert_eq!(gamepad_button(G::DPadDown), Some(Button::Feet));
         assert_eq!(gamepad_button(G::DPadLeft), Some(Button::ZoomIn));
         assert_eq!(gamepad_button(G::DPadRight), Some(Button::ZoomOut));
+        assert_eq!(gamepad_button(G::RightThumb), Some(Button::Recentre));
         assert_eq!(gamepad_button(G::LeftThumb), None);
         assert_eq!(from_gilrs(&EventType::Connected), Some(Action::Gamepad(true)));
         assert_eq!(from_gilrs(&EventType::Disconnected), Some(Action::Gamepad(false)));
@@ -178,6 +182,7 @@ mod tests {
         assert_eq!(key_button(K::Space), Some(Button::Attack));
         assert_eq!(key_button(K::KeyQ), Some(Button::CycleWeapon));
         assert_eq!(key_button(K::F1), Some(Button::Help));
+        assert_eq!(key_button(K::KeyV), Some(Button::Recentre));
         assert_eq!(key_direction(K::KeyW), Some((0, 1)));
         assert_eq!(key_direction(K::ArrowLeft), Some((-1, 0)));
         assert_eq!(key_button(K::KeyZ), None);

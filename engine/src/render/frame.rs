@@ -36,7 +36,7 @@ pub struct DrawCharacter<'a> {
     pub palette: &'a [Affine3A],
     /// Which of the body's parts show.
     pub visible: &'a [bool],
-    /// How it looks beyond its colours: tinted, faded, flashing.
+    /// How it looks beyond its colours: outlined, faded, flashing.
     pub look: Look,
     /// Already skinned on the CPU: draw these vertices instead of skinning on the GPU.
     ///
@@ -49,7 +49,8 @@ pub struct DrawCharacter<'a> {
 /// How a drawn character looks beyond its own colours.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Look {
-    /// Tinted gold (the player).
+    /// Outlined by a gold rim where its surface turns from the eye (the
+    /// player), whatever its colours.
     pub highlight: bool,
     /// Dithered to half its pixels (a character between the camera and the
     /// player, which the player shows through).

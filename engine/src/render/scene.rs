@@ -2,7 +2,7 @@
 //!
 //! The globals (camera and light), the characters' matrix palettes (a storage
 //! buffer, no joint cap) and one instance record each (palette offset, which
-//! parts show, the tint; repeated for the worn parts' draws).
+//! parts show, the rim; repeated for the worn parts' draws).
 
 use glam::{Affine3A, Mat4, Vec4};
 
@@ -82,7 +82,7 @@ impl Instance {
 
 /// A look as the shader reads it, as bits.
 ///
-/// Bit 0 the tint, bit 1 faded, bit 2 a block's flash (else a hit's), bits 8 to
+/// Bit 0 the rim, bit 1 faded, bit 2 a block's flash (else a hit's), bits 8 to
 /// 15 how much flash is left (0 to 255).
 fn look_flags(look: &Look) -> u32 {
     let mut flags = u32::from(look.highlight) | u32::from(look.faded) << 1;

@@ -17,7 +17,7 @@ struct Instance {
     palette_base: u32,
     mask_lo: u32,
     mask_hi: u32,
-    // Bit 0 tinted, 1 faded, 2 a block's flash (else a hit's); bits 8-15
+    // Bit 0 the player's rim, 1 faded, 2 a block's flash (else a hit's); bits 8-15
     // how much flash is left, of 255.
     flags: u32,
 };
@@ -54,6 +54,8 @@ struct VertexOut {
     // Where the point, lifted 2 cm along its normal, falls in the shadow
     // map (`shadow_coord`: affine, so interpolating it is exact).
     @location(3) shadow: vec3<f32>,
+    // From the point to the eye (for the player's rim).
+    @location(4) view: vec3<f32>,
 };
 
 fn visible(inst: Instance, part: u32) -> bool {
@@ -114,6 +116,7 @@ fn hidden() -> VertexOut {
     out.color = vec3<f32>(0.0);
     out.flags = 0u;
     out.shadow = vec3<f32>(0.0);
+    out.view = vec3<f32>(0.0, 1.0, 0.0);
     return out;
 }
 
@@ -143,9 +146,6 @@ fn body_vertex(inst: Instance, v: VertexIn, m: Joint) -> VertexOut {
     out.normal = normalize(apply(m, vec4<f32>(v.normal, 0.0)));
     out.shadow = shadow_coord(world + out.normal * 0.02);
     var color = v.color;
-    if (inst.flags & 1u) == 1u {
-        color = mix(color, vec3<f32>(1.0, 0.78, 0.2), 0.5);
-    }
     let flash = f32((inst.flags >> 8u) & 255u) / 255.0;
     if flash > 0.0 {
         let hue = select(vec3<f32>(1.0, 0.12, 0.08), vec3<f32>(0.92, 0.96, 1.0), (inst.flags & 4u) == 4u);
@@ -153,6 +153,7 @@ fn body_vertex(inst: Instance, v: VertexIn, m: Joint) -> VertexOut {
     }
     out.color = color;
     out.flags = inst.flags;
+    out.view = g.eye.xyz - world;
     return out;
 }
 
@@ -245,7 +246,16 @@ fn fs_body(in: VertexOut) -> @location(0) vec4<f32> {
     if (in.flags & 2u) == 2u && ((u32(in.clip.x) + u32(in.clip.y)) & 1u) == 0u {
         discard;
     }
-    return vec4<f32>(shade_lit(in.color, normalize(in.normal), lit(in.shadow)), 1.0);
+    let normal = normalize(in.normal);
+    var shaded = shade_lit(in.color, normal, lit(in.shadow));
+    // The player: a gold rim where its surface turns away from the eye,
+    // whatever it wears (its colours stay its armour's).
+    if (in.flags & 1u) == 1u {
+        let facing = clamp(dot(normal, normalize(in.view)), 0.0, 1.0);
+        let rim = pow(1.0 - facing, 2.0);
+        shaded = mix(shaded, vec3<f32>(1.0, 0.8, 0.25), 0.85 * rim);
+    }
+    return vec4<f32>(shaded, 1.0);
 }
 
 // The ground: a large square at y = 0, tiles of 1 m with darker 5 m lines.

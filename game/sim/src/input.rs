@@ -34,6 +34,8 @@ pub enum Button {
     ZoomIn,
     /// Take the camera farther (the window's own).
     ZoomOut,
+    /// Bring the camera round behind the player (the window's own).
+    Recentre,
 }
 
 /// One input event, already in the game's terms.
@@ -129,7 +131,14 @@ impl Controls {
                 Button::Interp if down => self.pressed |= bits::INTERP,
                 Button::Feet if down => self.pressed |= bits::FEET,
                 Button::Challenge if down => self.pressed |= bits::CHALLENGE,
-                Button::Pause | Button::Overlay | Button::Help | Button::ZoomIn | Button::ZoomOut if down => {
+                Button::Pause
+                | Button::Overlay
+                | Button::Help
+                | Button::ZoomIn
+                | Button::ZoomOut
+                | Button::Recentre
+                    if down =>
+                {
                     return Some(action);
                 }
                 _ => {}
@@ -142,6 +151,17 @@ impl Controls {
             Action::Gamepad(_) | Action::Tilt(_) => return Some(action),
         }
         None
+    }
+
+    /// Whether the stick or the keys push the player along (as the tick will
+    /// read them: more than a tenth of the way).
+    #[must_use]
+    pub fn moving(&self) -> bool {
+        let (x, y) = (
+            self.stick.0 + f32::from(self.keys.0.signum()),
+            self.stick.1 + f32::from(self.keys.1.signum()),
+        );
+        x * x + y * y > 0.01
     }
 
     /// The input of one tick (at `dt` seconds per tick); clears presses.

@@ -18,10 +18,19 @@ pub const START_PITCH: f32 = 0.503;
 /// Near enough that the knight stands a quarter of the screen's height (the
 /// view of the first frame; the wheel takes it back out).
 pub const START_DISTANCE: f32 = 6.4;
-/// The lowest and highest pitch, radians.
-pub const PITCH: (f32, f32) = (0.06, 1.35);
-/// The nearest and farthest distance, metres.
-pub const DISTANCE: (f32, f32) = (2.5, 30.0);
+/// The lowest and highest pitch, radians: from 9 degrees over the horizon
+/// (no lower: the view would run along the ground) to 57 (no higher: the
+/// fight is seen from the side, not from the sky).
+pub const PITCH: (f32, f32) = (0.15, 1.0);
+/// The nearest and farthest distance, metres: over the shoulder to the
+/// whole arena.
+pub const DISTANCE: (f32, f32) = (2.5, 14.0);
+/// How much nearer a zoom step takes the camera (a wheel's click).
+pub const ZOOM_STEP: f32 = 0.92;
+/// Seconds the camera is left alone before it swings back behind a moving player.
+pub const SWING_AFTER: f32 = 1.5;
+/// How fast it swings back, radians a second at most.
+pub const SWING_RATE: f32 = 1.6;
 /// The least height of the eye above the ground or terrain under it.
 pub const ABOVE_GROUND: f32 = 0.4;
 /// The least distance of the eye from the fence and from a pillar.
@@ -64,9 +73,10 @@ impl Orbit {
 
     /// Zooms by `steps` (a wheel's clicks, or a gamepad press), within [`DISTANCE`].
     ///
-    /// Each step is 12 % nearer (positive) or farther.
+    /// Each step is [`ZOOM_STEP`] nearer (positive) or farther: 21 steps from
+    /// nearest to farthest.
     pub fn zoom_by(&mut self, steps: f32) {
-        self.distance = (self.distance * 0.88f32.powf(steps)).clamp(DISTANCE.0, DISTANCE.1);
+        self.distance = (self.distance * ZOOM_STEP.powf(steps)).clamp(DISTANCE.0, DISTANCE.1);
     }
 
     /// Applies the stick's rate over `dt` seconds.
@@ -79,6 +89,39 @@ impl Orbit {
     #[must_use]
     pub fn camera(&self, player: Vec3, yaw: f32, ground: impl Fn(f32, f32) -> f32) -> Camera {
         orbit_camera(player, yaw, self.pitch, self.distance, ground)
+    }
+}
+
+/// The camera's yaw `dt` seconds on, swinging back towards `heading` (the
+/// player's facing, the same angle about +Y) at up to [`SWING_RATE`].
+///
+/// Only while the player moves away from the camera or across its view:
+/// one walking towards it keeps the camera where it is (turning it round
+/// would turn the controls round under the player's thumb).
+#[must_use]
+pub fn swing_back(yaw: f32, heading: f32, dt: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    let off = (heading - yaw + PI).rem_euclid(TAU) - PI;
+    if off.abs() > 0.6 * PI {
+        return yaw;
+    }
+    // Eased: slower as it comes behind, never overshooting.
+    let step = (off * (2.0 * dt).min(1.0)).clamp(-SWING_RATE * dt, SWING_RATE * dt);
+    yaw + step
+}
+
+/// The camera's yaw `dt` seconds on, coming round behind the player (the
+/// re-centre key), a quarter turn in a quarter of a second; with whether it
+/// is there.
+#[must_use]
+pub fn come_round(yaw: f32, heading: f32, dt: f32) -> (f32, bool) {
+    use std::f32::consts::{PI, TAU};
+    let off = (heading - yaw + PI).rem_euclid(TAU) - PI;
+    let most = 2.0 * PI * dt;
+    if off.abs() <= most {
+        (heading, true)
+    } else {
+        (yaw + most * off.signum(), false)
     }
 }
 
@@ -260,5 +303,55 @@ mod tests {
             orbit.update(1.0 / 60.0);
         }
         assert_eq!(orbit.pitch, PITCH.1);
+    }
+
+    #[test]
+    fn zoom_goes_in_fine_steps_and_tilt_has_a_floor_and_a_ceiling() {
+        let mut orbit = Orbit::default();
+        let mut steps = 0;
+        orbit.distance = DISTANCE.1;
+        while orbit.distance > DISTANCE.0 {
+            orbit.zoom_by(1.0);
+            steps += 1;
+        }
+        assert_eq!(steps, 21, "nearest to farthest in 21 clicks");
+        orbit.tilt_by(-10.0);
+        assert_eq!(orbit.pitch, PITCH.0);
+        assert!(PITCH.0 > 0.1, "never along the ground");
+        orbit.tilt_by(10.0);
+        assert!(orbit.pitch <= 1.0, "never from the sky");
+    }
+
+    #[test]
+    fn the_camera_swings_back_behind_a_player_walking_away_but_not_one_walking_towards_it() {
+        let dt = 1.0 / 60.0;
+        // Walking off to the right of the view: a second and a half later
+        // the camera looks along the player's way.
+        let mut yaw = 0.0;
+        for _ in 0..90 {
+            yaw = swing_back(yaw, 1.2, dt);
+        }
+        assert!((yaw - 1.2).abs() < 0.1, "{yaw}");
+        for _ in 0..600 {
+            yaw = swing_back(yaw, 1.2, dt);
+        }
+        assert!((yaw - 1.2).abs() < 1e-3, "{yaw}: no overshoot");
+        // Never faster than the rate, both ways round.
+        assert!((swing_back(0.0, 1.8, 1.0) - SWING_RATE).abs() < 1e-6);
+        assert!((swing_back(0.0, -1.8, 1.0) + SWING_RATE).abs() < 1e-6);
+        assert!(
+            (swing_back(0.0, 1.0, 1.0) - 1.0).abs() < 1e-6,
+            "not past the heading"
+        );
+        // Walking towards the camera: it stays.
+        assert_eq!(swing_back(0.3, 0.3 + 3.0, dt), 0.3);
+        // Asked to, it comes round all the way, within half a second.
+        let (mut yaw, mut there, mut ticks) = (0.0, false, 0);
+        while !there {
+            (yaw, there) = come_round(yaw, 3.0, dt);
+            ticks += 1;
+        }
+        assert_eq!(yaw, 3.0);
+        assert!(ticks <= 30, "{ticks} ticks");
     }
 }

@@ -23,6 +23,9 @@ pub struct Hud<'a, N: Iterator<Item = &'a str>> {
     pub screen: (f32, f32),
     /// The player's bout, while one is fought.
     pub bout: Option<&'a str>,
+    /// Out of a bout, the challenge's prompt, and whether anyone is near
+    /// enough to take it up.
+    pub prompt: Option<(&'a str, bool)>,
     /// Notices to show (gamepad connected...), oldest first.
     pub notices: N,
     /// Whether the help shows.
@@ -31,6 +34,8 @@ pub struct Hud<'a, N: Iterator<Item = &'a str>> {
 
 /// The bout line's text size, pixels.
 const BOUT_SIZE: f32 = 24.0;
+/// The challenge's prompt's text size, pixels.
+const PROMPT_SIZE: f32 = 20.0;
 /// The pause menu's text size, pixels.
 const MENU_SIZE: f32 = 26.0;
 
@@ -75,6 +80,20 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
         color: [1.0, 1.0, 1.0, 1.0],
     }];
     texts.extend(bout_text(h.bout, h.screen.0));
+    if let Some((prompt, near)) = h.prompt {
+        let (w, _) = engine::render::text_size(prompt, PROMPT_SIZE);
+        texts.push(ScreenText {
+            x: ((h.screen.0 - w) * 0.5).max(12.0),
+            y: 44.0,
+            size: PROMPT_SIZE,
+            text: prompt.to_owned(),
+            color: if near {
+                [1.0, 0.85, 0.35, 1.0]
+            } else {
+                [0.82, 0.82, 0.82, 0.9]
+            },
+        });
+    }
     if let Some(menu) = h.menu {
         let (w, ht) = engine::render::text_size(&menu, MENU_SIZE);
         texts.push(ScreenText {
@@ -99,7 +118,7 @@ pub fn hud<'a, N: Iterator<Item = &'a str>>(h: Hud<'a, N>) -> Vec<ScreenText> {
             x: 12.0,
             y: 120.0,
             size: 17.0,
-            text: format!("{KEY_HELP}\n\nGamepad: left stick move, right stick camera, A attack,\nB / RT block, Y wave, X weapon, LB armour, RB challenge,\nStart pause menu, Select overlay, D-pad up linear / smooth,\nD-pad down feet, D-pad left / right zoom"),
+            text: format!("{KEY_HELP}\n\nGamepad: left stick move, right stick camera, A attack,\nB / RT block, Y wave, X weapon, LB armour, RB challenge,\nStart pause menu, Select overlay, D-pad up linear / smooth,\nD-pad down feet, D-pad left / right zoom, right stick click camera behind"),
             color: [1.0, 1.0, 0.85, 1.0],
         });
     }
@@ -120,6 +139,7 @@ mod tests {
             menu: None,
             screen: (1280.0, 720.0),
             bout: None,
+            prompt: None,
             notices: std::iter::empty(),
             help: false,
         });
@@ -135,7 +155,8 @@ mod tests {
             feet: false,
             menu: Some("PAUSED\n\n> Resume".to_owned()),
             screen: (1280.0, 720.0),
-            bout: Some("Bout with the giant: you 1 - 0 giant, first to 3"),
+            bout: Some("Bout with the giant: you 1 - 0 giant, you lead; first to 3"),
+            prompt: None,
             notices: ["gamepad connected", "gamepad disconnected"].into_iter(),
             help: true,
         });
@@ -150,5 +171,28 @@ mod tests {
         assert!(texts[5].starts_with(KEY_HELP));
         // Notices stack downwards, one line apart.
         assert!(all[4].y > all[3].y);
+    }
+
+    #[test]
+    fn out_of_a_bout_the_prompt_says_who_the_challenge_takes_up_or_that_nobody_is_near() {
+        let with = |prompt| {
+            hud(Hud {
+                fps: 60.0,
+                tick: 1,
+                smooth: true,
+                feet: true,
+                menu: None,
+                screen: (1280.0, 720.0),
+                bout: None,
+                prompt: Some(prompt),
+                notices: std::iter::empty(),
+                help: false,
+            })
+        };
+        let near = with(("C / RB: challenge the giant (2.6 m)", true));
+        let far = with(("C / RB challenges a sparring partner: nobody within 4 m", false));
+        assert_eq!(near[1].text, "C / RB: challenge the giant (2.6 m)");
+        assert!(near[1].x > 300.0, "centred");
+        assert_ne!(near[1].color, far[1].color, "dimmed when nobody is near");
     }
 }

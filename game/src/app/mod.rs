@@ -2,10 +2,12 @@
 //!
 //! Start-up (`loading`), the snapshot the renderer reads (`snapshot`), the
 //! presenter that poses it on the engine's fast path (`presenter`), the camera
-//! (`camera`), the terrain's meshes (`terrain`), the heads-up texts (`hud`),
+//! (`camera`), the names of swaps over the characters (`callouts`), the
+//! terrain's meshes (`terrain`), the heads-up texts (`hud`),
 //! the pause menu (`menu`), a window's surface (`surface`, which the viewer
 //! shares) and the window loop (`window`).
 
+mod callouts;
 pub(crate) mod camera;
 pub(crate) mod hud;
 mod loading;

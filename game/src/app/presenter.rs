@@ -236,12 +236,20 @@ impl Presenter {
         for (w, p) in self.joints[i].iter_mut().zip(&f.positions) {
             *w = place.transform_point3(*p);
         }
+        let head = body
+            .model
+            .skeleton
+            .find("head")
+            .map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
+        if let Some(name) = b.callout {
+            // A swap named over the head, above the overlay's label.
+            self.labels.push(Label {
+                world: head + Vec3::Y * if labels { 0.75 } else { 0.35 },
+                text: name.to_owned(),
+                color: [1.0, 0.9, 0.45, 1.0],
+            });
+        }
         if labels {
-            let head = body
-                .model
-                .skeleton
-                .find("head")
-                .map_or(Vec3::Y * 2.0, |h| self.joints[i][h]);
             self.labels.push(Label {
                 world: head + Vec3::Y * 0.35,
                 text: b.label.clone(),
@@ -252,6 +260,13 @@ impl Presenter {
                 },
             });
         }
+    }
+
+    /// Where character `i`'s body joints stand in the world as last posed (its
+    /// body's skeleton's order); empty for one not posed yet.
+    #[must_use]
+    pub fn joints_of(&self, i: usize) -> &[Vec3] {
+        self.joints.get(i).map_or(&[], Vec::as_slice)
     }
 
     /// Where the player's feet are as last posed: under its hip, on the
@@ -340,9 +355,13 @@ impl Presenter {
             characters: draws,
             meshes: true,
             skeletons,
-            labels: if overlay { &self.labels } else { &[] },
+            labels: &self.labels,
             texts,
-            marker: cur.characters.first().filter(|c| c.player).map(|c| c.position),
+            marker: cur
+                .characters
+                .first()
+                .filter(|c| c.player)
+                .map(|c| ring_at(c.position)),
         }
     }
 }
@@ -350,6 +369,22 @@ impl Presenter {
 /// How near to the line of sight a joint may come, metres, before its
 /// character counts as in the way.
 const SIGHT_CLEARANCE: f32 = 0.3;
+
+/// Where the ring around the player's feet at `feet` is drawn: its flat
+/// square raised to the highest terrain under its band (the ramp's or a
+/// step's), so that no piece of the terrain buries part of it.
+fn ring_at(feet: Vec3) -> Vec3 {
+    let highest = (0..16)
+        .map(|k| {
+            let a = k as f32 * std::f32::consts::TAU / 16.0;
+            super::camera::ground(feet.x + RING_RADIUS * a.cos(), feet.z + RING_RADIUS * a.sin())
+        })
+        .fold(super::camera::ground(feet.x, feet.z), f32::max);
+    Vec3::new(feet.x, highest.max(feet.y), feet.z)
+}
+
+/// The radius of the ring's band's outer edge, metres (the renderer's ring).
+const RING_RADIUS: f32 = 0.7;
 
 /// Whether a character with these `joints` stands between `eye` and the player (joints `player`).
 ///

@@ -28,6 +28,8 @@ pub(super) struct CharacterShot {
     pub(super) contacts: [Option<Vec3>; 4],
     /// The flash of a blow it took or blocked, and how much is left.
     pub(super) flash: Option<(Flash, f32)>,
+    /// The name of a swap it just made, shown over its head.
+    pub(super) callout: Option<&'static str>,
 }
 
 /// A snapshot of the simulation at one tick: copied out of the world, read
@@ -41,6 +43,10 @@ pub struct Snapshot {
     bout_line: String,
     /// Whether the player is in a bout.
     in_bout: bool,
+    /// Out of a bout, who the challenge would take up (the HUD's prompt;
+    /// its storage kept), and whether anyone would.
+    prompt: String,
+    prompt_near: bool,
     /// A blow the player took or landed at this tick, and how hard it
     /// should shake a gamepad (0 to 1).
     pub(super) jolt: Option<f32>,
@@ -64,6 +70,19 @@ impl Snapshot {
         self.in_bout.then_some(self.bout_line.as_str())
     }
 
+    /// Out of a bout, the challenge's prompt (whom it would take up, or that
+    /// nobody is near enough), and whether anyone would.
+    pub fn prompt(&self) -> Option<(&str, bool)> {
+        (!self.in_bout).then_some((self.prompt.as_str(), self.prompt_near))
+    }
+
+    /// Names each character's last swap while it shows (`callouts` at this tick).
+    pub(super) fn name_swaps(&mut self, callouts: &super::callouts::Callouts) {
+        for (i, s) in self.characters.iter_mut().enumerate() {
+            s.callout = callouts.shown(i, self.tick);
+        }
+    }
+
     /// Copies what the renderer needs out of `world` (reusing buffers).
     pub fn capture(&mut self, world: &World, content: &Content) {
         self.tick = world.tick;
@@ -72,7 +91,24 @@ impl Snapshot {
                 bout_line(&mut self.bout_line, world, b);
                 true
             }
-            None => false,
+            None => {
+                reuse(&mut self.prompt);
+                let near = world.challengeable(content);
+                self.prompt_near = near.is_some();
+                let _ = match near {
+                    Some((j, d)) => write!(
+                        self.prompt,
+                        "C / RB: challenge the {} ({d:.1} m)",
+                        world.characters[j].name
+                    ),
+                    None => write!(
+                        self.prompt,
+                        "C / RB challenges a sparring partner: nobody within {:.0} m",
+                        sim::world::NEAR
+                    ),
+                };
+                false
+            }
         };
         self.jolt = None;
         self.characters
@@ -167,10 +203,14 @@ fn bout_line(out: &mut String, world: &World, b: &Bout) {
     let _ = match b.won {
         Some((0, _)) => write!(out, "You won the bout against the {other}, {mine} - {theirs}!"),
         Some(_) => write!(out, "The {other} won the bout, {mine} - {theirs}"),
-        None => write!(
-            out,
-            "Bout with the {other}: you {mine} - {theirs} {other}, first to {}",
-            b.to
-        ),
+        None => {
+            let _ = write!(out, "Bout with the {other}: you {mine} - {theirs} {other}, ");
+            let _ = match mine.cmp(&theirs) {
+                std::cmp::Ordering::Greater => write!(out, "you lead"),
+                std::cmp::Ordering::Less => write!(out, "the {other} leads"),
+                std::cmp::Ordering::Equal => write!(out, "level"),
+            };
+            write!(out, "; first to {}", b.to)
+        }
     };
 }

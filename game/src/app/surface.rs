@@ -71,9 +71,10 @@ impl Drag {
 
 /// A wheel's turn in clicks (40 pixels of a touchpad's scroll make one).
 pub(crate) fn wheel_steps(delta: MouseScrollDelta) -> f32 {
+    // A notch is one step, however many lines the system scrolls for it.
     match delta {
-        MouseScrollDelta::LineDelta(_, lines) => lines,
-        MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+        MouseScrollDelta::LineDelta(_, lines) => lines.clamp(-1.0, 1.0),
+        MouseScrollDelta::PixelDelta(p) => ((p.y / 40.0) as f32).clamp(-1.0, 1.0),
     }
 }
 

@@ -367,6 +367,18 @@ impl Character {
         self.alone = false;
     }
 
+    /// The weapon it holds (a label of [`WEAPONS`]).
+    #[must_use]
+    pub fn weapon(&self) -> &'static str {
+        WEAPONS[self.weapon]
+    }
+
+    /// The armour it wears (a label of [`ARMOURS`]; `none` for none).
+    #[must_use]
+    pub fn armour(&self) -> &'static str {
+        ARMOURS[self.armour]
+    }
+
     /// The labels of the parts it wears.
     #[must_use]
     pub fn wears(&self) -> Vec<&'static str> {

@@ -88,16 +88,18 @@ impl World {
         }
     }
 
-    /// The player's challenge: the nearest sparring character within [`NEAR`] fights the player.
+    /// Who the player's challenge would take up now, and how far it stands.
     ///
-    /// Only a character whose machine fights bouts, and only if the player is
-    /// in none; it leaves its partner, who waits.
-    pub(super) fn challenge(&mut self, content: &Content) {
+    /// The nearest sparring character within [`NEAR`] (a machine that fights
+    /// bouts, with a partner), over the ground; `None` while the player is in a
+    /// bout or nobody is that near.
+    #[must_use]
+    pub fn challengeable(&self, content: &Content) -> Option<(usize, f64)> {
         if self.bouts.iter().any(|b| b.sides.contains(&0)) {
-            return;
+            return None;
         }
         let player = self.characters[0].position;
-        let Some(j) = (1..self.characters.len())
+        (1..self.characters.len())
             .filter(|&j| {
                 let c = &self.characters[j];
                 content.machines[c.kind].bout.is_some() && c.partner.is_some()
@@ -110,8 +112,13 @@ impl World {
             })
             .filter(|&(_, d)| d < NEAR)
             .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-            .map(|(j, _)| j)
-        else {
+    }
+
+    /// The player's challenge: [`World::challengeable`]'s character fights the player.
+    ///
+    /// It leaves its partner, who waits.
+    pub(super) fn challenge(&mut self, content: &Content) {
+        let Some((j, _)) = self.challengeable(content) else {
             return;
         };
         let left = self.characters[j].partner;

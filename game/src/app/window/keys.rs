@@ -55,7 +55,11 @@ impl App {
                 Action::Button(Button::Help, _) => self.help = !self.help,
                 Action::Button(Button::ZoomIn, _) => self.orbit.zoom_by(1.0),
                 Action::Button(Button::ZoomOut, _) => self.orbit.zoom_by(-1.0),
-                Action::Tilt(rate) => self.orbit.rate = rate,
+                Action::Button(Button::Recentre, _) => self.recentre = true,
+                Action::Tilt(rate) => {
+                    self.orbit.rate = rate;
+                    self.camera_moved = Instant::now();
+                }
                 Action::Gamepad(on) => self.notices.push((
                     if on {
                         "gamepad connected"

@@ -89,13 +89,38 @@ struct App {
     recorder: Option<RecordFile>,
     script: Option<(Vec<InputRecord>, usize, TickInput)>,
     autopilot: Option<Autopilot>,
+    /// The names of swaps over the characters.
+    callouts: super::callouts::Callouts,
+    /// When the player last moved the camera (mouse or right stick); a
+    /// while after, it swings back behind the player as he moves.
+    camera_moved: Instant,
+    /// The camera comes round behind the player (the re-centre key or
+    /// button), until it is there.
+    recentre: bool,
 }
 
 impl App {
     fn tick(&mut self) {
+        // The camera swings back behind a moving player left alone a while
+        // (or at once, asked to): its yaw is the tick's input, so it goes
+        // into the replay like a hand on the mouse.
+        let dt = 1.0 / TICK_HZ as f32;
+        if self.controls.orbit_rate != 0.0 {
+            self.camera_moved = Instant::now();
+        }
+        let heading = self.world.characters[0].heading as f32;
+        let moving = self.controls.moving();
+        let idle = self.camera_moved.elapsed().as_secs_f32() > super::camera::SWING_AFTER;
+        if self.recentre {
+            let (yaw, there) = super::camera::come_round(self.controls.yaw, heading, dt);
+            self.controls.yaw = yaw;
+            self.recentre = !there;
+        } else if moving && idle {
+            self.controls.yaw = super::camera::swing_back(self.controls.yaw, heading, dt);
+        }
         // Sampled once per tick: a slow frame runs several ticks, each with
         // its own input, never one tick's input twice.
-        let live = self.controls.sample(1.0 / TICK_HZ as f32);
+        let live = self.controls.sample(dt);
         let input = if let Some((records, cursor, current)) = &mut self.script {
             let tick = self.world.tick + 1;
             while let Some(r) = records.get(*cursor).filter(|r| r.tick <= tick) {
@@ -125,6 +150,8 @@ impl App {
             self.error.get_or_insert_with(Vec::new).push(e.to_string());
         }
         self.cur.capture(&self.world, &self.loaded.content);
+        self.callouts.update(&self.world);
+        self.cur.name_swaps(&self.callouts);
         if let (Some(strength), Some(gilrs)) = (self.cur.jolt, &mut self.gilrs) {
             // The effect plays while it is held; the next one replaces it.
             self.rumble = crate::devices::rumble(gilrs, strength);
@@ -221,6 +248,7 @@ impl App {
             feet: self.world.plant,
             menu: self.menu.map(|m| m.text()),
             bout: self.cur.bout(),
+            prompt: self.cur.prompt(),
             screen: (g.config.width as f32 / scale, g.config.height as f32 / scale),
             notices: self.notices.iter().map(|(n, _)| n.as_str()),
             help: self.help,
@@ -318,6 +346,7 @@ impl ApplicationHandler for App {
                 if let Some((yaw, pitch)) = self.drag.moved(position) {
                     self.handle(Action::OrbitBy(yaw));
                     self.orbit.tilt_by(pitch);
+                    self.camera_moved = Instant::now();
                 }
             }
             WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
@@ -442,6 +471,9 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         recorder,
         script: run.script.map(|s| (s, 0, TickInput::default())),
         autopilot: run.autopilot.then(Autopilot::default),
+        callouts: super::callouts::Callouts::default(),
+        camera_moved: Instant::now(),
+        recentre: false,
         loaded,
         world,
     };
