@@ -400,3 +400,44 @@ fn pose_through_refuses_bad_times_counts_and_mixtures() {
     assert_eq!(no_t.status.code(), Some(1));
     assert!(text(&no_t.stderr).contains("--t"), "{}", text(&no_t.stderr));
 }
+
+/// `ossos bout`: the contract's last line, the same bout for the same seed,
+/// the masher beaten and the scripted player winning on seed 1, and a body
+/// no sparring character has refused with status 1.
+#[test]
+fn bout_prints_its_last_line_and_is_deterministic() {
+    let masher = ossos(&["bout", "--seed", "1", "--player", "masher"]);
+    assert_eq!(masher.status.code(), Some(0), "{}", text(&masher.stderr));
+    let out = text(&masher.stdout);
+    assert_eq!(
+        out.lines().last(),
+        Some("bout: player 0 - 3 giant, opponent"),
+        "{out}"
+    );
+    let again = ossos(&["bout", "--seed", "1", "--player", "masher"]);
+    assert_eq!(again.stdout, masher.stdout);
+    let scripted = ossos(&[
+        "bout",
+        "--seed",
+        "1",
+        "--player",
+        "autopilot",
+        "--against",
+        "robot",
+    ]);
+    let out = text(&scripted.stdout);
+    let last = out.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("bout: player 3 - ") && last.ends_with(" robot, player"),
+        "{out}"
+    );
+    let bad = ossos(&["bout", "--seed", "1", "--player", "idle", "--against", "dragon"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(bad.stdout.is_empty());
+    assert!(
+        text(&bad.stderr)
+            .contains("no sparring character of body 'dragon': the arena's are dwarf, giant, knight, robot"),
+        "{}",
+        text(&bad.stderr)
+    );
+}

@@ -628,13 +628,13 @@ fn animated_shot(kind: &str) -> u32 {
 }
 
 /// `ossos shot bout`: the scripted bout from the challenge to after the
-/// win, a frame every third tick: three clean hits and the victory take
+/// win, a frame every fourth tick: three clean hits and the victory take
 /// well over a hundred ticks.
 #[test]
 fn the_bout_is_an_animated_png_from_the_challenge_to_the_victory() {
     let frames = animated_shot("bout");
-    // The margins alone (20 + 120 ticks) are 46 frames; the bout is more.
-    assert!(frames >= 80, "{frames} frames");
+    // The margins alone (20 + 120 ticks) are 35 frames; the bout is more.
+    assert!(frames >= 60, "{frames} frames");
 }
 
 /// `ossos shot --view`: the window's camera, and a clear error for a view

@@ -4,8 +4,8 @@
 //! reads and strikes the giant when it is open, until one of them has three
 //! clean hits, and the winner plays its victory; the camera looks over the player's
 //! shoulder (held still where the bout begins), with the bout's line and
-//! flashes on blows. An animated PNG (APNG) that loops, one frame every third
-//! tick (20 a second), from the challenge to two seconds after the win.
+//! flashes on blows. An animated PNG (APNG) that loops, one frame every fourth
+//! tick (15 a second, the game's speed), from the challenge to two seconds after the win.
 
 use std::path::Path;
 
@@ -76,7 +76,7 @@ pub fn bout(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages>
     while world.tick < end {
         let input = duel.input(&world, content);
         world.step(content, input);
-        if !world.tick.is_multiple_of(3) {
+        if !world.tick.is_multiple_of(4) {
             continue;
         }
         cur.capture(&world, content);
@@ -92,5 +92,5 @@ pub fn bout(assets: &Path, out: &Path, size: (u32, u32)) -> Result<(), Messages>
         renderer.render(&frame, &target.view);
         frames.push(rgb_frame(&renderer, &target)?);
     }
-    write_apng(out, size, &frames, 20).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
+    write_apng(out, size, &frames, 15).map_err(|e| vec![format!("{}:0: cannot write: {e}", out.display())])
 }
