@@ -44,8 +44,12 @@ struct Rig {
 }
 
 fn rig() -> Rig {
+    rig_on(instance())
+}
+
+/// A rig on `inst`'s adapter.
+fn rig_on(inst: engine::render::wgpu::Instance) -> Rig {
     let loaded = Loaded::load(&root().join("assets")).unwrap();
-    let inst = instance();
     let (_adapter, dev, queue) =
         device(&inst, None).expect("a Vulkan or GL adapter (install mesa-vulkan-drivers)");
     let target = Offscreen::new(&dev, SIZE.0, SIZE.1);
@@ -315,6 +319,44 @@ fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay()
         false,
     );
     golden.check("knight_walk_overlay", &overlay);
+}
+
+/// The GL backend (Mesa's llvmpipe here, through EGL) draws the same
+/// golden images as Vulkan, shadows included (the ground reads the shadow
+/// map through comparison samplers only: GL has no `textureLoad` of depth).
+#[test]
+fn the_gl_backend_draws_the_same_golden_images() {
+    use engine::render::wgpu;
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::GL;
+    let inst = wgpu::Instance::new(desc);
+    let adapter = pollster::block_on(inst.request_adapter(&wgpu::RequestAdapterOptions::default()))
+        .expect("a GL adapter (install libegl1 libegl-mesa0 libgl1-mesa-dri)");
+    assert_eq!(adapter.get_info().backend, wgpu::Backend::Gl);
+    drop(adapter);
+    // Compared, never blessed: the references are Vulkan's.
+    let mut golden = Golden::new(
+        root().join("tests/golden"),
+        root().join("target/golden/gl"),
+        false,
+    );
+    let mut rig = rig_on(inst);
+    for body in ["knight", "giant", "dwarf", "robot"] {
+        let rest = render(&mut rig, body, ("rest", "idle_a"), 0.0, false, false);
+        golden.check(&format!("{body}_rest"), &rest);
+        let mid = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
+        golden.check(&format!("{body}_windup_half"), &mid);
+    }
+    let overlay = render(
+        &mut rig,
+        "knight",
+        ("walk_contact_l", "walk_pass_l"),
+        0.5,
+        true,
+        false,
+    );
+    golden.check("knight_walk_overlay", &overlay);
+    assert_eq!(golden.matched, 9);
 }
 
 #[test]

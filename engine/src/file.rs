@@ -9,12 +9,72 @@
 //!   lines end in LF, CRLF or CR (old Mac), all read alike.
 //!
 //! Messages escape what they quote ([`crate::escape`]).
+//!
+//! Where there is no filesystem (`wasm32-unknown-unknown`, the browser), every
+//! read and listing goes to the [`Bundle`] given to [`mount`] instead.
 
 use std::borrow::Cow;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use crate::bundle::Bundle;
 use crate::error::FileError;
+
+/// Whether this target has no filesystem: its files come from [`mount`].
+const NO_FILESYSTEM: bool = cfg!(all(target_arch = "wasm32", target_os = "unknown"));
+
+/// The bundle read in place of the filesystem ([`NO_FILESYSTEM`]).
+static MOUNTED: std::sync::OnceLock<Bundle> = std::sync::OnceLock::new();
+
+/// Gives the files that every read of this module will find, on a target
+/// without a filesystem (elsewhere they are kept and never read). The first
+/// bundle mounted stays: `false` when one already was.
+pub fn mount(bundle: Bundle) -> bool {
+    MOUNTED.set(bundle).is_ok()
+}
+
+/// The mounted bundle where reads go to it.
+fn mounted() -> Option<&'static Bundle> {
+    if NO_FILESYSTEM {
+        Some(MOUNTED.get_or_init(Bundle::default))
+    } else {
+        None
+    }
+}
+
+/// The entries of folder `dir`, sorted by path: each path and whether it is
+/// a folder (a link to a folder is not one, so walks never loop).
+///
+/// Errors, at line 0 of `dir`: `cannot read folder: ...`.
+pub fn entries(dir: &Path) -> Result<Vec<(PathBuf, bool)>, FileError> {
+    let cannot = |e: &dyn std::fmt::Display| {
+        FileError::new(dir.display().to_string(), 0, format!("cannot read folder: {e}"))
+    };
+    if let Some(b) = mounted() {
+        return b
+            .entries(dir)
+            .ok_or_else(|| cannot(&"not a folder of the bundled files"));
+    }
+    let mut out: Vec<(PathBuf, bool)> = std::fs::read_dir(dir)
+        .map_err(|e| cannot(&e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .map(|p| {
+            let is_dir = std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_dir());
+            (p, is_dir)
+        })
+        .collect();
+    out.sort();
+    Ok(out)
+}
+
+/// Whether `path` is a regular file (links followed).
+#[must_use]
+pub fn is_file(path: &Path) -> bool {
+    match mounted() {
+        Some(b) => b.get(path).is_some(),
+        None => path.is_file(),
+    }
+}
 
 /// The UTF-8 byte-order mark.
 const BOM: &[u8] = b"\xEF\xBB\xBF";
@@ -71,8 +131,21 @@ pub fn open_regular(path: &Path) -> Result<std::fs::File, FileError> {
 /// bytes`. The read itself is bounded, so a file that grows while it is
 /// read cannot exceed the cap either.
 pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FileError> {
-    let file = open_regular(path)?;
     let shown = path.display().to_string();
+    if let Some(b) = mounted() {
+        let bytes = b
+            .get(path)
+            .ok_or_else(|| FileError::new(&shown, 0, "cannot read: not among the bundled files"))?;
+        if bytes.len() as u64 > max_bytes {
+            return Err(FileError::new(
+                &shown,
+                0,
+                format!("file too large: more than {max_bytes} bytes"),
+            ));
+        }
+        return Ok(bytes.to_vec());
+    }
+    let file = open_regular(path)?;
     let cannot = |e: std::io::Error| FileError::new(&shown, 0, format!("cannot read: {e}"));
     let mut bytes = Vec::new();
     file.take(max_bytes.saturating_add(1))

@@ -23,6 +23,7 @@
 //!   arithmetic over them, to the bit (two legs solved at once).
 //! - [`file`](mod@file): the rules of every file read: regular files only, a size
 //!   cap per format, UTF-8 with any line ending.
+//!   [`bundle`]: files held in memory where there is no filesystem (the browser).
 //! - [`escape`]: hidden characters made visible in messages.
 //! - [`bvh`]: BVH motion capture read into rest and frame skeletons.
 //! - [`retarget`]: a skeleton's poses on a model of other proportions (D6,
@@ -37,6 +38,7 @@
 //! is f32.
 
 pub mod animate;
+pub mod bundle;
 pub mod bvh;
 pub mod cache;
 pub mod error;

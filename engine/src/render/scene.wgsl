@@ -35,6 +35,9 @@ struct Joint {
 @group(0) @binding(2) var<storage, read> instances: array<Instance>;
 @group(1) @binding(0) var shadow_map: texture_depth_2d;
 @group(1) @binding(1) var shadow_sampler: sampler_comparison;
+// The same comparison unfiltered: one texel (GL's GLSL allows one sampler
+// per texture in an entry point, so no entry point uses both).
+@group(1) @binding(2) var shadow_nearest: sampler_comparison;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -218,16 +221,18 @@ fn lit_soft(c: vec3<f32>) -> f32 {
     return sum * 0.25;
 }
 
-// The ground's cheaper test: one texel fetched and compared, no filtering
-// (on a software rasteriser the filtered comparison of every ground pixel
-// costs about a third of the frame).
+// The ground's cheaper test: one texel compared, no filtering (on a
+// software rasteriser the filtered comparison of every ground pixel costs
+// about a third of the frame). The texel's centre through the nearest
+// comparison sampler, not `textureLoad`, which GL cannot do on a depth
+// texture.
 fn lit_nearest(c: vec3<f32>) -> f32 {
     if c.x < 0.0 || c.x >= 1.0 || c.y < 0.0 || c.y >= 1.0 || c.z > 1.0 {
         return 1.0;
     }
     let size = vec2<f32>(textureDimensions(shadow_map));
-    let depth = textureLoad(shadow_map, vec2<i32>(c.xy * size), 0);
-    return select(0.0, 1.0, c.z - 0.002 <= depth);
+    let uv = (floor(c.xy * size) + 0.5) / size;
+    return textureSampleCompareLevel(shadow_map, shadow_nearest, uv, c.z - 0.002);
 }
 
 // Diffuse light (scaled by `light`, 0 in shadow), ambient, and a little

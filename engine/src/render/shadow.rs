@@ -57,13 +57,20 @@ pub(super) struct ShadowMap {
 
 impl ShadowMap {
     pub(super) fn new(device: &wgpu::Device, layouts: &Layouts, pipelines: &Pipelines) -> ShadowMap {
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..wgpu::SamplerDescriptor::default()
-        });
+        // Filtered (the bodies' and the near ground's soft edges), and one
+        // texel unfiltered (the far ground's single tap): a comparison both,
+        // since GL reads a depth texture only through one (no `textureLoad`).
+        let compare = |label, filter| {
+            device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(label),
+                mag_filter: filter,
+                min_filter: filter,
+                compare: Some(wgpu::CompareFunction::LessEqual),
+                ..wgpu::SamplerDescriptor::default()
+            })
+        };
+        let sampler = compare("shadow", wgpu::FilterMode::Linear);
+        let nearest = compare("shadow nearest", wgpu::FilterMode::Nearest);
         let maps = SIDES
             .iter()
             .map(|&side| {
@@ -85,6 +92,10 @@ impl ShadowMap {
                         wgpu::BindGroupEntry {
                             binding: 1,
                             resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::Sampler(&nearest),
                         },
                     ],
                 });

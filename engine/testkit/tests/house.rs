@@ -26,10 +26,11 @@ fn root() -> PathBuf {
 }
 
 /// The crates whose modules are checked: each one's root file.
-const CRATES: [&str; 4] = [
+const CRATES: [&str; 5] = [
     "engine/src/lib.rs",
     "game/sim/src/lib.rs",
     "game/src/lib.rs",
+    "game/web/src/lib.rs",
     "engine/testkit/src/lib.rs",
 ];
 

@@ -26,13 +26,11 @@ pub const TABLE: &str = "skeleton/table.toml";
 /// Loads every `*.toml` of `dir` as a state machine checked against
 /// `table`, sorted by name.
 pub fn load_machines(dir: &Path, table: &IndexTable) -> Result<Vec<Machine>, FileError> {
-    let shown = dir.display().to_string();
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| FileError::new(&shown, 0, format!("cannot read: {e}")))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
+    let files: Vec<PathBuf> = engine::file::entries(dir)?
+        .into_iter()
+        .map(|(p, _)| p)
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
-    files.sort();
     files.iter().map(|p| load_machine(p, table)).collect()
 }
 
@@ -146,18 +144,11 @@ impl Content {
             .iter()
             .map(|r| Transition::between(&poses[&r.from], &poses[&r.to], r.ticks))
             .collect();
-        let mut body_files: Vec<PathBuf> = std::fs::read_dir(assets.join("bodies"))
-            .map_err(|e| {
-                FileError::new(
-                    assets.join("bodies").display().to_string(),
-                    0,
-                    format!("cannot read: {e}"),
-                )
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path().join("body.toml")))
-            .filter(|p| p.is_file())
+        let body_files: Vec<PathBuf> = engine::file::entries(&assets.join("bodies"))?
+            .into_iter()
+            .map(|(p, _)| p.join("body.toml"))
+            .filter(|p| engine::file::is_file(p))
             .collect();
-        body_files.sort();
         let bodies = body_files
             .iter()
             .map(|p| BodyDef::load(p))

@@ -14,21 +14,14 @@ use crate::error::FileError;
 /// to files are listed. A folder that cannot be read adds a `FOLDER:0: cannot read folder: ...`
 /// error to `errors` and the walk goes on with the rest.
 pub fn walk(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<FileError>) {
-    let entries = match std::fs::read_dir(dir) {
+    let entries = match engine::file::entries(dir) {
         Ok(entries) => entries,
         Err(e) => {
-            errors.push(FileError::new(
-                dir.display().to_string(),
-                0,
-                format!("cannot read folder: {e}"),
-            ));
+            errors.push(e);
             return;
         }
     };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        let is_real_dir = std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir());
+    for (path, is_real_dir) in entries {
         if is_real_dir {
             walk(&path, files, errors);
         } else {

@@ -155,8 +155,9 @@ impl IndexTable {
     pub fn load(path: &std::path::Path, max_bytes: u64) -> Result<IndexTable, FileError> {
         let text = read_text(path, max_bytes)?;
         let dir = path.parent().unwrap_or(std::path::Path::new("."));
-        let exists =
-            |pose: &str| engine::skeleton::is_valid_name(pose) && dir.join(format!("{pose}.pts")).is_file();
+        let exists = |pose: &str| {
+            engine::skeleton::is_valid_name(pose) && engine::file::is_file(&dir.join(format!("{pose}.pts")))
+        };
         IndexTable::parse(&path.display().to_string(), &text, &exists)
     }
 

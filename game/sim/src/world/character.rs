@@ -261,10 +261,10 @@ pub struct Character {
 
 // The layout the passes rely on, checked at compile time: the fields in
 // their order (a change of order, or of `repr(C)`, fails here) and the size
-// of a character where pointers are 8 bytes (a growth fails here: a crowd's
-// walk over its characters is measured in their bytes).
+// of a character on x86-64, where the crowd is measured (a growth fails
+// here: a crowd's walk over its characters is measured in their bytes).
 const _: () = {
-    use std::mem::{offset_of, size_of};
+    use std::mem::offset_of;
     let order = [
         offset_of!(Character, position),
         offset_of!(Character, heading),
@@ -304,12 +304,12 @@ const _: () = {
         );
         k += 1;
     }
-    #[cfg(target_pointer_width = "64")]
-    assert!(size_of::<Character>() == SIZE, "Character changed size");
+    #[cfg(target_arch = "x86_64")]
+    assert!(std::mem::size_of::<Character>() == SIZE, "Character changed size");
 };
 
-/// A character's size in bytes where pointers are 8 bytes.
-#[cfg(target_pointer_width = "64")]
+/// A character's size in bytes on x86-64.
+#[cfg(target_arch = "x86_64")]
 const SIZE: usize = 1712;
 
 impl Character {
