@@ -2,10 +2,8 @@
 //! allocator: no tick allocates, nor a hit (an interruption from the
 //! current rotations and velocity, D7 + D9), while thousands of motions
 //! begin: decisions through the index table, transitions of their own, the
-//! upper layer starting and fading.
-//!
-//! Not counted: a world on more than one thread starts its helper threads
-//! every tick, which allocates ([`World::threads`]).
+//! upper layer starting and fading. On two threads likewise, once its
+//! first tick has started the helper thread ([`World::threads`]).
 
 use std::path::Path;
 
@@ -43,4 +41,21 @@ fn a_crowd_of_a_thousand_ticks_without_allocating() {
         uppers >= 1_000,
         "the upper layer played on {uppers} character-ticks"
     );
+}
+
+#[test]
+fn on_two_threads_only_the_first_tick_allocates_its_helper() {
+    let content = sim::Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+    let mut world = World::crowd(&content, 11, 1_000).unwrap();
+    world.threads = std::num::NonZeroUsize::new(2).unwrap();
+    let mut pilot = Autopilot::default();
+    for tick in 0..120 {
+        let input = pilot.input(&world, &content);
+        let stepped = allocations(|| world.step(&content, input));
+        if tick == 0 {
+            assert!(stepped > 0, "the helper thread starts at the first tick");
+        } else {
+            assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
+        }
+    }
 }

@@ -22,6 +22,8 @@
 
 use glam::DVec3;
 
+use super::grid::Grid;
+
 /// A character for the pass: where it stands and its body's root scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Disc {
@@ -39,20 +41,10 @@ pub(super) struct Apart {
     /// Each disc's push, after [`Apart::push`]; `None` for a disc no pair
     /// pushed.
     pub(super) pushes: Vec<Option<DVec3>>,
-    /// Each disc's cell.
-    cells: Vec<(i64, i64)>,
-    /// Where each bucket's discs start in `order` (one more than buckets).
-    starts: Vec<u32>,
-    /// The discs by bucket, each bucket's in increasing order.
-    order: Vec<u32>,
-    /// The cell of each disc of `order`, beside it (read in runs).
-    filed: Vec<(i64, i64)>,
-    /// While filing, each bucket's next free slot in `order`.
-    near: Vec<u32>,
+    /// The discs filed into cells.
+    grid: Grid,
     /// The pairs `(i, j)`, `i < j`, that push, and the push `j` takes.
     pairs: Vec<(u32, u32, DVec3)>,
-    /// The cells' width at the last pass.
-    width: f64,
 }
 
 impl Apart {
@@ -64,14 +56,8 @@ impl Apart {
         Apart {
             discs: Vec::with_capacity(n),
             pushes: Vec::with_capacity(n),
-            cells: Vec::with_capacity(n),
-            starts: Vec::with_capacity(buckets(n) + 1),
-            order: Vec::with_capacity(n),
-            filed: Vec::with_capacity(n),
-            // Each bucket's next free slot while filing.
-            near: Vec::with_capacity(buckets(n)),
+            grid: Grid::with_capacity(n),
             pairs: Vec::with_capacity(4 * n),
-            width: 0.0,
         }
     }
 
@@ -84,41 +70,10 @@ impl Apart {
         let largest = discs.iter().map(|d| d.scale).fold(0.0, f64::max);
         let overlap = 0.45 * (largest + largest);
         let width = cell_width(discs, overlap);
-        self.width = width;
-        // NaN and out-of-range coordinates saturate; a NaN disc never
-        // overlaps anything, wherever it is filed.
-        let cell = |v: f64| (v / width).floor() as i64;
-        self.cells.clear();
-        self.cells
-            .extend(discs.iter().map(|d| (cell(d.at.x), cell(d.at.z))));
-        // The cells hashed into buckets, the discs sorted by bucket by
-        // counting (stable: each bucket's discs in increasing order). A
-        // row's hash plus the column: neighbouring cells of a row are
-        // neighbouring buckets, one run of `order` (unless it wraps past the
-        // last bucket).
-        let mask = buckets(n) - 1;
-        let bucket = |c: (i64, i64)| bucket_of(c, mask);
-        self.starts.clear();
-        self.starts.resize(mask + 2, 0);
-        for &c in &self.cells {
-            self.starts[bucket(c) + 1] += 1;
-        }
-        for b in 1..self.starts.len() {
-            self.starts[b] += self.starts[b - 1];
-        }
-        self.order.clear();
-        self.order.resize(n, 0);
-        self.filed.clear();
-        self.filed.resize(n, (0, 0));
-        // `near` lends its storage as each bucket's next free slot.
-        self.near.clear();
-        self.near.extend_from_slice(&self.starts[..=mask]);
-        for (i, &c) in self.cells.iter().enumerate() {
-            let slot = &mut self.near[bucket(c)];
-            self.order[*slot as usize] = i as u32;
-            self.filed[*slot as usize] = c;
-            *slot += 1;
-        }
+        self.grid.file(width, discs.iter().map(|d| d.at));
+        let grid = &self.grid;
+        let mask = grid.mask;
+        let bucket = |c: (i64, i64)| grid.bucket(c);
         // The discs met in the order they are filed (neighbours in the
         // ground after one another: their buckets are at hand), each meeting
         // the cells after its own (the next in its row, the three of the
@@ -126,7 +81,7 @@ impl Apart {
         // its own cell after it; each pair that pushes kept, lower index
         // first, then the pushes summed in the pairs' order.
         self.pairs.clear();
-        for (&i, &(cx, cz)) in self.order.iter().zip(&self.filed) {
+        for (&i, &(cx, cz)) in grid.order.iter().zip(&grid.filed) {
             for (dz, dx) in [(0, 0..=1), (1, -1..=1)] {
                 let Some(z) = cz.checked_add(dz) else {
                     continue;
@@ -141,10 +96,10 @@ impl Apart {
                     [first..mask + 1, 0..last + 1]
                 };
                 for span in runs {
-                    let run = self.starts[span.start] as usize..self.starts[span.end] as usize;
+                    let run = grid.starts[span.start] as usize..grid.starts[span.end] as usize;
                     // Only these cells (a bucket may hold others), and of
                     // its own cell only the discs after it.
-                    for (&j, &(x, cell_z)) in self.order[run.clone()].iter().zip(&self.filed[run]) {
+                    for (&j, &(x, cell_z)) in grid.order[run.clone()].iter().zip(&grid.filed[run]) {
                         let meets = cell_z == z
                             && x.checked_sub(cx)
                                 .is_some_and(|d| dx.contains(&d) && (d != 0 || dz != 0 || j > i));
@@ -168,44 +123,6 @@ impl Apart {
     }
 }
 
-impl Apart {
-    /// Calls `f` with every disc of the last [`Apart::push`] filed within
-    /// `radius` of `at` over the ground (in its cell or one whose square
-    /// reaches that far), each once, in the grid's order; others may come
-    /// too (the caller measures).
-    ///
-    /// Nothing where the last pass met no disc or where `at` or `radius` is
-    /// not finite.
-    pub(super) fn near(&self, at: DVec3, radius: f64, mut f: impl FnMut(usize)) {
-        let n = self.order.len();
-        if n == 0 || !(self.width > 0.0 && self.width.is_finite() && at.is_finite() && radius.is_finite()) {
-            return;
-        }
-        let mask = buckets(n) - 1;
-        let cell = |v: f64| (v / self.width).floor() as i64;
-        let k = (radius / self.width).ceil().min(64.0) as i64;
-        let (cx, cz) = (cell(at.x), cell(at.z));
-        for z in cz.saturating_sub(k)..=cz.saturating_add(k) {
-            for x in cx.saturating_sub(k)..=cx.saturating_add(k) {
-                let b = bucket_of((x, z), mask);
-                let run = self.starts[b] as usize..self.starts[b + 1] as usize;
-                for (&j, &c) in self.order[run.clone()].iter().zip(&self.filed[run]) {
-                    if c == (x, z) {
-                        f(j as usize);
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// The bucket of cell `(x, z)` among `mask + 1`: a row's hash plus the column,
-/// so that neighbouring cells of a row are neighbouring buckets.
-fn bucket_of((x, z): (i64, i64), mask: usize) -> usize {
-    let row = ((z as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize;
-    row.wrapping_add(x as usize) & mask
-}
-
 /// The cells' width for discs no pair of which overlaps farther apart than `overlap`.
 ///
 /// Overlapping discs then lie in the same or neighbouring cells, however their
@@ -221,14 +138,6 @@ fn cell_width(discs: &[Disc], overlap: f64) -> f64 {
     } else {
         2.0 * overlap
     }
-}
-
-/// Buckets for `n` discs: a power of two, at least twice `n`, and at least 4.
-///
-/// At least 4 so that the three buckets of a row's cells about a disc's are
-/// distinct.
-fn buckets(n: usize) -> usize {
-    (2 * n).max(4).next_power_of_two()
 }
 
 /// The push `b` takes from `a` (and `a` its opposite), or `None` when they do not overlap.
@@ -295,38 +204,6 @@ mod tests {
                 );
             }
         }
-    }
-
-    #[test]
-    fn near_meets_every_disc_within_its_radius_once() {
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let mut apart = Apart::default();
-        for round in 0..30 {
-            let n = 1 + rng.next_u32() as usize % 200;
-            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
-            apart.discs = (0..n)
-                .map(|_| Disc {
-                    at: DVec3::new(unit() * 40.0, 0.0, unit() * 40.0),
-                    scale: 0.6 + unit().abs(),
-                })
-                .collect();
-            apart.push();
-            let at = DVec3::new(unit() * 40.0, 0.0, unit() * 40.0);
-            let radius = f64::from(round) * 0.3;
-            let mut met = vec![0u32; n];
-            apart.near(at, radius, |j| met[j] += 1);
-            for (j, d) in apart.discs.iter().enumerate() {
-                let within = (d.at - at).length() <= radius;
-                assert!(met[j] <= 1, "round {round}: disc {j} met twice");
-                assert!(
-                    !within || met[j] == 1,
-                    "round {round}: disc {j} within {radius} m missed"
-                );
-            }
-        }
-        apart.discs.clear();
-        apart.push();
-        apart.near(DVec3::ZERO, 5.0, |_| panic!("no disc"));
     }
 
     #[test]

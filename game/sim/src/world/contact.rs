@@ -22,6 +22,7 @@
 
 use glam::{DQuat, DVec3};
 
+use super::grid::Grid;
 use super::layers;
 use super::{Blow, Character, Track, World};
 use crate::body::{Blade, Capsule};
@@ -234,6 +235,13 @@ pub(super) struct Scratch {
     /// Each character's capsules this pass, once placed, at a stride of the
     /// most any body has.
     capsules_of: Vec<([DVec3; 2], f64)>,
+    /// The characters filed where they stand, in cells as wide as a blade's
+    /// search ([`search_radius`]).
+    grid: Grid,
+    /// Per body, how far from its root joint any of its capsules can lie
+    /// in any pose: the longest chain of bones to a capsule's end, plus its
+    /// radius.
+    extents: Vec<f64>,
 }
 
 impl Scratch {
@@ -250,6 +258,8 @@ impl Scratch {
             placed: Vec::with_capacity(n),
             blades: Vec::with_capacity(n),
             capsules_of: Vec::with_capacity(n * stride),
+            grid: Grid::with_capacity(n),
+            extents: content.bodies.iter().map(extent).collect(),
         }
     }
 
@@ -288,6 +298,39 @@ fn clearance(blade: [DVec3; 2], radius: f64, capsules: &[([DVec3; 2], f64)], awa
         }
     }
     (hi + PUSH_MARGIN).min(most)
+}
+
+/// How far from its root joint a capsule of `def` can lie in any pose: the
+/// longest chain of bones from the root to a capsule's end, plus its radius.
+fn extent(def: &crate::body::BodyDef) -> f64 {
+    let skeleton = &def.own;
+    let mut chain = vec![0.0f64; skeleton.len()];
+    for &j in skeleton.order() {
+        chain[j] = skeleton
+            .parent(j)
+            .map_or(0.0, |p| chain[p] + skeleton.bone(j).length());
+    }
+    def.capsules
+        .iter()
+        .map(|k| chain[k.parent].max(chain[k.joint]) + k.radius)
+        .fold(0.0, f64::max)
+}
+
+/// Room in a blade's search for the pushes of the pass since the
+/// characters were filed, in the largest body's root scales: a few
+/// [`MOST_PUSH`]es.
+const FILED_SLACK: f64 = 0.25;
+
+/// How far from a body of `def` holding `blade` (or its longest weapon) to
+/// look for bodies its blade may meet: its [`span`], half the largest body
+/// and the slack for pushes since filing.
+fn search_radius(content: &Content, def: &crate::body::BodyDef, blade: Option<&Blade>) -> f64 {
+    let largest = content
+        .bodies
+        .iter()
+        .map(|b| b.retarget.root_scale)
+        .fold(0.0, f64::max);
+    span(def, blade) + (0.5 + FILED_SLACK) * largest
 }
 
 /// How far over the ground from where a body of `def` stands its blade can
@@ -382,8 +425,21 @@ impl World {
         deepest
     }
 
-    /// Starts a contact pass: nobody is placed yet.
+    /// Files every character where it stands, for [`World::near_blade`].
+    fn file_for_blades(&mut self, content: &Content) {
+        let width = content
+            .bodies
+            .iter()
+            .map(|b| search_radius(content, b, None))
+            .fold(0.0, f64::max);
+        let grid = &mut self.contact.grid;
+        grid.file(width, self.characters.iter().map(|c| c.position));
+    }
+
+    /// Starts a contact pass: nobody is placed yet, everyone filed where
+    /// they stand.
     fn begin_pass(&mut self, content: &Content) -> usize {
+        self.file_for_blades(content);
         let n = self.characters.len();
         let stride = content.bodies.iter().map(|b| b.capsules.len()).max().unwrap_or(0);
         let scratch = &mut self.contact;
@@ -397,18 +453,16 @@ impl World {
     /// The characters whose bodies `i`'s blade `blade` may meet, by index, into
     /// the scratch's `near` (which the caller gives back).
     fn near_blade(&mut self, i: usize, blade: &Blade, content: &Content) -> Vec<usize> {
-        let largest = content
-            .bodies
-            .iter()
-            .map(|b| b.retarget.root_scale)
-            .fold(0.0, f64::max);
-        let spans = content.bodies.iter().map(|b| span(b, None)).fold(0.0, f64::max);
         let c = &self.characters[i];
         let mut near = std::mem::take(&mut self.contact.near);
         near.clear();
-        let mine = span(&content.bodies[c.body], Some(blade));
-        self.apart
-            .near(c.position, mine + spans + 0.5 * largest, |j| near.push(j));
+        let def = &content.bodies[c.body];
+        let mine = span(def, Some(blade));
+        self.contact
+            .grid
+            .near(c.position, search_radius(content, def, Some(blade)), |j| {
+                near.push(j)
+            });
         near.retain(|&j| {
             let t = &self.characters[j];
             let theirs = 0.5 * content.bodies[t.body].retarget.root_scale;
@@ -470,7 +524,10 @@ impl World {
         let stride = self.begin_pass(content);
         // A push can move a body into another blade: sweeps again while
         // one pushes, a few at most.
-        for _ in 0..SWEEPS {
+        for sweep in 0..SWEEPS {
+            if sweep > 0 {
+                self.file_for_blades(content);
+            }
             let mut pushed = false;
             for i in 0..self.characters.len() {
                 let c = &self.characters[i];
@@ -495,6 +552,9 @@ impl World {
     /// rigidly); returns whether it pushed.
     fn blade_out(&mut self, i: usize, j: usize, blade: &Blade, content: &Content, stride: usize) -> bool {
         self.place(i, content, stride);
+        if !self.may_reach(i, j, blade, content) {
+            return false;
+        }
         self.place(j, content, stride);
         let now = self.contact.blades[i];
         let count = content.bodies[self.characters[j].body].capsules.len();
@@ -513,6 +573,27 @@ impl World {
         self.contact.placed[i] = false;
         self.contact.placed[j] = false;
         true
+    }
+
+    /// Whether `i`'s blade, placed, can lie in `j`'s body, from `j`'s
+    /// position alone: over the ground, no capsule of `j` lies farther
+    /// from its root joint than its body's extent, whatever its pose.
+    fn may_reach(&self, i: usize, j: usize, blade: &Blade, content: &Content) -> bool {
+        let t = &self.characters[j];
+        let def = &content.bodies[t.body];
+        let skeleton = self.placer.skeleton(t.body);
+        let root = skeleton.joints()[skeleton.root()].rest + def.retarget.root_offset(t.root_offset);
+        let turned = DQuat::from_rotation_y(t.heading) * root + t.position;
+        let flat = |v: DVec3| glam::DVec2::new(v.x, v.z);
+        let [a, b] = self.contact.blades[i].map(flat);
+        let at = flat(turned);
+        let ab = b - a;
+        let along = if ab.length_squared() > 0.0 {
+            ((at - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * along - at).length() <= self.contact.extents[t.body] + blade.radius + 1e-9
     }
 
     /// Places character `i` for the pass (its blade and capsules), unless it is placed already.

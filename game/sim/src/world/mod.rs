@@ -19,11 +19,13 @@ mod character;
 pub mod combat;
 pub mod contact;
 mod decide;
+mod grid;
 pub mod hash;
 mod layers;
 mod locomotion;
 mod placed;
 pub mod plant;
+mod pool;
 mod spawn;
 pub mod terrain;
 mod tick;
@@ -84,10 +86,13 @@ pub struct World {
     ///
     /// Those passes step its layers and plant its feet; any count gives the
     /// same bits. Not state: neither hashed nor recorded. The helper threads
-    /// are started every tick, which allocates; one thread allocates nothing
-    /// (once the separation's scratch has held the most pairs that push at
-    /// once: four a character from the start).
+    /// are started at the first tick that asks for them and kept; no tick
+    /// allocates after that (nor on one thread, once the separation's
+    /// scratch has held the most pairs that push at once: four a character
+    /// from the start).
     pub threads: NonZeroUsize,
+    /// The helper threads of [`World::threads`] (not state).
+    pool: pool::Helpers,
     /// The separation pass's scratch (no state: rebuilt every tick).
     apart: apart::Apart,
     /// The decisions' velocities (scratch).

@@ -197,6 +197,7 @@ impl World {
             plant: true,
             speeds,
             threads: NonZeroUsize::MIN,
+            pool: super::pool::Helpers::default(),
             apart: Apart::with_capacity(specs.len()),
             velocities: Velocities::new(joints),
             strikes: Vec::with_capacity(2 * specs.len()),

@@ -157,20 +157,28 @@ impl World {
     /// Runs `f` on every character, on [`World::threads`] threads.
     ///
     /// Two or more for a crowd of two or more, each taking a run of
-    /// neighbouring characters.
+    /// neighbouring characters: this one and the world's kept helpers
+    /// ([`super::pool`]).
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
+        /// The characters' address, shared by the shares of one job.
+        struct Characters(*mut Character);
+        // SAFETY: each share reaches only its own run of characters.
+        unsafe impl Sync for Characters {}
         let threads = self.threads.get().min(self.characters.len());
         debug_assert!(threads >= 2, "one thread runs its own loops");
-        let run = self.characters.len().div_ceil(threads);
-        let f = &f;
-        std::thread::scope(|scope| {
-            let mut runs = self.characters.chunks_mut(run);
-            let here = runs.next();
-            for part in runs {
-                scope.spawn(move || part.iter_mut().for_each(|c| f(c, content)));
-            }
-            here.into_iter().flatten().for_each(|c| f(c, content));
-        });
+        let len = self.characters.len();
+        let run = len.div_ceil(threads);
+        let base = Characters(self.characters.as_mut_ptr());
+        let job = |share: usize| {
+            let start = (share * run).min(len);
+            let end = (start + run).min(len);
+            let base = &base;
+            // SAFETY: the runs of the shares are disjoint, and the pool
+            // returns only once every share is done with its run.
+            let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(start), end - start) };
+            part.iter_mut().for_each(|c| f(c, content));
+        };
+        self.pool.get(threads - 1).run(&job);
     }
 
     /// What character `i` knows for its decisions.

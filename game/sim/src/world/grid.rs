@@ -1,0 +1,155 @@
+//! Points over the ground filed into square cells, for finding neighbours.
+//!
+//! Cells are hashed into buckets by row, a row's cells in neighbouring
+//! buckets, and the points sorted by bucket by counting (stable: each
+//! bucket's points in increasing order). Nothing is allocated once the
+//! storage has grown to the crowd.
+
+use glam::DVec3;
+
+/// The filed points of the last [`Grid::file`].
+#[derive(Debug, Clone, Default)]
+pub(super) struct Grid {
+    /// Each point's cell.
+    cells: Vec<(i64, i64)>,
+    /// Where each bucket's points start in `order` (one more than buckets).
+    pub(super) starts: Vec<u32>,
+    /// The points by bucket, each bucket's in increasing order.
+    pub(super) order: Vec<u32>,
+    /// The cell of each point of `order`, beside it (read in runs).
+    pub(super) filed: Vec<(i64, i64)>,
+    /// While filing, each bucket's next free slot in `order`.
+    next: Vec<u32>,
+    /// The cells' width.
+    width: f64,
+    /// The buckets less one (a power of two less one).
+    pub(super) mask: usize,
+}
+
+impl Grid {
+    /// Storage for `n` points.
+    pub(super) fn with_capacity(n: usize) -> Grid {
+        Grid {
+            cells: Vec::with_capacity(n),
+            starts: Vec::with_capacity(buckets(n) + 1),
+            order: Vec::with_capacity(n),
+            filed: Vec::with_capacity(n),
+            next: Vec::with_capacity(buckets(n)),
+            width: 0.0,
+            mask: 0,
+        }
+    }
+
+    /// Files `points` (their x and z) into cells `width` wide. NaN and
+    /// out-of-range coordinates saturate.
+    pub(super) fn file(&mut self, width: f64, points: impl ExactSizeIterator<Item = DVec3>) {
+        let n = points.len();
+        self.width = width;
+        let cell = |v: f64| (v / width).floor() as i64;
+        self.cells.clear();
+        self.cells.extend(points.map(|p| (cell(p.x), cell(p.z))));
+        let mask = buckets(n) - 1;
+        self.mask = mask;
+        self.starts.clear();
+        self.starts.resize(mask + 2, 0);
+        for &c in &self.cells {
+            self.starts[bucket_of(c, mask) + 1] += 1;
+        }
+        for b in 1..self.starts.len() {
+            self.starts[b] += self.starts[b - 1];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        self.filed.clear();
+        self.filed.resize(n, (0, 0));
+        self.next.clear();
+        self.next.extend_from_slice(&self.starts[..=mask]);
+        for (i, &c) in self.cells.iter().enumerate() {
+            let slot = &mut self.next[bucket_of(c, mask)];
+            self.order[*slot as usize] = i as u32;
+            self.filed[*slot as usize] = c;
+            *slot += 1;
+        }
+    }
+
+    /// The bucket of cell `c`.
+    pub(super) fn bucket(&self, c: (i64, i64)) -> usize {
+        bucket_of(c, self.mask)
+    }
+
+    /// Calls `f` with every point filed within `radius` of `at` over the
+    /// ground (in its cell or one whose square reaches that far), each once,
+    /// in the grid's order; others may come too (the caller measures).
+    ///
+    /// Nothing where nothing is filed or where `at` or `radius` is not finite.
+    pub(super) fn near(&self, at: DVec3, radius: f64, mut f: impl FnMut(usize)) {
+        if self.order.is_empty()
+            || !(self.width > 0.0 && self.width.is_finite() && at.is_finite() && radius.is_finite())
+        {
+            return;
+        }
+        let cell = |v: f64| (v / self.width).floor() as i64;
+        let k = (radius / self.width).ceil().min(64.0) as i64;
+        let (cx, cz) = (cell(at.x), cell(at.z));
+        for z in cz.saturating_sub(k)..=cz.saturating_add(k) {
+            for x in cx.saturating_sub(k)..=cx.saturating_add(k) {
+                let b = self.bucket((x, z));
+                let run = self.starts[b] as usize..self.starts[b + 1] as usize;
+                for (&j, &c) in self.order[run.clone()].iter().zip(&self.filed[run]) {
+                    if c == (x, z) {
+                        f(j as usize);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Buckets for `n` points: a power of two, at least twice `n`, and at least 4.
+///
+/// At least 4 so that the three buckets of a row's cells about a point's are
+/// distinct.
+fn buckets(n: usize) -> usize {
+    (2 * n).max(4).next_power_of_two()
+}
+
+/// The bucket of cell `(x, z)` among `mask + 1`: a row's hash plus the column,
+/// so that neighbouring cells of a row are neighbouring buckets.
+fn bucket_of((x, z): (i64, i64), mask: usize) -> usize {
+    let row = ((z as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize;
+    row.wrapping_add(x as usize) & mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn near_meets_every_point_within_its_radius_once() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut grid = Grid::default();
+        for round in 0..30 {
+            let n = 1 + rng.next_u32() as usize % 200;
+            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+            let points: Vec<DVec3> = (0..n)
+                .map(|_| DVec3::new(unit() * 40.0, 0.0, unit() * 40.0))
+                .collect();
+            grid.file(0.5 + f64::from(round) * 0.1, points.iter().copied());
+            let at = DVec3::new(unit() * 40.0, 0.0, unit() * 40.0);
+            let radius = f64::from(round) * 0.3;
+            let mut met = vec![0u32; n];
+            grid.near(at, radius, |j| met[j] += 1);
+            for (j, p) in points.iter().enumerate() {
+                let d = DVec3::new(p.x - at.x, 0.0, p.z - at.z).length();
+                assert!(met[j] <= 1, "round {round}: {j} met twice");
+                if d <= radius {
+                    assert_eq!(met[j], 1, "round {round}: {j} at {d} missed");
+                }
+            }
+        }
+        grid.file(1.0, std::iter::empty());
+        grid.near(DVec3::ZERO, 5.0, |_| panic!("nothing filed"));
+    }
+}

@@ -1,0 +1,227 @@
+//! Helper threads started once and kept for the per-character passes.
+//!
+//! [`Pool::run`] hands one job to every helper and runs its own share on
+//! the calling thread, then waits for them all: the job may borrow what
+//! the caller holds. A tick on several threads thus starts no thread and
+//! allocates nothing (a pool is started at the first tick that asks for
+//! its count of threads).
+
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::thread::JoinHandle;
+
+/// A job: called once with each share's index, 0 on the calling thread.
+pub(super) type Job<'a> = dyn Fn(usize) + Sync + 'a;
+
+/// A job's address with its borrow's lifetime erased ([`Pool::run`] keeps
+/// it alive while any helper can call it).
+#[derive(Clone, Copy)]
+struct Erased(*const Job<'static>);
+
+// SAFETY: the job it points to is `Sync`, and `run` outlives every call.
+unsafe impl Send for Erased {}
+
+/// What the helpers and the caller share under the lock.
+struct State {
+    /// Bumped for each job; a helper runs a job once.
+    round: u64,
+    job: Option<Erased>,
+    /// Helpers still running the current job.
+    running: usize,
+    /// A helper's share panicked in this round.
+    panicked: bool,
+    quit: bool,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    /// A new round (or quit).
+    start: Condvar,
+    /// The last helper finished its share.
+    done: Condvar,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// Helper threads, kept until the pool is dropped.
+pub(super) struct Pool {
+    shared: Arc<Shared>,
+    helpers: Vec<JoinHandle<()>>,
+}
+
+impl Pool {
+    /// A pool of `helpers` threads beside the caller's.
+    pub(super) fn new(helpers: usize) -> Pool {
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State {
+                round: 0,
+                job: None,
+                running: 0,
+                panicked: false,
+                quit: false,
+            }),
+            start: Condvar::new(),
+            done: Condvar::new(),
+        });
+        let helpers = (1..=helpers)
+            .map(|share| {
+                let shared = Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("sim helper {share}"))
+                    .spawn(move || help(&shared, share))
+                    .expect("a helper thread starts")
+            })
+            .collect();
+        Pool { shared, helpers }
+    }
+
+    /// Its number of helper threads.
+    pub(super) fn helpers(&self) -> usize {
+        self.helpers.len()
+    }
+
+    /// Calls `job(0)` here and `job(1)` to `job(helpers)` on the helpers;
+    /// returns when every share has. A share that panicked panics here,
+    /// after all have finished.
+    pub(super) fn run(&self, job: &Job<'_>) {
+        // SAFETY: only the lifetime changes; the helpers call the job only
+        // in this round, which ends (below) before `job`'s borrow does.
+        let erased = Erased(unsafe { std::mem::transmute::<*const Job<'_>, *const Job<'static>>(job) });
+        {
+            let mut s = self.shared.lock();
+            s.round += 1;
+            s.job = Some(erased);
+            s.running = self.helpers.len();
+            s.panicked = false;
+        }
+        self.shared.start.notify_all();
+        // Waits for the helpers even when this share panics.
+        struct Wait<'p>(&'p Shared);
+        impl Drop for Wait<'_> {
+            fn drop(&mut self) {
+                let mut s = self.0.lock();
+                while s.running > 0 {
+                    s = self.0.done.wait(s).unwrap_or_else(PoisonError::into_inner);
+                }
+                s.job = None;
+            }
+        }
+        let wait = Wait(&self.shared);
+        job(0);
+        drop(wait);
+        assert!(!self.shared.lock().panicked, "a helper thread's share panicked");
+    }
+}
+
+/// A helper's loop: each round, its share of the job.
+fn help(shared: &Shared, share: usize) {
+    let mut seen = 0;
+    loop {
+        let job = {
+            let mut s = shared.lock();
+            while s.round == seen && !s.quit {
+                s = shared.start.wait(s).unwrap_or_else(PoisonError::into_inner);
+            }
+            if s.quit {
+                return;
+            }
+            seen = s.round;
+            s.job
+        };
+        // SAFETY: the job lives until every helper has finished this round.
+        let ok = job.is_none_or(|j| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*j.0)(share) })).is_ok()
+        });
+        let mut s = shared.lock();
+        s.panicked |= !ok;
+        s.running -= 1;
+        if s.running == 0 {
+            shared.done.notify_one();
+        }
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        self.shared.lock().quit = true;
+        self.shared.start.notify_all();
+        for h in self.helpers.drain(..) {
+            // A helper that panicked outside a job has nothing left to say.
+            let _ = h.join();
+        }
+    }
+}
+
+/// The pool a world keeps: none until a tick asks for helpers, then one of
+/// the count asked (a new one when the count changes). Not state: a clone
+/// starts without one.
+#[derive(Default)]
+pub(super) struct Helpers(Option<Pool>);
+
+impl Helpers {
+    /// A pool of `helpers` threads, started now if there is none of that count.
+    pub(super) fn get(&mut self, helpers: usize) -> &Pool {
+        if self.0.as_ref().is_none_or(|p| p.helpers() != helpers) {
+            self.0 = None;
+            self.0 = Some(Pool::new(helpers));
+        }
+        self.0.as_ref().expect("just started")
+    }
+}
+
+impl Clone for Helpers {
+    fn clone(&self) -> Helpers {
+        Helpers(None)
+    }
+}
+
+impl std::fmt::Debug for Helpers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Helpers({})", self.0.as_ref().map_or(0, Pool::helpers))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn every_share_runs_once_a_round_and_the_pool_is_kept() {
+        let pool = Pool::new(3);
+        let calls: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
+        for _ in 0..100 {
+            pool.run(&|k| {
+                calls[k].fetch_add(1, Ordering::Relaxed);
+            });
+        }
+        assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == 100));
+        let mut helpers = Helpers::default();
+        let first: *const Pool = helpers.get(2);
+        assert!(std::ptr::eq(first, helpers.get(2)), "kept");
+        assert_eq!(helpers.get(1).helpers(), 1);
+        assert_eq!(format!("{:?}", helpers.clone()), "Helpers(0)");
+    }
+
+    #[test]
+    fn a_share_that_panics_panics_the_caller_after_all_are_done() {
+        let pool = Pool::new(2);
+        let finished = AtomicUsize::new(0);
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.run(&|k| {
+                assert!(k != 2, "share 2 fails");
+                finished.fetch_add(1, Ordering::Relaxed);
+            });
+        }));
+        assert!(run.is_err());
+        assert_eq!(finished.load(Ordering::Relaxed), 2);
+        // The pool still works.
+        pool.run(&|_| {
+            finished.fetch_add(1, Ordering::Relaxed);
+        });
+        assert_eq!(finished.load(Ordering::Relaxed), 5);
+    }
+}
