@@ -294,14 +294,13 @@ impl Drop for Golden {
     }
 }
 
-#[test]
-fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay() {
-    let mut golden = Golden::from_env();
-    let mut rig = rig();
+/// Checks every body at rest and mid-transition, and the knight's overlay,
+/// drawn by `rig`, against `golden`'s references.
+fn check_bodies(golden: &mut Golden, rig: &mut Rig) {
     for body in ["knight", "giant", "dwarf", "robot"] {
-        let rest = render(&mut rig, body, ("rest", "idle_a"), 0.0, false, false);
+        let rest = render(rig, body, ("rest", "idle_a"), 0.0, false, false);
         golden.check(&format!("{body}_rest"), &rest);
-        let mid = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
+        let mid = render(rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
         golden.check(&format!("{body}_windup_half"), &mid);
         // The two are different pictures: the test can tell poses apart.
         let (bad, _) = compare(&rest, &mid);
@@ -310,15 +309,14 @@ fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay()
             "{body}: rest and mid-transition look alike ({bad} pixels)"
         );
     }
-    let overlay = render(
-        &mut rig,
-        "knight",
-        ("walk_contact_l", "walk_pass_l"),
-        0.5,
-        true,
-        false,
-    );
+    let overlay = render(rig, "knight", ("walk_contact_l", "walk_pass_l"), 0.5, true, false);
     golden.check("knight_walk_overlay", &overlay);
+}
+
+#[test]
+fn golden_images_of_every_body_at_rest_and_mid_transition_and_with_the_overlay() {
+    let mut golden = Golden::from_env();
+    check_bodies(&mut golden, &mut rig());
 }
 
 /// The GL backend (Mesa's llvmpipe here, through EGL) draws the same
@@ -340,22 +338,7 @@ fn the_gl_backend_draws_the_same_golden_images() {
         root().join("target/golden/gl"),
         false,
     );
-    let mut rig = rig_on(inst);
-    for body in ["knight", "giant", "dwarf", "robot"] {
-        let rest = render(&mut rig, body, ("rest", "idle_a"), 0.0, false, false);
-        golden.check(&format!("{body}_rest"), &rest);
-        let mid = render(&mut rig, body, ("idle_a", "attack_windup"), 0.5, false, false);
-        golden.check(&format!("{body}_windup_half"), &mid);
-    }
-    let overlay = render(
-        &mut rig,
-        "knight",
-        ("walk_contact_l", "walk_pass_l"),
-        0.5,
-        true,
-        false,
-    );
-    golden.check("knight_walk_overlay", &overlay);
+    check_bodies(&mut golden, &mut rig_on(inst));
     assert_eq!(golden.matched, 9);
 }
 
