@@ -554,6 +554,92 @@ fn bad_maps_are_refused_at_their_line() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Imports `file` with no options and checks what the corpus promises: a
+/// human 1 to 2.4 m tall on +Y, its head above its feet, every captured
+/// frame within the default 2 cm at its own time as the library plays (and
+/// as `ossos pose --library` prints it), the library as long as the clip.
+/// Returns the unit and up axis assumed and the clip's rate in Hz.
+fn imports_with_no_options(file: &Path) -> (String, String, u32) {
+    let name = file.file_name().unwrap().to_string_lossy().into_owned();
+    let dir = scratch(&format!("corpus-{name}"));
+    let out = ossos(&[
+        "import",
+        &file.display().to_string(),
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{name}: {}", text(&out.stderr));
+    let report = text(&out.stdout);
+    let assumed = report.lines().next().unwrap();
+    let unit = assumed
+        .strip_prefix("units: ")
+        .and_then(|u| u.split(" (skeleton").next())
+        .unwrap_or_else(|| panic!("{name}: {assumed}"));
+    let up = assumed.split("up: ").nth(1).unwrap().to_owned();
+    let lib = game::library::Library::load(&dir).unwrap();
+    let rate = (1.0 / lib.frame_time()).round() as u32;
+    // It stands on +Y, a human's height, its head above its feet.
+    let n = lib.rest().len();
+    let mut scratch = game::library::Scratch::new(n);
+    let mut at = vec![glam::DVec3::ZERO; n];
+    let (first, last) = lib.frames();
+    lib.positions(first, &mut scratch, &mut at);
+    let ys = at.iter().map(|p| p.y);
+    let height = ys.clone().fold(f64::MIN, f64::max) - ys.fold(f64::MAX, f64::min);
+    assert!((1.0..=2.4).contains(&height), "{name}: {height} m tall");
+    let mean_y = |parts: &[&str]| {
+        let picked: Vec<f64> = lib
+            .rest()
+            .joints()
+            .iter()
+            .zip(&at)
+            .filter(|(j, _)| parts.iter().any(|w| j.name.to_ascii_lowercase().contains(w)))
+            .map(|(_, p)| p.y)
+            .collect();
+        assert!(!picked.is_empty(), "{name}: no joint named {parts:?}");
+        picked.iter().sum::<f64>() / picked.len() as f64
+    };
+    let head = if lib
+        .rest()
+        .joints()
+        .iter()
+        .any(|j| j.name.to_ascii_lowercase().contains("head"))
+    {
+        mean_y(&["head"])
+    } else {
+        mean_y(&["neck"])
+    };
+    let feet = mean_y(&["foot", "toe", "ankle", "heel"]);
+    assert!(head > feet + 0.5 * height, "{name}: the head above the feet");
+    // Every captured frame at its own time, as the library plays.
+    let bvh = Bvh::load_turned(file, lib.scale(), lib.up().turn()).unwrap();
+    let mut worst = 0.0f64;
+    for f in first as usize..bvh.frames() {
+        lib.positions(f as f64, &mut scratch, &mut at);
+        for (p, j) in at.iter().zip(bvh.frame(f).joints()) {
+            worst = worst.max((*p - j.rest).length());
+        }
+    }
+    assert!(worst <= 0.02 + 2e-6, "{name}: {worst} m");
+    // The same numbers printed by pose --library, to its 6 decimals.
+    for f in [first as usize, (first + last) as usize / 2, last as usize] {
+        lib.positions(f as f64, &mut scratch, &mut at);
+        for ((_, printed), p) in pose_at(&dir, f).iter().zip(&at) {
+            assert!((*printed - *p).length() < 2e-6, "{name}: frame {f}");
+        }
+    }
+    // As long as the clip, within a tick.
+    let clip = (bvh.frames() - 1) as f64 * lib.frame_time() - first * lib.frame_time();
+    assert!(
+        (lib.seconds() - clip).abs() <= 1.0 / 60.0 + 1e-9,
+        "{name}: {} s for {clip} s",
+        lib.seconds()
+    );
+    println!("{name}: {assumed}; {} keys, worst {worst:.6} m", lib.keys().len());
+    std::fs::remove_dir_all(&dir).unwrap();
+    (unit.to_owned(), up, rate)
+}
+
 /// The real files of other exporters (`tests/data/mocap/corpus/`, sources
 /// in its README), each imported with no option at all: the unit and up
 /// axis it found, a figure 1 to 2.4 m tall standing on +Y, every captured
@@ -573,85 +659,10 @@ fn real_files_of_other_exporters_import_with_no_options() {
     assert!(files.len() >= 12, "{} files", files.len());
     let (mut rates, mut units, mut ups) = (BTreeSet::new(), BTreeSet::new(), BTreeSet::new());
     for file in &files {
-        let name = file.file_name().unwrap().to_string_lossy().into_owned();
-        let dir = scratch(&format!("corpus-{name}"));
-        let out = ossos(&[
-            "import",
-            &file.display().to_string(),
-            "--out",
-            &dir.display().to_string(),
-        ]);
-        assert_eq!(out.status.code(), Some(0), "{name}: {}", text(&out.stderr));
-        let report = text(&out.stdout);
-        let assumed = report.lines().next().unwrap();
-        let unit = assumed
-            .strip_prefix("units: ")
-            .and_then(|u| u.split(" (skeleton").next())
-            .unwrap_or_else(|| panic!("{name}: {assumed}"));
-        units.insert(unit.to_owned());
-        ups.insert(assumed.split("up: ").nth(1).unwrap().to_owned());
-        let lib = game::library::Library::load(&dir).unwrap();
-        let rate = (1.0 / lib.frame_time()).round() as u32;
+        let (unit, up, rate) = imports_with_no_options(file);
+        units.insert(unit);
+        ups.insert(up);
         rates.insert(rate);
-        // It stands on +Y, a human's height, its head above its feet.
-        let n = lib.rest().len();
-        let mut scratch = game::library::Scratch::new(n);
-        let mut at = vec![glam::DVec3::ZERO; n];
-        let (first, last) = lib.frames();
-        lib.positions(first, &mut scratch, &mut at);
-        let ys = at.iter().map(|p| p.y);
-        let height = ys.clone().fold(f64::MIN, f64::max) - ys.fold(f64::MAX, f64::min);
-        assert!((1.0..=2.4).contains(&height), "{name}: {height} m tall");
-        let mean_y = |parts: &[&str]| {
-            let picked: Vec<f64> = lib
-                .rest()
-                .joints()
-                .iter()
-                .zip(&at)
-                .filter(|(j, _)| parts.iter().any(|w| j.name.to_ascii_lowercase().contains(w)))
-                .map(|(_, p)| p.y)
-                .collect();
-            assert!(!picked.is_empty(), "{name}: no joint named {parts:?}");
-            picked.iter().sum::<f64>() / picked.len() as f64
-        };
-        let head = if lib
-            .rest()
-            .joints()
-            .iter()
-            .any(|j| j.name.to_ascii_lowercase().contains("head"))
-        {
-            mean_y(&["head"])
-        } else {
-            mean_y(&["neck"])
-        };
-        let feet = mean_y(&["foot", "toe", "ankle", "heel"]);
-        assert!(head > feet + 0.5 * height, "{name}: the head above the feet");
-        // Every captured frame at its own time, as the library plays.
-        let bvh = Bvh::load_turned(file, lib.scale(), lib.up().turn()).unwrap();
-        let mut worst = 0.0f64;
-        for f in first as usize..bvh.frames() {
-            lib.positions(f as f64, &mut scratch, &mut at);
-            for (p, j) in at.iter().zip(bvh.frame(f).joints()) {
-                worst = worst.max((*p - j.rest).length());
-            }
-        }
-        assert!(worst <= 0.02 + 2e-6, "{name}: {worst} m");
-        // The same numbers printed by pose --library, to its 6 decimals.
-        for f in [first as usize, (first + last) as usize / 2, last as usize] {
-            lib.positions(f as f64, &mut scratch, &mut at);
-            for ((_, printed), p) in pose_at(&dir, f).iter().zip(&at) {
-                assert!((*printed - *p).length() < 2e-6, "{name}: frame {f}");
-            }
-        }
-        // As long as the clip, within a tick.
-        let clip = (bvh.frames() - 1) as f64 * lib.frame_time() - first * lib.frame_time();
-        assert!(
-            (lib.seconds() - clip).abs() <= 1.0 / 60.0 + 1e-9,
-            "{name}: {} s for {clip} s",
-            lib.seconds()
-        );
-        println!("{name}: {assumed}; {} keys, worst {worst:.6} m", lib.keys().len());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
     for rate in [24, 30, 60, 72, 120] {
         assert!(rates.contains(&rate), "{rates:?}");
@@ -693,4 +704,29 @@ fn a_capture_whose_bones_stretch_is_refused_naming_the_joint() {
         )
     );
     assert!(!dir.exists());
+}
+
+/// The rates no licensed file of the corpus has (25, 50 and 100 Hz): a real
+/// capture (the corpus's CMU walk, 120 Hz) with its frame time written as
+/// theirs, a slower motion whose frames fall between the 60 Hz ticks, each
+/// imported as the corpus is and held to the same promises.
+#[test]
+fn the_rates_the_corpus_lacks_import_like_it() {
+    let source = root().join("tests/data/mocap/corpus/cmu_cgspeed_120hz_cmuunits_walk.bvh");
+    let text = std::fs::read_to_string(&source).unwrap();
+    let at = text.find("Frame Time:").expect("a frame time");
+    let end = at + text[at..].find('\n').unwrap();
+    for (hz, frame_time) in [(25, "0.04"), (50, "0.02"), (100, "0.01")] {
+        let dir = scratch(&format!("rate-{hz}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join(format!("cmu_walk_as_{hz}hz.bvh"));
+        std::fs::write(
+            &file,
+            format!("{}Frame Time: {frame_time}{}", &text[..at], &text[end..]),
+        )
+        .unwrap();
+        let (_, _, rate) = imports_with_no_options(&file);
+        assert_eq!(rate, hz);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
