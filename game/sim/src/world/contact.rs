@@ -43,6 +43,26 @@ pub(super) struct Swing {
     pub(super) at: usize,
 }
 
+impl Swing {
+    /// The layer of `c` that swings.
+    fn track(self, c: &Character) -> &Track {
+        if self.upper {
+            c.upper.as_deref().expect("an upper swing has its layer")
+        } else {
+            &c.base
+        }
+    }
+
+    /// [`Swing::track`], to change.
+    fn track_mut(self, c: &mut Character) -> &mut Track {
+        if self.upper {
+            c.upper.as_deref_mut().expect("an upper swing has its layer")
+        } else {
+            &mut c.base
+        }
+    }
+}
+
 /// The strike pose of a state (its `strike` effect's), if it has one.
 #[must_use]
 pub fn strike_pose(state: &State) -> Option<usize> {
@@ -238,6 +258,10 @@ pub(super) struct Scratch {
     /// The characters filed where they stand, in cells as wide as a blade's
     /// search ([`search_radius`]).
     grid: Grid,
+    /// The largest root scale of the content's bodies.
+    largest: f64,
+    /// The grid's cells' width: the widest search of any body.
+    width: f64,
     /// Per body, how far from its root joint any of its capsules can lie
     /// in any pose: the longest chain of bones to a capsule's end, plus its
     /// radius.
@@ -250,6 +274,16 @@ impl Scratch {
     pub(super) fn for_crowd(n: usize, content: &Content) -> Scratch {
         let stride = content.bodies.iter().map(|b| b.capsules.len()).max().unwrap_or(0);
         let joints = content.skeleton.len();
+        let largest = content
+            .bodies
+            .iter()
+            .map(|b| b.retarget.root_scale)
+            .fold(0.0, f64::max);
+        let width = content
+            .bodies
+            .iter()
+            .map(|b| search_radius(b, None, largest))
+            .fold(0.0, f64::max);
         Scratch {
             capsules: Vec::with_capacity(stride),
             locals: Vec::with_capacity(joints),
@@ -260,6 +294,8 @@ impl Scratch {
             capsules_of: Vec::with_capacity(n * stride),
             grid: Grid::with_capacity(n),
             extents: content.bodies.iter().map(extent).collect(),
+            largest,
+            width,
         }
     }
 
@@ -323,13 +359,8 @@ const FILED_SLACK: f64 = 0.25;
 
 /// How far from a body of `def` holding `blade` (or its longest weapon) to
 /// look for bodies its blade may meet: its [`span`], half the largest body
-/// and the slack for pushes since filing.
-fn search_radius(content: &Content, def: &crate::body::BodyDef, blade: Option<&Blade>) -> f64 {
-    let largest = content
-        .bodies
-        .iter()
-        .map(|b| b.retarget.root_scale)
-        .fold(0.0, f64::max);
+/// (of root scale `largest`) and the slack for pushes since filing.
+fn search_radius(def: &crate::body::BodyDef, blade: Option<&Blade>, largest: f64) -> f64 {
     span(def, blade) + (0.5 + FILED_SLACK) * largest
 }
 
@@ -342,6 +373,17 @@ fn span(def: &crate::body::BodyDef, blade: Option<&Blade>) -> f64 {
     reach / crate::body::REACH + 0.5 * def.retarget.root_scale
 }
 
+/// The capsules of a body of `def` whose joints stand at `positions`: each
+/// its two ends and its radius.
+fn placed_capsules<'a>(
+    def: &'a crate::body::BodyDef,
+    positions: &'a [DVec3],
+) -> impl Iterator<Item = ([DVec3; 2], f64)> + 'a {
+    def.capsules
+        .iter()
+        .map(|k: &Capsule| ([positions[k.parent], positions[k.joint]], k.radius))
+}
+
 /// The world capsules of `c`, placed by `placer`, into `out`.
 fn capsules_of(
     placer: &mut super::Placer,
@@ -351,12 +393,7 @@ fn capsules_of(
 ) {
     out.clear();
     let (_, positions) = placer.place(c, content);
-    out.extend(
-        content.bodies[c.body]
-            .capsules
-            .iter()
-            .map(|k: &Capsule| ([positions[k.parent], positions[k.joint]], k.radius)),
-    );
+    out.extend(placed_capsules(&content.bodies[c.body], positions));
 }
 
 /// The world capsules of character `j` of `world` (as it stands now), into `out`.
@@ -426,20 +463,17 @@ impl World {
     }
 
     /// Files every character where it stands, for [`World::near_blade`].
-    fn file_for_blades(&mut self, content: &Content) {
-        let width = content
-            .bodies
-            .iter()
-            .map(|b| search_radius(content, b, None))
-            .fold(0.0, f64::max);
-        let grid = &mut self.contact.grid;
-        grid.file(width, self.characters.iter().map(|c| c.position));
+    fn file_for_blades(&mut self) {
+        let scratch = &mut self.contact;
+        scratch
+            .grid
+            .file(scratch.width, self.characters.iter().map(|c| c.position));
     }
 
     /// Starts a contact pass: nobody is placed yet, everyone filed where
     /// they stand.
     fn begin_pass(&mut self, content: &Content) -> usize {
-        self.file_for_blades(content);
+        self.file_for_blades();
         let n = self.characters.len();
         let stride = content.bodies.iter().map(|b| b.capsules.len()).max().unwrap_or(0);
         let scratch = &mut self.contact;
@@ -458,11 +492,11 @@ impl World {
         near.clear();
         let def = &content.bodies[c.body];
         let mine = span(def, Some(blade));
-        self.contact
-            .grid
-            .near(c.position, search_radius(content, def, Some(blade)), |j| {
-                near.push(j)
-            });
+        self.contact.grid.near(
+            c.position,
+            search_radius(def, Some(blade), self.contact.largest),
+            |j| near.push(j),
+        );
         near.retain(|&j| {
             let t = &self.characters[j];
             let theirs = 0.5 * content.bodies[t.body].retarget.root_scale;
@@ -526,7 +560,7 @@ impl World {
         // one pushes, a few at most.
         for sweep in 0..SWEEPS {
             if sweep > 0 {
-                self.file_for_blades(content);
+                self.file_for_blades();
             }
             let mut pushed = false;
             for i in 0..self.characters.len() {
@@ -610,11 +644,11 @@ impl World {
         if let (Some(b), Some(r)) = (blade, rest_at) {
             self.contact.blades[i] = blade_at(&b, r, positions, worlds);
         }
-        for (slot, k) in self.contact.capsules_of[i * stride..]
+        for (slot, placed) in self.contact.capsules_of[i * stride..]
             .iter_mut()
-            .zip(&def.capsules)
+            .zip(placed_capsules(def, positions))
         {
-            *slot = ([positions[k.parent], positions[k.joint]], k.radius);
+            *slot = placed;
         }
         self.contact.placed[i] = true;
     }
@@ -643,11 +677,7 @@ impl World {
         capsules_of(&mut self.placer, &self.characters[j], content, &mut capsules);
         let mut scratch = std::mem::take(&mut self.contact);
         let c = &self.characters[i];
-        let track: &Track = if swing.upper {
-            c.upper.as_deref().expect("an upper swing has its layer")
-        } else {
-            &c.base
-        };
+        let track = swing.track(c);
         let mask = &content.uppers[c.kind];
         let step = track.motion.step;
         // The pose at fraction `s` of the tick that brought the layer to `step`.
@@ -701,11 +731,7 @@ impl World {
             blade_at(blade, rest, positions, worlds)[1]
         };
         let c = &mut self.characters[i];
-        let track = if swing.upper {
-            c.upper.as_deref_mut().expect("an upper swing has its layer")
-        } else {
-            &mut c.base
-        };
+        let track = swing.track_mut(c);
         track.locals.write().clone_from(&scratch.layer);
         if !swing.upper {
             track.root_offset = root;
@@ -737,23 +763,12 @@ impl World {
             );
         } else {
             let c = &mut self.characters[i];
-            let state = {
-                let t = if swing.upper {
-                    c.upper.as_deref()
-                } else {
-                    Some(&c.base)
-                };
-                t.map_or(0, |t| t.state)
-            };
-            let poses = content.machines[c.kind].states[state].poses.len();
+            let kind = c.kind;
+            let smooth = self.smooth;
+            let track = swing.track_mut(c);
+            let poses = content.machines[kind].states[track.state].poses.len();
             // The pose after the follow-through: drawn back out of the body.
             let recover = (swing.at + 2).min(poses - 1);
-            let smooth = self.smooth;
-            let track = if swing.upper {
-                c.upper.as_deref_mut().expect("an upper swing has its layer")
-            } else {
-                &mut c.base
-            };
             let from = track.motion.to.clone();
             track.seq = recover;
             layers::at_rest(&mut self.velocities.now, track.locals.len());
@@ -761,7 +776,7 @@ impl World {
             layers::start(
                 track,
                 content,
-                c.kind,
+                kind,
                 from,
                 smooth,
                 still,
