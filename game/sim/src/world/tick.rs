@@ -41,8 +41,7 @@ impl World {
         }
         self.characters[0].pending |=
             input.buttons & !(bits::BLOCK | bits::INTERP | bits::FEET | bits::CHALLENGE);
-        let one_thread = self.threads.get().min(self.characters.len()) <= 1;
-        if one_thread {
+        if self.one_thread() {
             // The next character's own curve, if it plays one, is asked of
             // the cache while this one steps, and the motion of the one
             // after it (read at the next character to learn whether that one
@@ -68,7 +67,6 @@ impl World {
     fn step_from_strikes(&mut self, content: &Content, input: TickInput) {
         let smooth = self.smooth;
         let mut strikes = std::mem::take(&mut self.strikes);
-        let one_thread = self.threads.get().min(self.characters.len()) <= 1;
         for i in 0..self.characters.len() {
             self.decide_and_move(i, content, input, smooth, &mut strikes);
         }
@@ -90,7 +88,7 @@ impl World {
                 super::plant::release(c);
             }
         };
-        if one_thread {
+        if self.one_thread() {
             // From the last character to the first: the pass before ran
             // from the first to the last, so what it read last (still in
             // cache) is read first; and each character's feet and legs are
@@ -154,6 +152,12 @@ impl World {
         self.locomote(i, content, input);
     }
 
+    /// Whether the per-character passes run on this thread alone: one
+    /// thread asked, or one character.
+    fn one_thread(&self) -> bool {
+        self.threads.get().min(self.characters.len()) <= 1
+    }
+
     /// Runs `f` on every character, on [`World::threads`] threads.
     ///
     /// Two or more for a crowd of two or more, each taking a run of
@@ -198,7 +202,8 @@ impl World {
         // Sparring closes to the shorter of the two reaches: where either
         // can strike the other.
         let theirs = partner.map_or(f64::INFINITY, |p| super::contact::reach(content, p));
-        let reach = super::contact::reach(content, c).min(theirs);
+        let mine = super::contact::reach(content, c);
+        let reach = mine.min(theirs);
         let reads = self.reactions || i == 0;
         let partner_attacks = reads
             && partner.is_some_and(|p| {
@@ -207,7 +212,7 @@ impl World {
             });
         // An opening is struck from as far as its own blade reaches.
         let partner_open = reads
-            && partner_distance < super::contact::reach(content, c) + 0.3
+            && partner_distance < mine + 0.3
             && partner.is_some_and(|p| super::contact::open(p, content));
         Context {
             player_distance: if i == 0 {
