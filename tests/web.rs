@@ -202,7 +202,7 @@ fn recordings_verify_from_the_page_to_native_and_back() {
     );
     assert_eq!(
         shown(&page, "message"),
-        "cut.replay:0: the recording was cut short (it has no end)"
+        "cut.replay:0: the recording was cut short (it has no end): it holds 300 ticks up to its last checkpoint"
     );
     // The page to native.
     let page = browse(

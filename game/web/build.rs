@@ -29,6 +29,8 @@ fn main() {
     let mut files = Vec::new();
     for folder in FOLDERS {
         let dir = assets.join(folder);
+        // Cargo scans a folder named here whole: a file changed, added or
+        // removed anywhere under it rebuilds.
         println!("cargo:rerun-if-changed={}", dir.display());
         walk(&dir, &mut files);
     }
@@ -36,10 +38,6 @@ fn main() {
         "/// The bundled files: path under the assets' parent, bytes.\npub static FILES: &[(&str, &[u8])] = &[\n",
     );
     for f in &files {
-        // Every file's folder too, so that a new or removed file rebuilds.
-        if let Some(parent) = f.parent() {
-            println!("cargo:rerun-if-changed={}", parent.display());
-        }
         let rel = f
             .strip_prefix(&assets)
             .expect("under assets")

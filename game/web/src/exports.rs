@@ -29,9 +29,12 @@ fn buffers() -> std::sync::MutexGuard<'static, Buffers> {
     BUFFERS.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-/// Mounts the bundled assets (once).
+/// Mounts the bundled assets, the first time only.
 fn mount() {
-    engine::file::mount(crate::bundled());
+    static MOUNT: std::sync::Once = std::sync::Once::new();
+    MOUNT.call_once(|| {
+        engine::file::mount(crate::bundled());
+    });
 }
 
 /// A buffer of `len` bytes for the page to write a replay into.

@@ -57,9 +57,7 @@ pub fn headless(assets: &Path, run: Headless) -> Result<Ran, String> {
 /// prints (`NAME:LINE: ...`, a divergence's tick).
 pub fn verify(assets: &Path, name: &str, bytes: &[u8]) -> Result<String, String> {
     let recorded = replay::Replay::parse(name, bytes).map_err(|e| e.to_string())?;
-    if !recorded.complete {
-        return Err(format!("{name}:0: the recording was cut short (it has no end)"));
-    }
+    replay::complete(Path::new(name), &recorded).map_err(|e| e.to_string())?;
     let content = Content::load(assets).map_err(|e| e.to_string())?;
     let hash = replay::assets_hash(assets).map_err(|e| e.to_string())?;
     match replay::verify(&content, &recorded, hash) {
@@ -112,6 +110,9 @@ mod tests {
         let ran = headless(&assets(), Headless { ticks: 60, ..run }).unwrap();
         let cut = &ran.recording[..ran.recording.find("end ").unwrap()];
         let e = verify(&assets(), "cut.replay", cut.as_bytes()).unwrap_err();
-        assert_eq!(e, "cut.replay:0: the recording was cut short (it has no end)");
+        assert_eq!(
+            e,
+            "cut.replay:0: the recording was cut short (it has no end): it holds 60 ticks up to its last checkpoint"
+        );
     }
 }
