@@ -92,6 +92,13 @@ impl Orbit {
     }
 }
 
+/// The shortest turn from angle `from` to angle `to` (radians about +Y), in [-π, π).
+#[must_use]
+pub fn turn_between(from: f32, to: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    (to - from + PI).rem_euclid(TAU) - PI
+}
+
 /// The camera's yaw `dt` seconds on, swinging back towards `heading` (the
 /// player's facing, the same angle about +Y) at up to [`SWING_RATE`].
 ///
@@ -100,9 +107,8 @@ impl Orbit {
 /// would turn the controls round under the player's thumb).
 #[must_use]
 pub fn swing_back(yaw: f32, heading: f32, dt: f32) -> f32 {
-    use std::f32::consts::{PI, TAU};
-    let off = (heading - yaw + PI).rem_euclid(TAU) - PI;
-    if off.abs() > 0.6 * PI {
+    let off = turn_between(yaw, heading);
+    if off.abs() > 0.6 * std::f32::consts::PI {
         return yaw;
     }
     // Eased: slower as it comes behind, never overshooting.
@@ -115,9 +121,8 @@ pub fn swing_back(yaw: f32, heading: f32, dt: f32) -> f32 {
 /// is there.
 #[must_use]
 pub fn come_round(yaw: f32, heading: f32, dt: f32) -> (f32, bool) {
-    use std::f32::consts::{PI, TAU};
-    let off = (heading - yaw + PI).rem_euclid(TAU) - PI;
-    let most = 2.0 * PI * dt;
+    let off = turn_between(yaw, heading);
+    let most = 2.0 * std::f32::consts::PI * dt;
     if off.abs() <= most {
         (heading, true)
     } else {

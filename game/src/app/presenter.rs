@@ -206,8 +206,7 @@ impl Presenter {
     ) {
         let body = &bodies[b.body];
         let position = a.position.lerp(b.position, alpha);
-        let turn = (b.heading - a.heading + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
-            - std::f32::consts::PI;
+        let turn = super::camera::turn_between(a.heading, b.heading);
         let place =
             Affine3A::from_rotation_translation(Quat::from_rotation_y(a.heading + turn * alpha), position);
         let root = a.root_offset.lerp(b.root_offset, alpha);
