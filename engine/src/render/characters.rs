@@ -20,6 +20,7 @@ use super::buffers;
 use super::cull::{Bounds, Sight};
 use super::depth;
 use super::frame::{DrawCharacter, FrameDesc};
+use super::instance::{INSTANCE_ATTRIBUTES, Instance};
 use super::pipeline::{self, Layouts, PipelineDesc, Pipelines};
 use crate::animate::skin::Skinned;
 use crate::model::Model;
@@ -37,9 +38,17 @@ struct Vertex {
 
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Uint32x4, 4 => Float32x4, 5 => Uint32];
 
-/// The vertex buffer layout of bodies (the character and shadow pipelines).
-pub(super) fn vertex_buffer() -> [Option<wgpu::VertexBufferLayout<'static>>; 1] {
-    pipeline::vertex_buffer::<Vertex>(&VERTEX_ATTRIBUTES)
+/// The vertex buffer layouts of bodies (the character and shadow pipelines):
+/// slot 0 the vertices, slot 1 the characters' records, one per instance
+/// ([`Scene::bind`](super::scene::Scene::bind)).
+pub(super) fn vertex_buffer() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
+    let [vertices] = pipeline::vertex_buffer::<Vertex>(&VERTEX_ATTRIBUTES);
+    let records = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Instance>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &INSTANCE_ATTRIBUTES,
+    };
+    [vertices, Some(records)]
 }
 
 /// A pass's two pipelines for bodies, skinned in the vertex shader.
@@ -455,8 +464,8 @@ impl DrawPlan {
 
     /// Draws every body the pass draws with the pass's `pipelines`; returns the draw calls.
     ///
-    /// `shadow` picks the shadow pass, else the main pass (the scene group
-    /// bound); the shadow pass draws a GPU-skinned body `b` with the mesh of
+    /// `shadow` picks the shadow pass, else the main pass (the scene bound,
+    /// [`Scene::bind`](super::scene::Scene::bind)); the shadow pass draws a GPU-skinned body `b` with the mesh of
     /// body `casters[b]` ([`casters`]). Rigid and worn parts take the rigid
     /// pipeline, a soft skin the skin one; CPU-skinned characters, posed
     /// already and given an identity palette, the rigid one.

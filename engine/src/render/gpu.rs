@@ -81,13 +81,12 @@ pub fn device(
         info.driver,
         info.driver_info
     );
+    // WebGL2's limits (no storage buffers, no compute: the renderer uses
+    // neither), with pictures, windows and buffers as large as the adapter
+    // allows (WebGL2's 2,048 is smaller than a 1440p screen).
     let limits = wgpu::Limits {
-        max_storage_buffer_binding_size: adapter.limits().max_storage_buffer_binding_size,
         max_buffer_size: adapter.limits().max_buffer_size,
-        // Pictures and windows as large as the adapter draws (the
-        // downlevel default, 2048, is smaller than a 1440p screen).
-        max_texture_dimension_2d: adapter.limits().max_texture_dimension_2d,
-        ..wgpu::Limits::downlevel_defaults()
+        ..wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits())
     };
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("ossos"),

@@ -60,7 +60,7 @@ impl Renderer {
         stats.shadow_side = super::shadow::side_for(&frame.camera, frame.shadow_focus.1, height);
         stats.draw_calls += self.shadow.record(
             &mut enc,
-            (&self.scene.group, stats.shadow_side),
+            (&self.scene, stats.shadow_side),
             frame.meshes.then_some(&plan),
             &self.bodies,
             &self.casters,
@@ -97,7 +97,7 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.scene.group, &[]);
+        self.scene.bind(&mut pass);
         pass.set_bind_group(1, self.shadow.group(side), &[]);
         // The bodies before the ground: the ground's pixels behind them
         // then fail the depth test before they are shaded (on a software

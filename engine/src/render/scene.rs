@@ -1,15 +1,17 @@
 //! The scene's per-frame data, bind group 0, uploaded every frame.
 //!
-//! The globals (camera and light), the characters' matrix palettes (a storage
-//! buffer, no joint cap) and one instance record each (palette offset, which
-//! parts show, the rim; repeated for the worn parts' draws).
+//! The globals (camera and light), the characters' matrix palettes (a float
+//! texture, [`Palette`]) and one instance record each (palette offset, which
+//! parts show, the rim; repeated for the worn parts' draws), the records in a
+//! vertex buffer read per instance (slot 1 of the body pipelines).
 
 use glam::{Affine3A, Mat4, Vec4};
 
-use super::MAX_PARTS;
 use super::buffers::{self, GrowBuffer};
 use super::characters::Passes;
-use super::frame::{DrawCharacter, Flash, FrameDesc, Look};
+use super::frame::FrameDesc;
+use super::instance::Instance;
+use super::palette::{JointRows, Palette};
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -22,22 +24,6 @@ struct Globals {
     marker: [f32; 4],
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Instance {
-    palette_base: u32,
-    mask_lo: u32,
-    mask_hi: u32,
-    /// [`look_flags`].
-    flags: u32,
-}
-
-/// A joint's affine transform as the shader reads it: the top three rows of its 4x4 matrix.
-///
-/// The fourth is always 0, 0, 0, 1; 48 bytes where a whole matrix would
-/// take 64.
-type JointRows = [[f32; 4]; 3];
-
 impl Globals {
     fn new(frame: &FrameDesc<'_>, view_proj: Mat4, light_view_proj: Mat4) -> Globals {
         let light = frame.light_dir.normalize();
@@ -49,48 +35,6 @@ impl Globals {
             marker: frame.marker.map_or([0.0; 4], |m| Vec4::from((m, 1.0)).to_array()),
         }
     }
-}
-
-impl Instance {
-    /// `c`'s record, its palette at `palette_base`.
-    fn new(c: &DrawCharacter<'_>, palette_base: u32) -> Instance {
-        let (mut lo, mut hi) = (0u32, 0u32);
-        for (p, &v) in c.visible.iter().enumerate().take(MAX_PARTS) {
-            if v {
-                if p < 32 {
-                    lo |= 1 << p;
-                } else {
-                    hi |= 1 << (p - 32);
-                }
-            }
-        }
-        // The soft skin (part index = parts count) always shows.
-        let skin_part = c.visible.len();
-        if skin_part < 32 {
-            lo |= 1 << skin_part;
-        } else if skin_part < MAX_PARTS {
-            hi |= 1 << (skin_part - 32);
-        }
-        Instance {
-            palette_base,
-            mask_lo: lo,
-            mask_hi: hi,
-            flags: look_flags(&c.look),
-        }
-    }
-}
-
-/// A look as the shader reads it, as bits.
-///
-/// Bit 0 the rim, bit 1 faded, bit 2 a block's flash (else a hit's), bits 8 to
-/// 15 how much flash is left (0 to 255).
-fn look_flags(look: &Look) -> u32 {
-    let mut flags = u32::from(look.highlight) | u32::from(look.faded) << 1;
-    if let Some((kind, left)) = look.flash {
-        flags |= u32::from(kind == Flash::Block) << 2;
-        flags |= ((left.clamp(0.0, 1.0) * 255.0).round() as u32) << 8;
-    }
-    flags
 }
 
 fn mat(m: &Affine3A) -> JointRows {
@@ -107,10 +51,10 @@ fn mat(m: &Affine3A) -> JointRows {
 pub(super) struct Scene {
     layout: wgpu::BindGroupLayout,
     globals: wgpu::Buffer,
-    palette: GrowBuffer,
+    palette: Palette,
     instances: GrowBuffer,
-    /// Group 0 (made again when a buffer grows).
-    pub(super) group: wgpu::BindGroup,
+    /// Group 0 (made again when the palette grows).
+    group: wgpu::BindGroup,
     palette_scratch: Vec<JointRows>,
     instance_scratch: Vec<Instance>,
 }
@@ -118,18 +62,21 @@ pub(super) struct Scene {
 impl Scene {
     /// The buffers, with room for 1,024 palette matrices and 64 characters.
     pub(super) fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Scene {
-        let storage = |label, stride, capacity| {
-            GrowBuffer::new(device, label, wgpu::BufferUsages::STORAGE, stride, capacity)
-        };
         let globals = buffers::writable(
             device,
             "globals",
             std::mem::size_of::<Globals>(),
             wgpu::BufferUsages::UNIFORM,
         );
-        let palette = storage("palette", std::mem::size_of::<JointRows>(), 1024);
-        let instances = storage("instances", std::mem::size_of::<Instance>(), 64);
-        let group = bind_group(device, layout, &globals, &palette, &instances);
+        let palette = Palette::new(device, 2);
+        let instances = GrowBuffer::new(
+            device,
+            "instances",
+            wgpu::BufferUsages::VERTEX,
+            std::mem::size_of::<Instance>(),
+            64,
+        );
+        let group = bind_group(device, layout, &globals, &palette);
         Scene {
             layout: layout.clone(),
             globals,
@@ -181,24 +128,23 @@ impl Scene {
             let record = self.instance_scratch[slot as usize];
             self.instance_scratch.push(record);
         }
-        let palette_grew = self.palette.reserve(device, self.palette_scratch.len());
-        let instances_grew = self.instances.reserve(device, self.instance_scratch.len());
-        if palette_grew || instances_grew {
-            self.group = bind_group(
-                device,
-                &self.layout,
-                &self.globals,
-                &self.palette,
-                &self.instances,
-            );
+        if self.palette.reserve(device, self.palette_scratch.len()) {
+            self.group = bind_group(device, &self.layout, &self.globals, &self.palette);
         }
-        self.palette
-            .write(queue, bytemuck::cast_slice(&self.palette_scratch));
+        self.instances.reserve(device, self.instance_scratch.len());
+        let palette_bytes = self.palette.write(queue, &self.palette_scratch);
         self.instances
             .write(queue, bytemuck::cast_slice(&self.instance_scratch));
-        self.palette_scratch.len() * std::mem::size_of::<JointRows>()
+        palette_bytes
             + self.instance_scratch.len() * std::mem::size_of::<Instance>()
             + std::mem::size_of::<Globals>()
+    }
+
+    /// Binds group 0 and the records (vertex buffer slot 1) on `pass`, for
+    /// the body draws of [`DrawPlan::draw`](super::characters::DrawPlan::draw).
+    pub(super) fn bind(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_bind_group(0, &self.group, &[]);
+        pass.set_vertex_buffer(1, self.instances.buffer().slice(..));
     }
 }
 
@@ -206,8 +152,7 @@ fn bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     globals: &wgpu::Buffer,
-    palette: &GrowBuffer,
-    instances: &GrowBuffer,
+    palette: &Palette,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("scene"),
@@ -219,11 +164,7 @@ fn bind_group(
             },
             wgpu::BindGroupEntry {
                 binding: 1,
-                resource: palette.buffer().as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: instances.buffer().as_entire_binding(),
+                resource: wgpu::BindingResource::TextureView(palette.view()),
             },
         ],
     })
@@ -251,31 +192,5 @@ mod tests {
             mat(&Affine3A::IDENTITY),
             [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
         );
-    }
-
-    #[test]
-    fn looks_pack_into_the_shaders_bits() {
-        assert_eq!(look_flags(&Look::default()), 0);
-        let tinted = Look {
-            highlight: true,
-            faded: true,
-            flash: None,
-        };
-        assert_eq!(look_flags(&tinted), 0b11);
-        let hit = Look {
-            flash: Some((Flash::Hit, 1.0)),
-            ..Look::default()
-        };
-        assert_eq!(look_flags(&hit), 255 << 8);
-        let block = Look {
-            flash: Some((Flash::Block, 0.5)),
-            ..Look::default()
-        };
-        assert_eq!(look_flags(&block), 0b100 | 128 << 8);
-        let over = Look {
-            flash: Some((Flash::Hit, 7.0)),
-            ..Look::default()
-        };
-        assert_eq!(look_flags(&over) >> 8, 255, "clamped");
     }
 }

@@ -1,6 +1,7 @@
 // Ossos scene shader: GPU skinning from a per-joint matrix palette in a
-// storage buffer (no fixed joint cap), one directional light with a shadow
-// map, ambient light, per-part colours; a tiled ground; overlay lines.
+// float texture (no storage buffers, which WebGL2 lacks), one directional
+// light with a shadow map, ambient light, per-part colours; a tiled ground;
+// overlay lines.
 
 struct Globals {
     view_proj: mat4x4<f32>,
@@ -12,7 +13,8 @@ struct Globals {
     marker: vec4<f32>,
 };
 
-// One drawn character: where its palette starts, which parts show.
+// One drawn character: where its palette starts, which parts show (read per
+// instance from the second vertex buffer, `@location(6)`).
 struct Instance {
     palette_base: u32,
     mask_lo: u32,
@@ -31,8 +33,10 @@ struct Joint {
     z: vec4<f32>,
 };
 
-@group(0) @binding(1) var<storage, read> palette: array<Joint>;
-@group(0) @binding(2) var<storage, read> instances: array<Instance>;
+// Joint i's rows are the three texels from (3 (i mod PALETTE_ROW), i div
+// PALETTE_ROW) (render/palette.rs).
+@group(0) @binding(1) var palette: texture_2d<f32>;
+const PALETTE_ROW: u32 = 512u;
 @group(1) @binding(0) var shadow_map: texture_depth_2d;
 @group(1) @binding(1) var shadow_sampler: sampler_comparison;
 // The same comparison unfiltered: one texel (GL's GLSL allows one sampler
@@ -61,6 +65,21 @@ struct VertexOut {
     @location(4) view: vec3<f32>,
 };
 
+// The palette's joint `i`.
+fn joint(i: u32) -> Joint {
+    let at = vec2<u32>(i % PALETTE_ROW * 3u, i / PALETTE_ROW);
+    return Joint(
+        textureLoad(palette, at, 0),
+        textureLoad(palette, at + vec2<u32>(1u, 0u), 0),
+        textureLoad(palette, at + vec2<u32>(2u, 0u), 0),
+    );
+}
+
+// The record as the vertex shaders take it.
+fn instance(record: vec4<u32>) -> Instance {
+    return Instance(record.x, record.y, record.z, record.w);
+}
+
 fn visible(inst: Instance, part: u32) -> bool {
     if part < 32u {
         return ((inst.mask_lo >> part) & 1u) == 1u;
@@ -76,22 +95,22 @@ fn add_joint(m: Joint, j: Joint, w: f32) -> Joint {
 // A rigid part's transform: its one joint's (of weight 1; exactly what
 // `skin_matrix` gives it, with one palette entry read instead of four).
 fn rigid_matrix(inst: Instance, v: VertexIn) -> Joint {
-    return palette[inst.palette_base + v.joints.x];
+    return joint(inst.palette_base + v.joints.x);
 }
 
 // Linear blend of up to four joints' transforms (a soft skin's vertex).
 fn skin_matrix(inst: Instance, v: VertexIn) -> Joint {
     let b = inst.palette_base;
-    let first = palette[b + v.joints.x];
+    let first = joint(b + v.joints.x);
     var m = Joint(first.x * v.weights.x, first.y * v.weights.x, first.z * v.weights.x);
     if v.weights.y > 0.0 {
-        m = add_joint(m, palette[b + v.joints.y], v.weights.y);
+        m = add_joint(m, joint(b + v.joints.y), v.weights.y);
     }
     if v.weights.z > 0.0 {
-        m = add_joint(m, palette[b + v.joints.z], v.weights.z);
+        m = add_joint(m, joint(b + v.joints.z), v.weights.z);
     }
     if v.weights.w > 0.0 {
-        m = add_joint(m, palette[b + v.joints.w], v.weights.w);
+        m = add_joint(m, joint(b + v.joints.w), v.weights.w);
     }
     return m;
 }
@@ -124,8 +143,8 @@ fn hidden() -> VertexOut {
 }
 
 @vertex
-fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
-    let inst = instances[instance];
+fn vs_body(v: VertexIn, @location(6) record: vec4<u32>) -> VertexOut {
+    let inst = instance(record);
     if !visible(inst, v.part) {
         return hidden();
     }
@@ -133,8 +152,8 @@ fn vs_body(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
 }
 
 @vertex
-fn vs_body_rigid(v: VertexIn, @builtin(instance_index) instance: u32) -> VertexOut {
-    let inst = instances[instance];
+fn vs_body_rigid(v: VertexIn, @location(6) record: vec4<u32>) -> VertexOut {
+    let inst = instance(record);
     if !visible(inst, v.part) {
         return hidden();
     }
@@ -161,8 +180,8 @@ fn body_vertex(inst: Instance, v: VertexIn, m: Joint) -> VertexOut {
 }
 
 @vertex
-fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
-    let inst = instances[instance];
+fn vs_body_shadow(v: VertexIn, @location(6) record: vec4<u32>) -> @builtin(position) vec4<f32> {
+    let inst = instance(record);
     if !visible(inst, v.part) {
         return HIDDEN_CLIP;
     }
@@ -170,8 +189,8 @@ fn vs_body_shadow(v: VertexIn, @builtin(instance_index) instance: u32) -> @built
 }
 
 @vertex
-fn vs_body_shadow_rigid(v: VertexIn, @builtin(instance_index) instance: u32) -> @builtin(position) vec4<f32> {
-    let inst = instances[instance];
+fn vs_body_shadow_rigid(v: VertexIn, @location(6) record: vec4<u32>) -> @builtin(position) vec4<f32> {
+    let inst = instance(record);
     if !visible(inst, v.part) {
         return HIDDEN_CLIP;
     }

@@ -11,6 +11,7 @@
 use super::characters::{BodyPipelines, DrawPlan, GpuBody};
 use super::frame::Camera;
 use super::pipeline::{Layouts, PipelineDesc, Pipelines};
+use super::scene::Scene;
 use super::{characters, depth};
 
 /// Side of the shadow map at its sharpest, texels.
@@ -138,7 +139,7 @@ impl ShadowMap {
     pub(super) fn record(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        (scene_group, side): (&wgpu::BindGroup, u32),
+        (scene, side): (&Scene, u32),
         plan: Option<&DrawPlan>,
         bodies: &[GpuBody],
         casters: &[usize],
@@ -152,7 +153,7 @@ impl ShadowMap {
             multiview_mask: None,
         });
         let Some(plan) = plan else { return 0 };
-        pass.set_bind_group(0, scene_group, &[]);
+        scene.bind(&mut pass);
         plan.draw(&mut pass, bodies, casters, (&self.pipelines, true))
     }
 }
