@@ -4,9 +4,10 @@
 //!
 //! The page's headless runs give the native binary's `state-hash` lines;
 //! a recording made in the page verifies with `ossos replay`, and one made
-//! by `ossos play --record` verifies in the page; a module that does not
-//! load is named on the page. Needs `node` and `chromium` (the README's
-//! test line installs them).
+//! by `ossos play --record` verifies in the page; a module or script that
+//! does not load is named on the page; the game plays in the page on WebGL2
+//! and (where Chromium's flags give an adapter) WebGPU, its picture not
+//! blank. Needs `node` and `chromium` (the README's test line installs them).
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
@@ -56,7 +57,7 @@ fn site() -> PathBuf {
         );
     });
     let site = root().join("target/web");
-    for f in ["index.html", "ossos_web.wasm"] {
+    for f in ["index.html", "ossos_web.js", "ossos_web_bg.wasm"] {
         assert!(site.join(f).is_file(), "the web line made no target/web/{f}");
     }
     site
@@ -92,6 +93,7 @@ fn serve(dir: PathBuf, extra: BTreeMap<String, Vec<u8>>) -> String {
             let kind = match Path::new(name).extension().and_then(|e| e.to_str()) {
                 Some("html") => "text/html; charset=utf-8",
                 Some("wasm") => "application/wasm",
+                Some("js") => "text/javascript",
                 _ => "application/octet-stream",
             };
             let head = match &body {
@@ -111,7 +113,13 @@ fn serve(dir: PathBuf, extra: BTreeMap<String, Vec<u8>>) -> String {
 /// What the page at `url` shows: `ID: TEXT` lines of `waits`, and `eval:`
 /// of `eval`.
 fn browse(url: &str, waits: &[&str], eval: Option<&str>) -> String {
+    browse_with(url, waits, eval, (&[], ""))
+}
+
+/// [`browse`] with more of `browse.mjs`'s arguments, and Chromium's `flags`.
+fn browse_with(url: &str, waits: &[&str], eval: Option<&str>, (more, flags): (&[&str], &str)) -> String {
     let mut cmd = Command::new("node");
+    cmd.env("CHROMIUM_FLAGS", flags);
     cmd.arg(root().join("game/web/tools/browse.mjs")).arg(url);
     for w in waits {
         cmd.args(["--wait", w]);
@@ -119,6 +127,7 @@ fn browse(url: &str, waits: &[&str], eval: Option<&str>) -> String {
     if let Some(e) = eval {
         cmd.args(["--eval", e]);
     }
+    cmd.args(more);
     let out = cmd.output().expect("node runs (install nodejs)");
     assert!(out.status.success(), "browse.mjs {url}: {}", text(&out.stderr));
     text(&out.stdout)
@@ -226,18 +235,109 @@ fn recordings_verify_from_the_page_to_native_and_back() {
 }
 
 #[test]
-fn a_module_that_does_not_load_is_named_on_the_page() {
+fn a_module_or_script_that_does_not_load_is_named_on_the_page() {
     let mut extra = BTreeMap::new();
-    extra.insert("ossos_web.wasm".to_owned(), b"\0asm but not a module".to_vec());
+    extra.insert("ossos_web_bg.wasm".to_owned(), b"\0asm but not a module".to_vec());
     let at = serve(site(), extra);
-    let page = browse(
-        &format!("{at}/index.html?headless&ticks=1&seed=1"),
-        &["state-hash", "message"],
-        None,
-    );
-    assert_eq!(shown(&page, "state-hash"), "");
+    for query in ["headless&ticks=1&seed=1", "seed=1"] {
+        let page = browse(
+            &format!("{at}/index.html?{query}"),
+            &["state-hash", "message"],
+            None,
+        );
+        assert_eq!(shown(&page, "state-hash"), "");
+        assert!(
+            shown(&page, "message").starts_with("ossos_web_bg.wasm:0: cannot load the game's module: "),
+            "{query}: {page}"
+        );
+    }
+    let mut extra = BTreeMap::new();
+    extra.insert("ossos_web.js".to_owned(), b"export default oops(;".to_vec());
+    let at = serve(site(), extra);
+    let page = browse(&format!("{at}/index.html"), &["message"], None);
     assert!(
-        shown(&page, "message").starts_with("ossos_web.wasm:0: cannot load the game's module: "),
+        shown(&page, "message").starts_with("ossos_web.js:0: cannot load the game's script: "),
         "{page}"
     );
+}
+
+/// Chromium's flags for WebGPU on SwiftShader's Vulkan (headless).
+const WEBGPU_FLAGS: &str = "--enable-unsafe-webgpu --enable-features=Vulkan --use-vulkan=swiftshader \
+    --use-webgpu-adapter=swiftshader --use-angle=swiftshader --enable-unsafe-swiftshader --disable-gpu-sandbox";
+
+/// The page playing seed 2 on `backend` (Chromium given `flags`) for two
+/// seconds after its first frame: what it shows (`eval:` the frames drawn),
+/// and its screenshot's RGBA pixels.
+fn playing(at: &str, backend: &str, flags: &str) -> (String, Vec<u8>) {
+    let shot = std::env::temp_dir().join(format!("ossos-web-{backend}-{}.png", std::process::id()));
+    let until = "window.ossosFirstFrameMs !== undefined || document.getElementById('message').textContent";
+    let page = browse_with(
+        &format!("{at}/index.html?seed=2&backend={backend}"),
+        &["status", "message"],
+        Some("window.ossosFrames"),
+        (
+            &[
+                "--until",
+                until,
+                "--linger",
+                "2000",
+                "--screenshot",
+                shot.to_str().unwrap(),
+            ],
+            flags,
+        ),
+    );
+    let pixels = std::fs::read(&shot).map(|png| decode(&png)).unwrap_or_default();
+    let _ = std::fs::remove_file(&shot);
+    (page, pixels)
+}
+
+fn decode(png_bytes: &[u8]) -> Vec<u8> {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(png_bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf.chunks(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
+        other => panic!("a screenshot in {other:?}"),
+    }
+}
+
+/// Not blank: the most common colour covers under half the picture, and
+/// there are hundreds of colours (the sky, the tiles, the shaded bodies).
+fn assert_drawn(pixels: &[u8], what: &str) {
+    assert!(!pixels.is_empty(), "{what}: no screenshot");
+    let mut counts = BTreeMap::new();
+    for p in pixels.chunks(4) {
+        *counts.entry([p[0], p[1], p[2]]).or_insert(0usize) += 1;
+    }
+    let most = counts.values().max().copied().unwrap_or(0);
+    let total = pixels.len() / 4;
+    assert!(
+        most * 2 < total,
+        "{what}: one colour covers {most} of {total} pixels"
+    );
+    assert!(counts.len() > 300, "{what}: only {} colours", counts.len());
+}
+
+#[test]
+fn the_game_plays_in_the_page_on_webgl2_and_webgpu() {
+    let at = serve(site(), BTreeMap::new());
+    let (page, pixels) = playing(&at, "webgl2", "");
+    assert_eq!(shown(&page, "message"), "", "{page}");
+    assert!(
+        shown(&page, "eval").parse::<u32>().is_ok_and(|f| f > 0),
+        "frames drawn: {page}"
+    );
+    assert_drawn(&pixels, "WebGL2");
+    let (page, pixels) = playing(&at, "webgpu", WEBGPU_FLAGS);
+    if shown(&page, "message").contains("no graphics adapter") {
+        eprintln!("no WebGPU adapter in this Chromium with {WEBGPU_FLAGS}: WebGL2 only");
+        return;
+    }
+    assert_eq!(shown(&page, "message"), "", "{page}");
+    assert_drawn(&pixels, "WebGPU");
 }

@@ -41,6 +41,7 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrg
 
 /// An instance honouring `WGPU_BACKEND` (e.g. `vulkan`, `gl`), Vulkan and
 /// GL otherwise.
+#[cfg(not(target_arch = "wasm32"))]
 #[must_use]
 pub fn instance() -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
@@ -50,28 +51,74 @@ pub fn instance() -> wgpu::Instance {
     wgpu::Instance::new(desc)
 }
 
-/// An adapter (for `surface` when given) and a device on it. The adapter
-/// chosen is logged at info level (name, backend, device type, driver).
+/// The browser's API: which of WebGPU and WebGL2 the page asks for.
+#[cfg(target_arch = "wasm32")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WebBackend {
+    /// WebGPU where the browser gives an adapter, WebGL2 otherwise.
+    Either,
+    /// WebGPU only.
+    WebGpu,
+    /// WebGL2 only.
+    WebGl2,
+}
+
+/// An instance on the browser's WebGPU or WebGL2 (`backend`).
 ///
-/// An error on the device that no call returns and no error scope catches
-/// (a validation error, running out of memory) is logged with
-/// `log::error!` (and written to standard error when no logger takes it)
-/// and ends the process with status 1, instead of wgpu's default panic.
+/// For [`WebBackend::Either`], WebGPU is kept only where the browser gives
+/// one of its adapters (a browser may offer the API with none behind it).
+#[cfg(target_arch = "wasm32")]
+pub async fn web_instance(backend: WebBackend) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = match backend {
+        WebBackend::Either => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+        WebBackend::WebGpu => wgpu::Backends::BROWSER_WEBGPU,
+        WebBackend::WebGl2 => wgpu::Backends::GL,
+    };
+    if backend == WebBackend::Either {
+        wgpu::util::new_instance_with_webgpu_detection(desc).await
+    } else {
+        wgpu::Instance::new(desc)
+    }
+}
+
+/// [`request_device`], waited for (not in the browser, where nothing may block).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn device(
     instance: &wgpu::Instance,
     surface: Option<&wgpu::Surface<'_>>,
 ) -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
+    pollster::block_on(request_device(instance, surface))
+}
+
+/// An adapter (for `surface` when given) and a device on it. The adapter
+/// chosen is logged at info level (name, backend, device type, driver).
+///
+/// The device is asked for WebGL2's limits only (the renderer needs no
+/// more), with the adapter's largest textures and buffers. An error on the
+/// device that no call returns and no error scope catches (a validation
+/// error, running out of memory) is logged with `log::error!` (and written
+/// to standard error when no logger takes it) and ends the process with
+/// status 1, instead of wgpu's default panic; in the browser, where a page
+/// has no status, it is only logged. A device lost (other than by its
+/// own destruction) is logged as an error.
+pub async fn request_device(
+    instance: &wgpu::Instance,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
     let backends = std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan, gl".to_owned());
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        power_preference: wgpu::PowerPreference::HighPerformance,
-        force_fallback_adapter: false,
-        compatible_surface: surface,
-        apply_limit_buckets: false,
-    }))
-    .map_err(|e| RenderError::NoAdapter {
-        backends,
-        reason: e.to_string(),
-    })?;
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: surface,
+            apply_limit_buckets: false,
+        })
+        .await
+        .map_err(|e| RenderError::NoAdapter {
+            backends,
+            reason: e.to_string(),
+        })?;
     let info = adapter.get_info();
     log::info!(
         "graphics adapter: {} ({:?}, {:?}), driver {} {}",
@@ -88,24 +135,34 @@ pub fn device(
         max_buffer_size: adapter.limits().max_buffer_size,
         ..wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits())
     };
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("ossos"),
-        required_limits: limits,
-        ..wgpu::DeviceDescriptor::default()
-    }))
-    .map_err(|e| RenderError::Device(e.to_string()))?;
-    device.on_uncaptured_error(Arc::new(exit_on_device_error));
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor {
+            label: Some("ossos"),
+            required_limits: limits,
+            ..wgpu::DeviceDescriptor::default()
+        })
+        .await
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+    device.on_uncaptured_error(Arc::new(on_device_error));
+    device.set_device_lost_callback(|reason, message| {
+        if reason != wgpu::DeviceLostReason::Destroyed {
+            log::error!("the graphics device was lost: {message}");
+        }
+    });
     Ok((adapter, device, queue))
 }
 
 /// The device's handler of errors nothing else catches: logs the error and
-/// exits with status 1.
-fn exit_on_device_error(error: wgpu::Error) {
+/// exits with status 1 (in the browser, only logs it).
+fn on_device_error(error: wgpu::Error) {
     log::error!("the graphics device failed: {error}");
-    if !log::log_enabled!(log::Level::Error) {
-        eprintln!("error: the graphics device failed: {error}");
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        if !log::log_enabled!(log::Level::Error) {
+            eprintln!("error: the graphics device failed: {error}");
+        }
+        std::process::exit(1);
     }
-    std::process::exit(1);
 }
 
 /// A `width` × `height` 2D texture of `format` for `usage`: one mip level, one sample.

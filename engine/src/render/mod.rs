@@ -5,9 +5,10 @@
 //!
 //! GPU skinning: each body's vertices (rigid parts with one joint of weight
 //! 1, soft skins with four) live in one vertex buffer; per frame the CPU
-//! uploads only the characters' matrix palettes (a storage buffer, no joint
-//! cap) and one small instance record each (palette offset, which parts
-//! show); every body is then one instanced draw of its unlabelled rigid
+//! uploads only the characters' matrix palettes (a float texture the vertex
+//! shaders fetch from) and one small instance record each (palette offset,
+//! which parts show; a vertex buffer read per instance): no storage
+//! buffers, so the same layout draws on Vulkan, GL, WebGPU and WebGL2; every body is then one instanced draw of its unlabelled rigid
 //! parts, one per label worn (weapons, armours: of the characters wearing
 //! them, their records repeated) and one of its soft skin, however many
 //! characters use it; the rigid parts' vertex shader reads one joint a
@@ -20,13 +21,13 @@
 //! gets no slot and no palette upload.
 //!
 //! Logging (the `log` facade): the adapter chosen, at info level; the
-//! bodies uploaded, at debug level. A device from [`device`] ends the
+//! bodies uploaded, at debug level. A device from [`request_device`] ends the
 //! process with status 1 on an error wgpu does not return (logged with
-//! `log::error!`) instead of panicking.
+//! `log::error!`) instead of panicking; in the browser it only logs it.
 
 // The parts: `frame` (what a frame shows), `characters` (the bodies on
 // the GPU and their draws), `cull` (bounding spheres and planes), `scene` (the per-frame globals, palettes and
-// instances), `shadow` (the shadow map and its pass), `ground`, `overlay`
+// instances), `palette` (the palette texture), `instance` (a character's record), `shadow` (the shadow map and its pass), `ground`, `overlay`
 // (skeleton lines), `text`, `pipeline` (layouts and the pipeline builder),
 // `depth`, `buffers`, `record` (a frame's uploads and passes) and `gpu`
 // (devices, offscreen targets, PNGs).
@@ -53,7 +54,11 @@ pub use cull::{Bounds, Sight};
 pub use frame::{
     Camera, DrawCharacter, Flash, FrameDesc, FrameStats, Label, Look, ScreenText, SkeletonLines,
 };
-pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, device, instance, write_png};
+pub use gpu::{COLOR_FORMAT, Offscreen, RenderError, request_device, write_png};
+#[cfg(target_arch = "wasm32")]
+pub use gpu::{WebBackend, web_instance};
+#[cfg(not(target_arch = "wasm32"))]
+pub use gpu::{device, instance};
 pub use overlay::LineVertex;
 pub use shadow::{SHADOW_SIZE, side_for};
 pub use text::{LabelBox, place_labels, text_size};

@@ -1,11 +1,13 @@
 //! Start-up: the simulation's content, the bodies' meshes and the world, timed and logged.
 
 use std::path::Path;
-use std::time::Instant;
+use web_time::Instant;
 
 use engine::animate::Body;
 use engine::model::Model;
-use engine::render::{Offscreen, RenderError, Renderer, device, instance};
+use engine::render::RenderError;
+#[cfg(not(target_arch = "wasm32"))]
+use engine::render::{Offscreen, Renderer, device, instance};
 use sim::{Content, World};
 
 use crate::meshes::{load_bodies, load_far};
@@ -118,6 +120,7 @@ pub fn render_error(e: RenderError) -> Messages {
 
 /// A renderer of `models` (the content's bodies: [`Loaded::models`]) and
 /// an offscreen target of `size`.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn offscreen_renderer(models: &[&Model], size: (u32, u32)) -> Result<(Renderer, Offscreen), Messages> {
     let inst = instance();
     let (_adapter, dev, queue) = device(&inst, None).map_err(render_error)?;

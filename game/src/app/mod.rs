@@ -18,7 +18,9 @@ pub(crate) mod surface;
 mod terrain;
 mod window;
 
-pub use loading::{Loaded, offscreen_renderer, render_error};
+#[cfg(not(target_arch = "wasm32"))]
+pub use loading::offscreen_renderer;
+pub use loading::{Loaded, render_error};
 pub use presenter::Presenter;
 pub use snapshot::Snapshot;
 pub use window::{WindowRun, run_window};

@@ -6,13 +6,11 @@ use std::sync::Arc;
 
 use engine::model::Model;
 use engine::render::wgpu;
-use engine::render::{RenderError, Renderer, device, instance};
+use engine::render::{RenderError, Renderer};
 use winit::event::{ElementState, MouseScrollDelta};
-use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
-
-use super::loading::render_error;
-use crate::output::Messages;
+#[cfg(not(target_arch = "wasm32"))]
+use {super::loading::render_error, crate::output::Messages, winit::event_loop::ActiveEventLoop};
 
 /// A window's surface and the renderer drawing into it.
 pub(crate) struct Gpu {
@@ -20,8 +18,13 @@ pub(crate) struct Gpu {
     pub(crate) surface: wgpu::Surface<'static>,
     pub(crate) config: wgpu::SurfaceConfiguration,
     pub(crate) renderer: Renderer,
+    /// The format frames are drawn in: the surface's, sRGB.
+    pub(crate) view_format: wgpu::TextureFormat,
     /// Frames presented since the surface last took a new size.
     pub(crate) presented: u64,
+    /// Held for as long as the device: a browser's WebGPU device is lost
+    /// when its instance is collected.
+    _instance: wgpu::Instance,
 }
 
 impl Gpu {
@@ -37,6 +40,14 @@ impl Gpu {
         self.surface.configure(self.renderer.device(), &self.config);
         self.renderer.resize(size.width, size.height);
         true
+    }
+
+    /// A view of `frame` in [`Gpu::view_format`].
+    pub(crate) fn view(&self, frame: &wgpu::SurfaceTexture) -> wgpu::TextureView {
+        frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.view_format),
+            ..wgpu::TextureViewDescriptor::default()
+        })
     }
 }
 
@@ -80,8 +91,9 @@ pub(crate) fn wheel_steps(delta: MouseScrollDelta) -> f32 {
 
 /// Opens a window titled `title`, 1280x720 logical pixels, with a renderer of `models`.
 ///
-/// The renderer is [`make_gpu`]'s, and a redraw is asked. Errors come as the
-/// command line prints them.
+/// The surface is [`connect`]'s, waited for, and a redraw is asked. Errors
+/// come as the command line prints them.
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn open(event_loop: &ActiveEventLoop, title: &str, models: &[&Model]) -> Result<Gpu, Messages> {
     let attrs = Window::default_attributes()
         .with_title(title)
@@ -89,19 +101,35 @@ pub(crate) fn open(event_loop: &ActiveEventLoop, title: &str, models: &[&Model])
     let window = event_loop
         .create_window(attrs)
         .map_err(|e| vec![format!("ossos: cannot open a window: {e}")])?;
-    let g = make_gpu(Arc::new(window), models).map_err(render_error)?;
+    let g = pollster::block_on(connect(engine::render::instance(), Arc::new(window)))
+        .map_err(render_error)?
+        .with_renderer(models);
     g.window.request_redraw();
     Ok(g)
 }
 
-/// The surface of `window` and a renderer of `models` for it (vsync unless
-/// `OSSOS_PRESENT=immediate`).
-fn make_gpu(window: Arc<Window>, models: &[&Model]) -> Result<Gpu, RenderError> {
-    let inst = instance();
-    let surface = inst
+/// A window's surface with a device for it, before the renderer is made.
+pub(crate) struct Connected {
+    instance: wgpu::Instance,
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    view_format: wgpu::TextureFormat,
+}
+
+/// The surface of `window` on `inst` and a device for it, configured (vsync
+/// unless `OSSOS_PRESENT=immediate`).
+///
+/// Frames are drawn in sRGB: the surface's own format where it offers the
+/// sRGB one, else (a WebGPU canvas, whose formats are linear) a view of it
+/// in sRGB.
+pub(crate) async fn connect(instance: wgpu::Instance, window: Arc<Window>) -> Result<Connected, RenderError> {
+    let surface = instance
         .create_surface(window.clone())
         .map_err(|e| RenderError::Surface(e.to_string()))?;
-    let (adapter, dev, queue) = device(&inst, Some(&surface))?;
+    let (adapter, device, queue) = engine::render::request_device(&instance, Some(&surface)).await?;
     let size = window.inner_size();
     let mut config = surface
         .get_default_config(&adapter, size.width.max(1), size.height.max(1))
@@ -111,16 +139,44 @@ fn make_gpu(window: Arc<Window>, models: &[&Model]) -> Result<Gpu, RenderError> 
         Ok("immediate") => wgpu::PresentMode::AutoNoVsync,
         _ => wgpu::PresentMode::AutoVsync,
     };
-    let format = config.format.add_srgb_suffix();
-    config.view_formats = vec![format];
-    config.format = format;
-    surface.configure(&dev, &config);
-    let renderer = Renderer::new(dev, queue, format, (config.width, config.height), models);
-    Ok(Gpu {
+    let view_format = config.format.add_srgb_suffix();
+    if adapter.get_info().backend != wgpu::Backend::BrowserWebGpu {
+        config.format = view_format;
+    }
+    config.view_formats = vec![view_format];
+    surface.configure(&device, &config);
+    Ok(Connected {
+        instance,
         window,
         surface,
         config,
-        renderer,
-        presented: 0,
+        device,
+        queue,
+        view_format,
     })
+}
+
+impl Connected {
+    /// The window's [`Gpu`]: a renderer of `models` for this surface.
+    pub(crate) fn with_renderer(self, models: &[&Model]) -> Gpu {
+        let Connected {
+            instance,
+            window,
+            surface,
+            config,
+            device,
+            queue,
+            view_format,
+        } = self;
+        let renderer = Renderer::new(device, queue, view_format, (config.width, config.height), models);
+        Gpu {
+            window,
+            surface,
+            config,
+            renderer,
+            view_format,
+            presented: 0,
+            _instance: instance,
+        }
+    }
 }

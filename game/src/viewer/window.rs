@@ -83,7 +83,7 @@ impl Viewer {
             }
             _ => return,
         };
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = g.view(&frame);
         let (lines, shown) = self.scene.lines();
         let draws: Vec<DrawCharacter<'_>> = self.scene.draws().into_iter().collect();
         g.renderer.render(

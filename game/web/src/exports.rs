@@ -30,7 +30,7 @@ fn buffers() -> std::sync::MutexGuard<'static, Buffers> {
 }
 
 /// Mounts the bundled assets, the first time only.
-fn mount() {
+pub(crate) fn mount() {
     static MOUNT: std::sync::Once = std::sync::Once::new();
     MOUNT.call_once(|| {
         engine::file::mount(crate::bundled());

@@ -1,11 +1,13 @@
-//! Ossos in the browser: the simulation, its assets inside the module, run
-//! by the page (`index.html`) through a few plain exports.
+//! Ossos in the browser: the game and its simulation, the assets inside the
+//! module, run by the page (`index.html`).
 //!
 //! - [`run`]: what the page asks, as pure functions over an assets folder:
 //!   a headless run (its `state-hash` line exactly as `ossos play --headless`
 //!   prints it, and its recording), a replay verified.
 //! - `exports` (wasm32 only): those functions behind `extern "C"` entry
 //!   points; text goes in and out through buffers in the module's memory.
+//! - `play` (wasm32 only): the game drawn on a canvas, through wasm-bindgen
+//!   (wgpu and winit reach the browser's APIs through it).
 //! - [`bundled`]: the assets, built in by `build.rs`, mounted as the files
 //!   `engine::file` reads where there is no filesystem.
 
@@ -13,6 +15,8 @@ pub mod run;
 
 #[cfg(target_arch = "wasm32")]
 mod exports;
+#[cfg(target_arch = "wasm32")]
+mod play;
 
 /// The folder the bundled assets lie in (`assets/...`).
 pub const ASSETS: &str = "assets";

@@ -1,12 +1,14 @@
 // Opens a page in headless Chromium and reports what it shows, through the
 // DevTools protocol over a pipe (no npm package, no WebSocket).
 //
-//   node browse.mjs URL [--wait ID]... [--eval JS] [--screenshot FILE.png] [--size WxH]
+//   node browse.mjs URL [--wait ID]... [--until JS] [--linger MS] [--eval JS]
+//                   [--screenshot FILE.png] [--size WxH]
 //
-// Waits (up to 60 s) until one of the elements `--wait` names has text,
-// then prints `ID: TEXT` for each, `eval: RESULT` for `--eval`, and writes
-// the screenshot. Exit status 0; 1 if nothing came or Chromium failed.
-// The browser is $CHROMIUM, else `chromium`.
+// Waits (up to 60 s) until one of the elements `--wait` names has text, or
+// `--until`'s expression is true, then `--linger` milliseconds more; prints
+// `ID: TEXT` for each, `eval: RESULT` for `--eval`, and writes the
+// screenshot. Exit status 0; 1 if nothing came or Chromium failed. The
+// browser is $CHROMIUM, else `chromium`, with $CHROMIUM_FLAGS added.
 import { spawn } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import process from 'node:process';
@@ -18,11 +20,13 @@ while (args.length) {
   const a = args.shift();
   if (a === '--wait') waits.push(args.shift());
   else if (a === '--eval') opts.eval = args.shift();
+  else if (a === '--until') opts.until = args.shift();
+  else if (a === '--linger') opts.linger = Number(args.shift());
   else if (a === '--screenshot') opts.screenshot = args.shift();
   else if (a === '--size') opts.size = args.shift();
   else { console.error(`browse.mjs: unknown argument ${a}`); process.exit(2); }
 }
-if (!url) { console.error('usage: browse.mjs URL [--wait ID]... [--eval JS] [--screenshot FILE] [--size WxH]'); process.exit(2); }
+if (!url) { console.error('usage: browse.mjs URL [--wait ID]... [--until JS] [--linger MS] [--eval JS] [--screenshot FILE] [--size WxH]'); process.exit(2); }
 const [w, h] = opts.size.split('x').map(Number);
 const extra = (process.env.CHROMIUM_FLAGS || '').split(' ').filter(Boolean);
 const browser = spawn(process.env.CHROMIUM || 'chromium', [
@@ -70,8 +74,12 @@ try {
   let got = [];
   for (;;) {
     got = JSON.parse((await value(texts)) ?? '[]');
-    if (!waits.length || got.some((t) => t)) break;
+    if (opts.until ? await value(`!!(${opts.until})`) : (!waits.length || got.some((t) => t))) break;
     await new Promise((r) => setTimeout(r, 100));
+  }
+  if (opts.linger) {
+    await new Promise((r) => setTimeout(r, opts.linger));
+    got = JSON.parse((await value(texts)) ?? '[]');
   }
   waits.forEach((wid, k) => console.log(`${wid}: ${got[k]}`));
   if (opts.eval) console.log(`eval: ${await value(opts.eval)}`);

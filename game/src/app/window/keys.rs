@@ -1,6 +1,6 @@
 //! The demo window's keys and device actions: the controls, the toggles, the pause menu's choices.
 
-use std::time::Instant;
+use web_time::Instant;
 
 use sim::input::{Action, Button};
 use winit::keyboard::KeyCode;

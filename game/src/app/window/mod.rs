@@ -4,9 +4,10 @@
 //! play.
 
 mod keys;
+#[cfg(target_arch = "wasm32")]
+mod web;
 
 use std::path::Path;
-use std::time::{Duration, Instant};
 
 use engine::render::wgpu;
 use sim::World;
@@ -19,6 +20,8 @@ use winit::event::{ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, ModifiersState, PhysicalKey};
 use winit::window::WindowId;
+// `std::time::Instant` on native; the page's clock (`performance.now()`) in the browser.
+use web_time::{Duration, Instant};
 
 use super::camera::Orbit;
 use super::hud::{Hud, hud};
@@ -26,7 +29,7 @@ use super::loading::Loaded;
 use super::menu::Menu;
 use super::presenter::Presenter;
 use super::snapshot::Snapshot;
-use super::surface::{Drag, Gpu, open, wheel_steps};
+use super::surface::{Drag, Gpu, wheel_steps};
 use crate::devices::from_gilrs;
 use crate::output::Messages;
 
@@ -97,6 +100,10 @@ struct App {
     /// The camera comes round behind the player (the re-centre key or
     /// button), until it is there.
     recentre: bool,
+    /// In the browser, the surface and device being made (a promise
+    /// there): the renderer is made at the first redraw after they come.
+    #[cfg(target_arch = "wasm32")]
+    connecting: web::Connecting,
 }
 
 impl App {
@@ -155,6 +162,25 @@ impl App {
         if let (Some(strength), Some(gilrs)) = (self.cur.jolt, &mut self.gilrs) {
             // The effect plays while it is held; the next one replaces it.
             self.rumble = crate::devices::rumble(gilrs, strength);
+        }
+    }
+
+    /// Takes the window's surface and renderer `g`.
+    fn adopt(&mut self, mut g: Gpu) {
+        g.renderer.cast_shadows_with(&self.loaded.shadow_casters());
+        self.gpu = Some(g);
+    }
+
+    /// The gamepads' events since the last call, handled.
+    fn poll_devices(&mut self) {
+        let mut actions = Vec::new();
+        if let Some(gilrs) = &mut self.gilrs {
+            while let Some(ev) = gilrs.next_event() {
+                actions.extend(from_gilrs(&ev.event));
+            }
+        }
+        for a in actions {
+            self.handle(a);
         }
     }
 
@@ -262,7 +288,7 @@ impl App {
             }
             _ => return,
         };
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = g.view(&frame);
         let (mut draws, mut skeletons) = (Vec::new(), Vec::new());
         let mut desc = self.presenter.frame(
             &self.cur,
@@ -287,19 +313,25 @@ impl App {
 }
 
 impl ApplicationHandler for App {
+    #[cfg(not(target_arch = "wasm32"))]
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.gpu.is_some() {
             return;
         }
-        match open(event_loop, "Ossos", &self.loaded.models()) {
-            Ok(mut g) => {
-                g.renderer.cast_shadows_with(&self.loaded.shadow_casters());
-                self.gpu = Some(g);
-            }
+        match super::surface::open(event_loop, "Ossos", &self.loaded.models()) {
+            Ok(g) => self.adopt(g),
             Err(e) => {
                 self.error = Some(e);
                 event_loop.exit();
             }
+        }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if let Err(e) = self.connecting.start(event_loop) {
+            log::error!("{}", e.join("\n"));
+            event_loop.exit();
         }
     }
 
@@ -351,6 +383,23 @@ impl ApplicationHandler for App {
             }
             WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested if self.hidden == 0 => {
+                #[cfg(target_arch = "wasm32")]
+                if self.gpu.is_none() {
+                    match self.connecting.take() {
+                        Some(Ok(c)) => {
+                            let g = c.with_renderer(&self.loaded.models());
+                            self.adopt(g);
+                        }
+                        Some(Err(e)) => {
+                            log::error!("ossos: {e}");
+                            event_loop.exit();
+                        }
+                        None => {}
+                    }
+                    // The gamepads: polled with each frame, as `Wait`
+                    // turns the loop only on events.
+                    self.poll_devices();
+                }
                 self.redraw(event_loop);
                 if let Some(g) = &self.gpu {
                     g.window.request_redraw();
@@ -361,15 +410,7 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let mut actions = Vec::new();
-        if let Some(gilrs) = &mut self.gilrs {
-            while let Some(ev) = gilrs.next_event() {
-                actions.extend(from_gilrs(&ev.event));
-            }
-        }
-        for a in actions {
-            self.handle(a);
-        }
+        self.poll_devices();
         if self.quit {
             event_loop.exit();
             return;
@@ -383,6 +424,10 @@ impl ApplicationHandler for App {
         }
         event_loop.set_control_flow(if self.hidden != 0 {
             ControlFlow::WaitUntil(Instant::now() + Duration::from_millis(100))
+        } else if cfg!(target_arch = "wasm32") {
+            // The page's frames come from requestAnimationFrame (each
+            // redraw asks the next); polling would spin a core.
+            ControlFlow::Wait
         } else {
             ControlFlow::Poll
         });
@@ -402,6 +447,9 @@ pub struct WindowRun {
     pub autopilot: bool,
     /// Recorded inputs to play instead of the controls (a replay shown).
     pub script: Option<Vec<InputRecord>>,
+    /// In the browser: WebGPU, WebGL2 or either.
+    #[cfg(target_arch = "wasm32")]
+    pub backend: engine::render::WebBackend,
 }
 
 impl Default for WindowRun {
@@ -412,13 +460,17 @@ impl Default for WindowRun {
             record: None,
             autopilot: false,
             script: None,
+            #[cfg(target_arch = "wasm32")]
+            backend: engine::render::WebBackend::Either,
         }
     }
 }
 
 /// Opens the demo window and runs until it is closed.
 ///
-/// With `max_ticks`, until that many ticks have run (the smoke test).
+/// With `max_ticks`, until that many ticks have run (the smoke test). In
+/// the browser the window is a canvas added to the page, and this returns
+/// as soon as the loop is started (with the content's errors, if any).
 pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     let started = Instant::now();
     let loaded = Loaded::load(assets)?;
@@ -438,7 +490,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
     cur.capture(&world, &loaded.content);
     let mut presenter = Presenter::new(&loaded.bodies, &cur);
     presenter.set_far(loaded.far_bodies());
-    let mut app = App {
+    let app = App {
         controls: Controls::default(),
         prev: cur.clone(),
         cur,
@@ -474,9 +526,18 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         callouts: super::callouts::Callouts::default(),
         camera_moved: Instant::now(),
         recentre: false,
+        #[cfg(target_arch = "wasm32")]
+        connecting: web::Connecting::new(run.backend),
         loaded,
         world,
     };
+    run_loop(event_loop, app)
+}
+
+/// Runs `app` until its window closes; then logs the size it ended at,
+/// finishes the recording and returns the errors met.
+#[cfg(not(target_arch = "wasm32"))]
+fn run_loop(event_loop: EventLoop<()>, mut app: App) -> Result<(), Messages> {
     event_loop
         .run_app(&mut app)
         .map_err(|e| vec![format!("ossos: the window failed: {e}")])?;
@@ -497,4 +558,13 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         Some(e) => Err(e),
         None => Ok(()),
     }
+}
+
+/// Starts `app`'s loop in the page: it runs on after this returns, from the
+/// page's events; errors from then on are logged (the page shows them).
+#[cfg(target_arch = "wasm32")]
+fn run_loop(event_loop: EventLoop<()>, app: App) -> Result<(), Messages> {
+    use winit::platform::web::EventLoopExtWebSys;
+    event_loop.spawn_app(app);
+    Ok(())
 }
