@@ -33,7 +33,7 @@ pub struct Clip {
     /// taken as that number: CMU's 0.008333 is 1/120).
     pub frame_time: f64,
     /// The clip's first frame of motion: 1 where frame 0 is a reference
-    /// pose ([`reference_pose`]), else 0. The clip's frames below are those
+    /// pose (a T-pose an exporter wrote first), else 0. The clip's frames below are those
     /// from it on.
     pub first: usize,
     /// Each captured frame's tick (its time at 60 Hz), increasing.
