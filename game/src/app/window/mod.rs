@@ -509,7 +509,7 @@ pub fn run_window(assets: &Path, run: WindowRun) -> Result<(), Messages> {
         started: Some(started),
         overlay: 0,
         help: false,
-        gilrs: gilrs::Gilrs::new().ok(),
+        gilrs: crate::devices::gamepads(),
         rumble: None,
         notices: Vec::new(),
         frames: 0,
