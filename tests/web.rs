@@ -7,7 +7,7 @@
 //! by `ossos play --record` verifies in the page; a module or script that
 //! does not load is named on the page; the game plays in the page on WebGL2
 //! and (where Chromium's flags give an adapter) WebGPU, its picture not
-//! blank. Needs `node` and `chromium` (the README's test line installs them).
+//! blank, and takes a gamepad (the Gamepad API's, through gilrs). Needs `node` and `chromium` (the README's test line installs them).
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
@@ -340,4 +340,45 @@ fn the_game_plays_in_the_page_on_webgl2_and_webgpu() {
     }
     assert_eq!(shown(&page, "message"), "", "{page}");
     assert_drawn(&pixels, "WebGPU");
+}
+
+/// A gamepad of the standard mapping, as `navigator.getGamepads()` gives it
+/// (the page's own is empty headless): no button held, until the test
+/// presses one (`window.pad.buttons[i]`).
+const FAKE_GAMEPAD: &str = "window.pad = { id: 'Ossos test pad', index: 0, connected: true, \
+    mapping: 'standard', timestamp: 0, axes: [0, 0, 0, 0], \
+    buttons: Array.from({ length: 17 }, () => ({ pressed: false, touched: false, value: 0 })) }; \
+    navigator.getGamepads = () => [window.pad];";
+
+#[test]
+fn a_gamepad_plays_in_the_page() {
+    let at = serve(site(), BTreeMap::new());
+    // Connected, then Start (standard button 9) opens the pause menu.
+    let press_start = "(async () => { \
+        const log = () => document.getElementById('log').textContent.split('\\n'); \
+        const until = async (line) => { for (let i = 0; i < 100 && !log().includes(line); i++) \
+            await new Promise((r) => setTimeout(r, 50)); return log().includes(line) ? line : log().join(' / '); }; \
+        const connected = await until('gamepad connected'); \
+        Object.assign(window.pad.buttons[9], { pressed: true, value: 1 }); \
+        return connected + ' | ' + (await until('pause menu opened')); })()";
+    let page = browse_with(
+        &format!("{at}/index.html?backend=webgl2"),
+        &["message"],
+        Some(press_start),
+        (
+            &[
+                "--before",
+                FAKE_GAMEPAD,
+                "--until",
+                "window.ossosFirstFrameMs !== undefined || document.getElementById('message').textContent",
+            ],
+            "",
+        ),
+    );
+    assert_eq!(shown(&page, "message"), "", "{page}");
+    assert_eq!(
+        shown(&page, "eval"),
+        "gamepad connected | pause menu opened",
+        "{page}"
+    );
 }

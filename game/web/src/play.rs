@@ -2,8 +2,9 @@
 //! WebGPU or WebGL2, keyboard, mouse and gamepads as on native.
 //!
 //! The page calls [`play`]; the game's log goes to the browser's console,
-//! its last line to the page's `#status`, and its errors (and a panic's
-//! message) to `#message`, so a failure is never a blank canvas.
+//! its last line to the page's `#status` (its last [`LOG_LINES`] lines to
+//! the hidden `#log`), and its errors (and a panic's message) to
+//! `#message`, so a failure is never a blank canvas.
 
 use std::path::Path;
 
@@ -75,7 +76,10 @@ fn show(text: &str) {
     el.set_text_content(Some(&joined));
 }
 
-/// The log, in the console; errors on the page as well.
+/// The info lines the page's `#log` keeps.
+const LOG_LINES: usize = 50;
+
+/// The log, in the console; info lines and errors on the page as well.
 struct PageLog;
 
 static PAGE_LOG: PageLog = PageLog;
@@ -99,8 +103,16 @@ impl log::Log for PageLog {
             log::Level::Warn => web_sys::console::warn_1(&js),
             _ => {
                 web_sys::console::log_1(&js);
+                let line = record.args().to_string();
+                if let Some(el) = element("log") {
+                    let kept = el.text_content().unwrap_or_default();
+                    let from = kept.lines().count().saturating_sub(LOG_LINES - 1);
+                    let mut lines: Vec<&str> = kept.lines().skip(from).collect();
+                    lines.push(&line);
+                    el.set_text_content(Some(&lines.join("\n")));
+                }
                 if let Some(el) = element("status") {
-                    el.set_text_content(Some(&record.args().to_string()));
+                    el.set_text_content(Some(&line));
                 }
             }
         }

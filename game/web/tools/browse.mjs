@@ -1,10 +1,10 @@
 // Opens a page in headless Chromium and reports what it shows, through the
 // DevTools protocol over a pipe (no npm package, no WebSocket).
 //
-//   node browse.mjs URL [--wait ID]... [--until JS] [--linger MS] [--eval JS]
-//                   [--screenshot FILE.png] [--size WxH]
+//   node browse.mjs URL [--before JS] [--wait ID]... [--until JS] [--linger MS]
+//                   [--eval JS] [--screenshot FILE.png] [--size WxH]
 //
-// Waits (up to 60 s) until one of the elements `--wait` names has text, or
+// Runs `--before` in the page ahead of its own scripts, then waits (up to 60 s) until one of the elements `--wait` names has text, or
 // `--until`'s expression is true, then `--linger` milliseconds more; prints
 // `ID: TEXT` for each, `eval: RESULT` for `--eval`, and writes the
 // screenshot. Exit status 0; 1 if nothing came or Chromium failed. The
@@ -21,12 +21,13 @@ while (args.length) {
   if (a === '--wait') waits.push(args.shift());
   else if (a === '--eval') opts.eval = args.shift();
   else if (a === '--until') opts.until = args.shift();
+  else if (a === '--before') opts.before = args.shift();
   else if (a === '--linger') opts.linger = Number(args.shift());
   else if (a === '--screenshot') opts.screenshot = args.shift();
   else if (a === '--size') opts.size = args.shift();
   else { console.error(`browse.mjs: unknown argument ${a}`); process.exit(2); }
 }
-if (!url) { console.error('usage: browse.mjs URL [--wait ID]... [--until JS] [--linger MS] [--eval JS] [--screenshot FILE] [--size WxH]'); process.exit(2); }
+if (!url) { console.error('usage: browse.mjs URL [--before JS] [--wait ID]... [--until JS] [--linger MS] [--eval JS] [--screenshot FILE] [--size WxH]'); process.exit(2); }
 const [w, h] = opts.size.split('x').map(Number);
 const extra = (process.env.CHROMIUM_FLAGS || '').split(' ').filter(Boolean);
 const browser = spawn(process.env.CHROMIUM || 'chromium', [
@@ -67,6 +68,10 @@ try {
     if (m.method === 'Runtime.consoleAPICalled') console.error('console:', m.params.args.map((a) => a.value ?? a.description).join(' '));
     if (m.method === 'Runtime.exceptionThrown') console.error('exception:', m.params.exceptionDetails.exception?.description ?? m.params.exceptionDetails.text);
   });
+  if (opts.before) {
+    await s('Page.enable');
+    await s('Page.addScriptToEvaluateOnNewDocument', { source: opts.before });
+  }
   await s('Emulation.setDeviceMetricsOverride', { width: w, height: h, deviceScaleFactor: 1, mobile: false });
   await s('Page.navigate', { url });
   const value = async (expr) => (await s('Runtime.evaluate', { expression: expr, returnByValue: true, awaitPromise: true })).result.value;

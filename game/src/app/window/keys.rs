@@ -60,15 +60,15 @@ impl App {
                     self.orbit.rate = rate;
                     self.camera_moved = Instant::now();
                 }
-                Action::Gamepad(on) => self.notices.push((
-                    if on {
+                Action::Gamepad(on) => {
+                    let notice = if on {
                         "gamepad connected"
                     } else {
                         "gamepad disconnected"
-                    }
-                    .to_owned(),
-                    Instant::now(),
-                )),
+                    };
+                    log::info!("{notice}");
+                    self.notices.push((notice.to_owned(), Instant::now()));
+                }
                 _ => {}
             }
         }
