@@ -17,11 +17,11 @@
 //! on which copy runs.
 
 use std::arch::x86_64::{
-    __m128, __m256, _CMP_GT_OQ, _mm_broadcast_ss, _mm_fmadd_ps, _mm_load_ps, _mm_maskstore_ps, _mm_mul_ps,
-    _mm_setr_epi32, _mm_setr_ps, _mm_store_ps, _mm256_add_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
-    _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_fmsub_ps, _mm256_fnmadd_ps, _mm256_movemask_ps,
-    _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_shuffle_ps, _mm256_sub_ps, _mm256_unpackhi_ps,
-    _mm256_unpacklo_ps,
+    __m128, __m256, _CMP_GT_OQ, _mm_add_ps, _mm_broadcast_ss, _mm_castps_pd, _mm_fmadd_ps, _mm_load_ps,
+    _mm_movehl_ps, _mm_mul_ps, _mm_setr_ps, _mm_store_ps, _mm_store_sd, _mm_store_ss, _mm256_add_ps,
+    _mm256_castps256_ps128, _mm256_cmp_ps, _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_fmsub_ps,
+    _mm256_fnmadd_ps, _mm256_movemask_ps, _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_shuffle_ps,
+    _mm256_sub_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps,
 };
 use std::mem::MaybeUninit;
 
@@ -233,17 +233,18 @@ pub(super) fn to_model(
         }
     }
     positions[root] = rest[root] + root_offset;
-    let xyz = _mm_setr_epi32(-1, -1, -1, 0);
     let mut last = root;
     for &j in &rig.order()[1..] {
         let j = usize::from(j);
         let p = usize::from(parents[j]);
-        assert!(p < n, "joint {j}'s parent {p} is outside the rig");
+        // No joint or parent named in the message: formatting them would
+        // keep both on the stack at every joint (two stores each).
+        assert!(p < n, "a joint's parent is outside the rig");
         // SAFETY: `j` and `p` are below `n`, the length of `matrices` and
         // `positions` at least (asserted above); an `Affine3A` is 16
         // 16-byte aligned f32s; the coefficients are written (see
-        // `coefficient`); the masked store writes the three floats of one
-        // `Vec3`.
+        // `coefficient`); the two stores (neither needs alignment) write
+        // the three floats of one `Vec3`.
         unsafe {
             let x = |k: usize| _mm_broadcast_ss(&*coefficient(j, k));
             // The previous joint's matrix is still in registers: most
@@ -260,15 +261,22 @@ pub(super) fn to_model(
                     _mm_load_ps(parent.add(12)),
                 ]
             };
+            // Two shorter chains, summed: the parent's matrix is the
+            // previous joint's, just computed, so each joint waits on the
+            // latency of these sums (a multiply and a fused multiply-add
+            // beside a multiply, then an add: 11 cycles on Zen 1, where
+            // three dependent fused multiply-adds take 15).
             let column = |k: usize| {
-                _mm_fmadd_ps(
-                    c2,
-                    x(3 * k + 2),
-                    _mm_fmadd_ps(c1, x(3 * k + 1), _mm_mul_ps(c0, x(3 * k))),
+                _mm_add_ps(
+                    _mm_mul_ps(c0, x(3 * k)),
+                    _mm_fmadd_ps(c1, x(3 * k + 1), _mm_mul_ps(c2, x(3 * k + 2))),
                 )
             };
             let (m0, m1, m2) = (column(0), column(1), column(2));
-            let t = _mm_fmadd_ps(c2, x(11), _mm_fmadd_ps(c1, x(10), _mm_fmadd_ps(c0, x(9), c3)));
+            let t = _mm_add_ps(
+                _mm_fmadd_ps(c0, x(9), c3),
+                _mm_fmadd_ps(c1, x(10), _mm_mul_ps(c2, x(11))),
+            );
             let out = matrix_ptr.add(16 * j);
             _mm_store_ps(out, m0);
             _mm_store_ps(out.add(4), m1);
@@ -286,7 +294,12 @@ pub(super) fn to_model(
                     _mm_fmadd_ps(m0, _mm_broadcast_ss(&r.x), t),
                 ),
             );
-            _mm_maskstore_ps(positions.as_mut_ptr().add(j).cast::<f32>(), xyz, at);
+            // x and y, then z: two plain stores, where a masked store of
+            // the three is microcoded on AMD's cores (18 micro-ops on Zen
+            // 3 in LLVM's model, one every 6 cycles).
+            let position = positions.as_mut_ptr().add(j).cast::<f32>();
+            _mm_store_sd(position.cast::<f64>(), _mm_castps_pd(at));
+            _mm_store_ss(position.add(2), _mm_movehl_ps(at, at));
         }
     }
 }
