@@ -90,8 +90,6 @@ pub fn key_button(key: winit::keyboard::KeyCode) -> Option<Button> {
     })
 }
 
-/// Shakes every gamepad that can, for 150 ms at `strength` (0 to 1).
-///
 /// The gamepads' context (gilrs: evdev on Linux, the Gamepad API in the
 /// browser), or none with the reason logged at info level: the game then
 /// plays on the keyboard and mouse.
@@ -102,6 +100,8 @@ pub fn gamepads() -> Option<gilrs::Gilrs> {
         .ok()
 }
 
+/// Shakes every gamepad that can, for 150 ms at `strength` (0 to 1).
+///
 /// For a blow the player took or landed; force feedback, where gilrs supports
 /// it. The effect plays while the handle returned is kept; none where no
 /// gamepad can rumble.

@@ -17,8 +17,8 @@
 //! on which copy runs.
 
 use std::arch::x86_64::{
-    __m128, __m256, _CMP_GT_OQ, _mm_add_ps, _mm_broadcast_ss, _mm_castps_pd, _mm_fmadd_ps, _mm_load_ps,
-    _mm_movehl_ps, _mm_mul_ps, _mm_setr_ps, _mm_store_ps, _mm_store_sd, _mm_store_ss, _mm256_add_ps,
+    __m128, __m256, _CMP_GT_OQ, _mm_add_ps, _mm_broadcast_ss, _mm_castps_si128, _mm_fmadd_ps, _mm_load_ps,
+    _mm_movehl_ps, _mm_mul_ps, _mm_setr_ps, _mm_store_ps, _mm_store_ss, _mm_storel_epi64, _mm256_add_ps,
     _mm256_castps256_ps128, _mm256_cmp_ps, _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_fmsub_ps,
     _mm256_fnmadd_ps, _mm256_movemask_ps, _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_shuffle_ps,
     _mm256_sub_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps,
@@ -298,7 +298,7 @@ pub(super) fn to_model(
             // the three is microcoded on AMD's cores (18 micro-ops on Zen
             // 3 in LLVM's model, one every 6 cycles).
             let position = positions.as_mut_ptr().add(j).cast::<f32>();
-            _mm_store_sd(position.cast::<f64>(), _mm_castps_pd(at));
+            _mm_storel_epi64(position.cast(), _mm_castps_si128(at));
             _mm_store_ss(position.add(2), _mm_movehl_ps(at, at));
         }
     }

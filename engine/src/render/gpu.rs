@@ -106,7 +106,11 @@ pub async fn request_device(
     instance: &wgpu::Instance,
     surface: Option<&wgpu::Surface<'_>>,
 ) -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), RenderError> {
-    let backends = std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan, gl".to_owned());
+    let backends = if cfg!(target_arch = "wasm32") {
+        "the browser's WebGPU and WebGL2".to_owned()
+    } else {
+        std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan, gl".to_owned())
+    };
     let adapter = instance
         .request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,

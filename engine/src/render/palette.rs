@@ -8,8 +8,8 @@
 //! `scene.wgsl`'s `joint` reads it. The texture grows by whole rows (a power
 //! of two of them) and holds at most 512 times the device's largest texture
 //! side (a million joints at WebGL2's 2,048): joints past that are not
-//! uploaded, and the parts they move are drawn with zero matrices (at the
-//! origin, collapsed), never out of bounds.
+//! uploaded, and the parts they move are drawn with what a fetch past the
+//! texture gives (WGSL: zeros or some texel of it; never memory outside it).
 
 /// A joint's affine transform as the shader reads it: the top three rows of its 4x4 matrix.
 ///

@@ -14,11 +14,17 @@ cd "$(dirname "$0")/../../.."
 
 rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || true
 want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
+if [ -z "$want" ]; then
+  echo "site.sh: Cargo.lock names no wasm-bindgen crate (run from the repository)" >&2
+  exit 1
+fi
 bindgen=wasm-bindgen
 if [ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen $want" ]; then
   bindgen=target/tools/bin/wasm-bindgen
   if [ "$("$bindgen" --version 2>/dev/null)" != "wasm-bindgen $want" ]; then
     echo "site.sh: installing wasm-bindgen-cli $want into target/tools (once)" >&2
+    # Not --locked: its lock pins a webpki-roots release some registries
+    # no longer serve; without default features it needs none of that.
     cargo install --quiet wasm-bindgen-cli --version "=$want" --no-default-features --root target/tools
   fi
 fi

@@ -383,23 +383,10 @@ impl ApplicationHandler for App {
             }
             WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested if self.hidden == 0 => {
+                // The gamepads: polled with each frame, as `Wait` turns
+                // the loop only on events.
                 #[cfg(target_arch = "wasm32")]
-                if self.gpu.is_none() {
-                    match self.connecting.take() {
-                        Some(Ok(c)) => {
-                            let g = c.with_renderer(&self.loaded.models());
-                            self.adopt(g);
-                        }
-                        Some(Err(e)) => {
-                            log::error!("ossos: {e}");
-                            event_loop.exit();
-                        }
-                        None => {}
-                    }
-                    // The gamepads: polled with each frame, as `Wait`
-                    // turns the loop only on events.
-                    self.poll_devices();
-                }
+                self.poll_devices();
                 self.redraw(event_loop);
                 if let Some(g) = &self.gpu {
                     g.window.request_redraw();
@@ -410,6 +397,28 @@ impl ApplicationHandler for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        // In the browser: the surface and device, once they have come
+        // (here, where the loop always passes, hidden or not).
+        #[cfg(target_arch = "wasm32")]
+        if self.gpu.is_none() {
+            match self.connecting.take() {
+                Some(Ok(c)) => {
+                    let mut g = c.with_renderer(&self.loaded.models());
+                    // The canvas may have changed size while they came.
+                    let size = g.window.inner_size();
+                    if (size.width, size.height) != (g.config.width, g.config.height) {
+                        g.resize(size);
+                    }
+                    g.window.request_redraw();
+                    self.adopt(g);
+                }
+                Some(Err(e)) => {
+                    log::error!("ossos: {e}");
+                    event_loop.exit();
+                }
+                None => {}
+            }
+        }
         self.poll_devices();
         if self.quit {
             event_loop.exit();
