@@ -265,12 +265,15 @@ fn a_module_or_script_that_does_not_load_is_named_on_the_page() {
 const WEBGPU_FLAGS: &str = "--enable-unsafe-webgpu --enable-features=Vulkan --use-vulkan=swiftshader \
     --use-webgpu-adapter=swiftshader --use-angle=swiftshader --enable-unsafe-swiftshader --disable-gpu-sandbox";
 
+/// True once the playing page has presented its first frame or shown an error.
+const PLAYING: &str =
+    "window.ossosFirstFrameMs !== undefined || document.getElementById('message').textContent";
+
 /// The page playing seed 2 on `backend` (Chromium given `flags`) for two
 /// seconds after its first frame: what it shows (`eval:` the frames drawn),
 /// and its screenshot's RGBA pixels.
 fn playing(at: &str, backend: &str, flags: &str) -> (String, Vec<u8>) {
     let shot = std::env::temp_dir().join(format!("ossos-web-{backend}-{}.png", std::process::id()));
-    let until = "window.ossosFirstFrameMs !== undefined || document.getElementById('message').textContent";
     let page = browse_with(
         &format!("{at}/index.html?seed=2&backend={backend}"),
         &["status", "message"],
@@ -278,7 +281,7 @@ fn playing(at: &str, backend: &str, flags: &str) -> (String, Vec<u8>) {
         (
             &[
                 "--until",
-                until,
+                PLAYING,
                 "--linger",
                 "2000",
                 "--screenshot",
@@ -365,15 +368,7 @@ fn a_gamepad_plays_in_the_page() {
         &format!("{at}/index.html?backend=webgl2"),
         &["message"],
         Some(press_start),
-        (
-            &[
-                "--before",
-                FAKE_GAMEPAD,
-                "--until",
-                "window.ossosFirstFrameMs !== undefined || document.getElementById('message').textContent",
-            ],
-            "",
-        ),
+        (&["--before", FAKE_GAMEPAD, "--until", PLAYING], ""),
     );
     assert_eq!(shown(&page, "message"), "", "{page}");
     assert_eq!(

@@ -101,7 +101,7 @@ struct App {
     /// button), until it is there.
     recentre: bool,
     /// In the browser, the surface and device being made (a promise
-    /// there): the renderer is made at the first redraw after they come.
+    /// there): the renderer is made by `about_to_wait` once they come.
     #[cfg(target_arch = "wasm32")]
     connecting: web::Connecting,
 }
@@ -383,10 +383,6 @@ impl ApplicationHandler for App {
             }
             WindowEvent::MouseWheel { delta, .. } => self.orbit.zoom_by(wheel_steps(delta)),
             WindowEvent::RedrawRequested if self.hidden == 0 => {
-                // The gamepads: polled with each frame, as `Wait` turns
-                // the loop only on events.
-                #[cfg(target_arch = "wasm32")]
-                self.poll_devices();
                 self.redraw(event_loop);
                 if let Some(g) = &self.gpu {
                     g.window.request_redraw();
