@@ -250,6 +250,8 @@ pub(super) struct Scratch {
     near: Vec<usize>,
     /// Whether each character is placed this pass.
     placed: Vec<bool>,
+    /// Whether each character has been pushed this pass (the blades pass).
+    pushed: Vec<bool>,
     /// Each character's blade this pass, once placed.
     blades: Vec<[DVec3; 2]>,
     /// Each character's capsules this pass, once placed, at a stride of the
@@ -290,6 +292,7 @@ impl Scratch {
             layer: Vec::with_capacity(joints),
             near: Vec::with_capacity(n),
             placed: Vec::with_capacity(n),
+            pushed: Vec::with_capacity(n),
             blades: Vec::with_capacity(n),
             capsules_of: Vec::with_capacity(n * stride),
             grid: Grid::with_capacity(n),
@@ -554,8 +557,16 @@ impl World {
     /// another's body (moved or turned into it, or resting there) pushes the
     /// two apart by its depth, over the ground, half each: blades are solid.
     /// Characters are met in index order, each placed again after a push.
+    ///
+    /// After the first sweep, a blade is tested again only where it or a
+    /// body it may meet has been pushed this pass: elsewhere every pair
+    /// stands as the first sweep found it, clear, so the test would find
+    /// the same (the same bits as testing every blade each sweep).
     pub(super) fn blades_apart(&mut self, content: &Content) {
         let stride = self.begin_pass(content);
+        let n = self.characters.len();
+        self.contact.pushed.clear();
+        self.contact.pushed.resize(n, false);
         // A push can move a body into another blade: sweeps again while
         // one pushes, a few at most.
         for sweep in 0..SWEEPS {
@@ -563,14 +574,21 @@ impl World {
                 self.file_for_blades();
             }
             let mut pushed = false;
-            for i in 0..self.characters.len() {
+            for i in 0..n {
                 let c = &self.characters[i];
                 let Some(blade) = content.bodies[c.body].blades[c.weapon] else {
                     continue;
                 };
+                if sweep > 0 && self.unpushed_near(i, &blade, content) {
+                    continue;
+                }
                 let near = self.near_blade(i, &blade, content);
                 for &j in &near {
-                    pushed |= self.blade_out(i, j, &blade, content, stride);
+                    if self.blade_out(i, j, &blade, content, stride) {
+                        pushed = true;
+                        self.contact.pushed[i] = true;
+                        self.contact.pushed[j] = true;
+                    }
                 }
                 self.contact.near = near;
             }
@@ -578,6 +596,29 @@ impl World {
                 break;
             }
         }
+    }
+
+    /// Whether neither `i` nor any body its blade `blade` may meet (any
+    /// [`World::near_blade`] is drawn from) has been pushed this pass.
+    ///
+    /// Such a blade and bodies stand where they stood at the start of the
+    /// pass, and the cells they are filed in are those of then: the pairs
+    /// are those the first sweep tested, and found clear (a pair that was
+    /// not is pushed).
+    fn unpushed_near(&self, i: usize, blade: &Blade, content: &Content) -> bool {
+        let scratch = &self.contact;
+        if scratch.pushed[i] {
+            return false;
+        }
+        let c = &self.characters[i];
+        let def = &content.bodies[c.body];
+        let mut any = false;
+        scratch.grid.near(
+            c.position,
+            search_radius(def, Some(blade), scratch.largest),
+            |j| any |= scratch.pushed[j],
+        );
+        !any
     }
 
     /// Pushes `i` and `j` apart if `i`'s blade `blade` lies in `j`'s body, by
