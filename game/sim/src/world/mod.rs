@@ -84,7 +84,9 @@ pub struct World {
     speeds: (f64, f64),
     /// Threads for the passes in which each character reads only itself and the content.
     ///
-    /// Those passes step its layers and plant its feet; any count gives the
+    /// Those passes step its layers and plant its feet, and test every
+    /// blade against the bodies near it at the start of the blades pass
+    /// (the pushes that follow are in character order); any count gives the
     /// same bits. Not state: neither hashed nor recorded. The helper threads
     /// are started at the first tick that asks for them and kept; no tick
     /// allocates after that (nor on one thread, once the separation's

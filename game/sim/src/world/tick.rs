@@ -20,7 +20,8 @@ impl World {
     ///    apart ([`super::contact`]); bouts are settled.
     /// 5. Each character plants its feet, reading only itself.
     ///
-    /// Passes 1 and 5 run on [`World::threads`] threads; on one, 5 runs last
+    /// Passes 1 and 5 run on [`World::threads`] threads, and so does the
+    /// test of every blade that starts 4's blades; on one, 5 runs last
     /// character first.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.step_to_strikes(content, input);

@@ -22,9 +22,11 @@
 
 use glam::{DQuat, DVec3};
 
+mod at_once;
+
 use super::grid::Grid;
 use super::layers;
-use super::{Blow, Character, Track, World};
+use super::{Blow, Character, Placer, Track, World};
 use crate::body::{Blade, Capsule};
 use crate::content::Content;
 use crate::machine::{Effect, State};
@@ -252,6 +254,12 @@ pub(super) struct Scratch {
     placed: Vec<bool>,
     /// Whether each character has been pushed this pass (the blades pass).
     pushed: Vec<bool>,
+    /// Whether each character's blade lies in a body near it at the start of
+    /// the blades pass, where that is tested at once ([`at_once`]).
+    inside: Vec<bool>,
+    /// The placers of the helper threads' shares of [`at_once`] (the
+    /// calling thread's is the world's).
+    placers: Vec<Placer>,
     /// Each character's blade this pass, once placed.
     blades: Vec<[DVec3; 2]>,
     /// Each character's capsules this pass, once placed, at a stride of the
@@ -293,6 +301,8 @@ impl Scratch {
             near: Vec::with_capacity(n),
             placed: Vec::with_capacity(n),
             pushed: Vec::with_capacity(n),
+            inside: Vec::with_capacity(n),
+            placers: Vec::new(),
             blades: Vec::with_capacity(n),
             capsules_of: Vec::with_capacity(n * stride),
             grid: Grid::with_capacity(n),
@@ -413,6 +423,63 @@ pub(super) fn capsules_in_world(
     capsules_of(placer, &characters[j], content, out);
 }
 
+/// Places `c` by `placer`: its blade (if its weapon has one) into `blade`,
+/// its capsules into the first of `capsules`.
+fn place_into(
+    placer: &mut Placer,
+    c: &Character,
+    content: &Content,
+    blade: &mut [DVec3; 2],
+    capsules: &mut [([DVec3; 2], f64)],
+) {
+    let def = &content.bodies[c.body];
+    let held = def.blades[c.weapon];
+    let rest_at = held.map(|b| placer.skeleton(c.body).joints()[b.joint].rest);
+    let (positions, worlds) = placer.place_now(c, content);
+    if let (Some(b), Some(r)) = (held, rest_at) {
+        *blade = blade_at(&b, r, positions, worlds);
+    }
+    for (slot, placed) in capsules.iter_mut().zip(placed_capsules(def, positions)) {
+        *slot = placed;
+    }
+}
+
+/// Whether `t` stands near enough over the ground for the blade of `c`,
+/// which reaches `mine` (its [`span`]), to meet it: closer than that and
+/// half its body.
+fn within_span(c: &Character, t: &Character, mine: f64, content: &Content) -> bool {
+    let theirs = 0.5 * content.bodies[t.body].retarget.root_scale;
+    super::locomotion::flat(t.position - c.position).length() < mine + theirs
+}
+
+/// Whether blade `blade`, placed at `at`, can lie in the body of `t`, from
+/// `t`'s position alone: over the ground, no capsule of `t` lies farther
+/// from its root joint than its body's extent (of `extents`), whatever its
+/// pose.
+fn may_reach(
+    at: [DVec3; 2],
+    blade: &Blade,
+    t: &Character,
+    placer: &Placer,
+    extents: &[f64],
+    content: &Content,
+) -> bool {
+    let def = &content.bodies[t.body];
+    let skeleton = placer.skeleton(t.body);
+    let root = skeleton.joints()[skeleton.root()].rest + def.retarget.root_offset(t.root_offset);
+    let turned = DQuat::from_rotation_y(t.heading) * root + t.position;
+    let flat = |v: DVec3| glam::DVec2::new(v.x, v.z);
+    let [a, b] = at.map(flat);
+    let at = flat(turned);
+    let ab = b - a;
+    let along = if ab.length_squared() > 0.0 {
+        ((at - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * along - at).length() <= extents[t.body] + blade.radius + 1e-9
+}
+
 /// The blade `blade` of a body placed at `positions` and `worlds`, in the world.
 fn blade_at(blade: &Blade, rest: DVec3, positions: &[DVec3], worlds: &[DQuat]) -> [DVec3; 2] {
     let (p, w) = (positions[blade.joint], worlds[blade.joint]);
@@ -500,11 +567,7 @@ impl World {
             search_radius(def, Some(blade), self.contact.largest),
             |j| near.push(j),
         );
-        near.retain(|&j| {
-            let t = &self.characters[j];
-            let theirs = 0.5 * content.bodies[t.body].retarget.root_scale;
-            j != i && super::locomotion::flat(t.position - c.position).length() < mine + theirs
-        });
+        near.retain(|&j| j != i && within_span(c, &self.characters[j], mine, content));
         near.sort_unstable();
         near
     }
@@ -561,12 +624,21 @@ impl World {
     /// After the first sweep, a blade is tested again only where it or a
     /// body it may meet has been pushed this pass: elsewhere every pair
     /// stands as the first sweep found it, clear, so the test would find
-    /// the same (the same bits as testing every blade each sweep).
+    /// the same (the same bits as testing every blade each sweep). On
+    /// [`World::threads`] threads, every blade is first tested at once at
+    /// the start of the pass ([`at_once`]), and the first sweep too tests
+    /// again only the blades found in a body or near a push: the same bits
+    /// on any count of threads.
     pub(super) fn blades_apart(&mut self, content: &Content) {
         let stride = self.begin_pass(content);
         let n = self.characters.len();
         self.contact.pushed.clear();
         self.contact.pushed.resize(n, false);
+        let threads = self.threads.get().min(n);
+        let at_once = threads > 1;
+        if at_once {
+            self.test_blades_at_once(content, stride, threads);
+        }
         // A push can move a body into another blade: sweeps again while
         // one pushes, a few at most.
         for sweep in 0..SWEEPS {
@@ -579,7 +651,9 @@ impl World {
                 let Some(blade) = content.bodies[c.body].blades[c.weapon] else {
                     continue;
                 };
-                if sweep > 0 && self.unpushed_near(i, &blade, content) {
+                let tested = sweep > 0 || at_once;
+                let inside = sweep == 0 && at_once && self.contact.inside[i];
+                if tested && !inside && self.unpushed_near(i, &blade, content) {
                     continue;
                 }
                 let near = self.near_blade(i, &blade, content);
@@ -603,8 +677,9 @@ impl World {
     ///
     /// Such a blade and bodies stand where they stood at the start of the
     /// pass, and the cells they are filed in are those of then: the pairs
-    /// are those the first sweep tested, and found clear (a pair that was
-    /// not is pushed).
+    /// are those already tested (by the first sweep, or at once), and found
+    /// clear unless the blade is marked inside (a pair found otherwise by
+    /// a sweep is pushed).
     fn unpushed_near(&self, i: usize, blade: &Blade, content: &Content) -> bool {
         let scratch = &self.contact;
         if scratch.pushed[i] {
@@ -654,21 +729,14 @@ impl World {
     /// position alone: over the ground, no capsule of `j` lies farther
     /// from its root joint than its body's extent, whatever its pose.
     fn may_reach(&self, i: usize, j: usize, blade: &Blade, content: &Content) -> bool {
-        let t = &self.characters[j];
-        let def = &content.bodies[t.body];
-        let skeleton = self.placer.skeleton(t.body);
-        let root = skeleton.joints()[skeleton.root()].rest + def.retarget.root_offset(t.root_offset);
-        let turned = DQuat::from_rotation_y(t.heading) * root + t.position;
-        let flat = |v: DVec3| glam::DVec2::new(v.x, v.z);
-        let [a, b] = self.contact.blades[i].map(flat);
-        let at = flat(turned);
-        let ab = b - a;
-        let along = if ab.length_squared() > 0.0 {
-            ((at - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * along - at).length() <= self.contact.extents[t.body] + blade.radius + 1e-9
+        may_reach(
+            self.contact.blades[i],
+            blade,
+            &self.characters[j],
+            &self.placer,
+            &self.contact.extents,
+            content,
+        )
     }
 
     /// Places character `i` for the pass (its blade and capsules), unless it is placed already.
@@ -676,21 +744,13 @@ impl World {
         if self.contact.placed[i] {
             return;
         }
-        let c = &self.characters[i];
-        let def = &content.bodies[c.body];
-        let rest = self.placer.skeleton(c.body).joints();
-        let blade = def.blades[c.weapon];
-        let rest_at = blade.map(|b| rest[b.joint].rest);
-        let (positions, worlds) = self.placer.place_now(c, content);
-        if let (Some(b), Some(r)) = (blade, rest_at) {
-            self.contact.blades[i] = blade_at(&b, r, positions, worlds);
-        }
-        for (slot, placed) in self.contact.capsules_of[i * stride..]
-            .iter_mut()
-            .zip(placed_capsules(def, positions))
-        {
-            *slot = placed;
-        }
+        place_into(
+            &mut self.placer,
+            &self.characters[i],
+            content,
+            &mut self.contact.blades[i],
+            &mut self.contact.capsules_of[i * stride..(i + 1) * stride],
+        );
         self.contact.placed[i] = true;
     }
 
