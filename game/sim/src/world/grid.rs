@@ -72,6 +72,29 @@ impl Grid {
         }
     }
 
+    /// The cells [`Grid::near`] looks in for points within `radius` of
+    /// `at`: none where nothing is filed or where `at` or `radius` is not
+    /// finite.
+    pub(super) fn window(&self, at: DVec3, radius: f64) -> Option<Window> {
+        if self.order.is_empty()
+            || !(self.width > 0.0 && self.width.is_finite() && at.is_finite() && radius.is_finite())
+        {
+            return None;
+        }
+        let cell = |v: f64| (v / self.width).floor() as i64;
+        let k = (radius / self.width).ceil().min(64.0) as i64;
+        let (cx, cz) = (cell(at.x), cell(at.z));
+        Some(Window {
+            x: cx.saturating_sub(k)..=cx.saturating_add(k),
+            z: cz.saturating_sub(k)..=cz.saturating_add(k),
+        })
+    }
+
+    /// The cell point `i` is filed in.
+    pub(super) fn cell(&self, i: usize) -> (i64, i64) {
+        self.cells[i]
+    }
+
     /// The bucket of cell `c`.
     pub(super) fn bucket(&self, c: (i64, i64)) -> usize {
         bucket_of(c, self.mask)
@@ -83,16 +106,11 @@ impl Grid {
     ///
     /// Nothing where nothing is filed or where `at` or `radius` is not finite.
     pub(super) fn near(&self, at: DVec3, radius: f64, mut f: impl FnMut(usize)) {
-        if self.order.is_empty()
-            || !(self.width > 0.0 && self.width.is_finite() && at.is_finite() && radius.is_finite())
-        {
+        let Some(window) = self.window(at, radius) else {
             return;
-        }
-        let cell = |v: f64| (v / self.width).floor() as i64;
-        let k = (radius / self.width).ceil().min(64.0) as i64;
-        let (cx, cz) = (cell(at.x), cell(at.z));
-        for z in cz.saturating_sub(k)..=cz.saturating_add(k) {
-            for x in cx.saturating_sub(k)..=cx.saturating_add(k) {
+        };
+        for z in window.z {
+            for x in window.x.clone() {
                 let b = self.bucket((x, z));
                 let run = self.starts[b] as usize..self.starts[b + 1] as usize;
                 for (&j, &c) in self.order[run.clone()].iter().zip(&self.filed[run]) {
@@ -102,6 +120,20 @@ impl Grid {
                 }
             }
         }
+    }
+}
+
+/// The cells [`Grid::near`] looks in: those of columns `x` and rows `z`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct Window {
+    pub(super) x: std::ops::RangeInclusive<i64>,
+    pub(super) z: std::ops::RangeInclusive<i64>,
+}
+
+impl Window {
+    /// Whether cell `c` is one of the window's.
+    pub(super) fn holds(&self, c: (i64, i64)) -> bool {
+        self.x.contains(&c.0) && self.z.contains(&c.1)
     }
 }
 

@@ -254,6 +254,8 @@ pub(super) struct Scratch {
     placed: Vec<bool>,
     /// Whether each character has been pushed this pass (the blades pass).
     pushed: Vec<bool>,
+    /// The characters pushed this pass, in the order first pushed.
+    pushed_list: Vec<usize>,
     /// Whether each character's blade lies in a body near it at the start of
     /// the blades pass, where that is tested at once ([`at_once`]).
     inside: Vec<bool>,
@@ -301,6 +303,7 @@ impl Scratch {
             near: Vec::with_capacity(n),
             placed: Vec::with_capacity(n),
             pushed: Vec::with_capacity(n),
+            pushed_list: Vec::with_capacity(n),
             inside: Vec::with_capacity(n),
             placers: Vec::new(),
             blades: Vec::with_capacity(n),
@@ -309,6 +312,14 @@ impl Scratch {
             extents: content.bodies.iter().map(extent).collect(),
             largest,
             width,
+        }
+    }
+
+    /// Marks character `i` pushed this pass.
+    fn mark_pushed(&mut self, i: usize) {
+        if !self.pushed[i] {
+            self.pushed[i] = true;
+            self.pushed_list.push(i);
         }
     }
 
@@ -634,6 +645,7 @@ impl World {
         let n = self.characters.len();
         self.contact.pushed.clear();
         self.contact.pushed.resize(n, false);
+        self.contact.pushed_list.clear();
         let threads = self.threads.get().min(n);
         let at_once = threads > 1;
         if at_once {
@@ -660,8 +672,8 @@ impl World {
                 for &j in &near {
                     if self.blade_out(i, j, &blade, content, stride) {
                         pushed = true;
-                        self.contact.pushed[i] = true;
-                        self.contact.pushed[j] = true;
+                        self.contact.mark_pushed(i);
+                        self.contact.mark_pushed(j);
                     }
                 }
                 self.contact.near = near;
@@ -685,15 +697,13 @@ impl World {
         if scratch.pushed[i] {
             return false;
         }
+        // The pushed are few: where each is filed is looked up, rather than
+        // who is filed near.
         let c = &self.characters[i];
         let def = &content.bodies[c.body];
-        let mut any = false;
-        scratch.grid.near(
-            c.position,
-            search_radius(def, Some(blade), scratch.largest),
-            |j| any |= scratch.pushed[j],
-        );
-        !any
+        let grid = &scratch.grid;
+        grid.window(c.position, search_radius(def, Some(blade), scratch.largest))
+            .is_none_or(|window| !scratch.pushed_list.iter().any(|&j| window.holds(grid.cell(j))))
     }
 
     /// Pushes `i` and `j` apart if `i`'s blade `blade` lies in `j`'s body, by
