@@ -184,4 +184,30 @@ mod tests {
         grid.file(1.0, std::iter::empty());
         grid.near(DVec3::ZERO, 5.0, |_| panic!("nothing filed"));
     }
+
+    #[test]
+    fn near_meets_exactly_the_points_filed_in_its_window() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut grid = Grid::default();
+        for round in 0..40 {
+            let n = 1 + rng.next_u32() as usize % 300;
+            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+            let points: Vec<DVec3> = (0..n)
+                .map(|_| DVec3::new(unit() * 30.0, 0.0, unit() * 30.0))
+                .collect();
+            grid.file(1.0 + f64::from(round % 7) * 0.4, points.iter().copied());
+            let at = DVec3::new(unit() * 30.0, 0.0, unit() * 30.0);
+            let radius = f64::from(round % 9) * 0.7;
+            let window = grid.window(at, radius).expect("points filed, all finite");
+            let mut met = vec![false; n];
+            grid.near(at, radius, |j| met[j] = true);
+            for (j, &m) in met.iter().enumerate() {
+                assert_eq!(m, window.holds(grid.cell(j)), "round {round}: point {j}");
+            }
+        }
+        assert_eq!(grid.window(DVec3::NAN, 1.0), None);
+        assert_eq!(grid.window(DVec3::ZERO, f64::INFINITY), None);
+        grid.file(1.0, std::iter::empty());
+        assert_eq!(grid.window(DVec3::ZERO, 1.0), None);
+    }
 }
