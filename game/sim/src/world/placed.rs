@@ -11,7 +11,7 @@
 //! heading about +Y and moves it to the character's position. Everything
 //! is f64 and the same bits in every build, like the tick itself.
 
-use engine::Skeleton;
+use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
 
 use super::Character;
@@ -24,6 +24,9 @@ use crate::content::Content;
 #[derive(Debug, Clone)]
 pub struct Placer {
     skeletons: Vec<Skeleton>,
+    /// Per body, the joints of [`Placer::place_touched`] in the order
+    /// forward kinematics visits them.
+    touched: Vec<Vec<JointId>>,
     /// A character's current rotations (skeleton joints), where its legs
     /// are solved.
     now: Vec<DQuat>,
@@ -39,8 +42,26 @@ impl Placer {
     pub fn new(content: &Content) -> Placer {
         let skeletons: Vec<Skeleton> = content.bodies.iter().map(|b| b.own.clone()).collect();
         let most = skeletons.iter().map(Skeleton::len).max().unwrap_or(0);
+        let touched = content
+            .bodies
+            .iter()
+            .zip(&skeletons)
+            .map(|(def, skeleton)| {
+                let mut marked = vec![false; skeleton.len()];
+                let ends = def.capsules.iter().map(|k| k.joint);
+                for mut j in ends.chain(def.blades.iter().flatten().map(|b| b.joint)) {
+                    marked[j] = true;
+                    while let Some(p) = skeleton.parent(j) {
+                        marked[p] = true;
+                        j = p;
+                    }
+                }
+                skeleton.order().iter().copied().filter(|&j| marked[j]).collect()
+            })
+            .collect();
         Placer {
             skeletons,
+            touched,
             now: Vec::with_capacity(content.skeleton.len()),
             locals: vec![DQuat::IDENTITY; most],
             worlds: vec![DQuat::IDENTITY; most],
@@ -77,6 +98,59 @@ impl Placer {
         self.now = now;
         let n = self.skeletons[character.body].len();
         (&self.positions[..n], &self.worlds[..n])
+    }
+
+    /// [`Placer::place_now`] of the joints blows meet: the world position of
+    /// every joint a capsule of `character`'s body ends at or starts from,
+    /// every joint a blade of it is carried by, and every joint above those,
+    /// with the world rotation of `held` (one of them) if asked; the other
+    /// joints' positions are left as they were. Allocates nothing.
+    ///
+    /// The same bits as [`Placer::place_now`] for those joints: the same
+    /// forward kinematics, joint by joint, on fewer joints.
+    ///
+    /// # Panics
+    /// As [`Placer::place`]; also if `held` is not one of those joints.
+    pub fn place_touched(
+        &mut self,
+        character: &Character,
+        content: &Content,
+        held: Option<JointId>,
+    ) -> (&[DVec3], Option<DQuat>) {
+        let mut now = std::mem::take(&mut self.now);
+        let locals = character.locals_now(&mut now);
+        let skeleton = &self.skeletons[character.body];
+        let retarget = &content.bodies[character.body].retarget;
+        let n = skeleton.len();
+        for (l, q) in self.locals[..n].iter_mut().zip(retarget.gather(locals)) {
+            *l = *q;
+        }
+        self.now = now;
+        let touched = &self.touched[character.body];
+        let offset = retarget.root_offset(character.root_offset);
+        // As `engine::pose::joint_positions`: every rotation, then every
+        // position, each from its parent's.
+        for &j in touched {
+            self.worlds[j] = match skeleton.parent(j) {
+                Some(p) => self.worlds[p] * self.locals[j],
+                None => self.locals[j],
+            };
+        }
+        for &j in touched {
+            self.positions[j] = match skeleton.parent(j) {
+                Some(p) => self.positions[p] + self.worlds[j] * skeleton.bone(j),
+                None => skeleton.joints()[j].rest + offset,
+            };
+        }
+        let turn = DQuat::from_rotation_y(character.heading);
+        for &j in touched {
+            self.positions[j] = turn * self.positions[j] + character.position;
+        }
+        let held = held.map(|h| {
+            assert!(touched.contains(&h), "joint {h} is not one blows meet");
+            turn * self.worlds[h]
+        });
+        (&self.positions[..n], held)
     }
 
     /// [`Placer::place`] of `character` with other rotations and root offset
@@ -145,5 +219,47 @@ mod tests {
             let want = DVec3::new(2.0 + j.rest.z, j.rest.y, -3.0 - j.rest.x);
             assert!((*p - want).length() < 1e-12, "{}: {p} vs {want}", j.name);
         }
+    }
+
+    #[test]
+    fn the_joints_blows_meet_are_placed_on_the_bits_of_every_joint() {
+        let content = content();
+        let mut world = World::crowd(&content, 5, 60).unwrap();
+        let mut pilot = crate::autopilot::Autopilot::default();
+        let (mut all, mut touched) = (Placer::new(&content), Placer::new(&content));
+        let mut checked = 0;
+        for tick in 0..240 {
+            let input = pilot.input(&world, &content);
+            world.step(&content, input);
+            if tick % 20 != 19 {
+                continue;
+            }
+            for c in &world.characters {
+                let def = &content.bodies[c.body];
+                let held = def.blades[c.weapon].map(|b| b.joint);
+                let (positions, worlds) = all.place_now(c, &content);
+                let (positions, worlds) = (positions.to_vec(), worlds.to_vec());
+                let (some, world_held) = touched.place_touched(c, &content, held);
+                for k in &def.capsules {
+                    for j in [k.joint, k.parent] {
+                        assert_eq!(some[j].to_array(), positions[j].to_array(), "joint {j}");
+                    }
+                }
+                if let (Some(h), Some(w)) = (held, world_held) {
+                    assert_eq!(some[h].to_array(), positions[h].to_array(), "held {h}");
+                    assert_eq!(w.to_array(), worlds[h].to_array(), "held {h}");
+                }
+                assert_eq!(held.is_some(), world_held.is_some());
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 12 * 60);
+        // Fewer joints than the whole body: the hands' ends and the feet.
+        let def = &content.bodies[0];
+        assert!(
+            touched.touched[0].len() < def.own.len(),
+            "{}",
+            touched.touched[0].len()
+        );
     }
 }

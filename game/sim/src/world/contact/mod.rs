@@ -446,9 +446,9 @@ fn place_into(
     let def = &content.bodies[c.body];
     let held = def.blades[c.weapon];
     let rest_at = held.map(|b| placer.skeleton(c.body).joints()[b.joint].rest);
-    let (positions, worlds) = placer.place_now(c, content);
-    if let (Some(b), Some(r)) = (held, rest_at) {
-        *blade = blade_at(&b, r, positions, worlds);
+    let (positions, world) = placer.place_touched(c, content, held.map(|b| b.joint));
+    if let (Some(b), Some(r), Some(w)) = (held, rest_at, world) {
+        *blade = blade_from(&b, r, positions[b.joint], w);
     }
     for (slot, placed) in capsules.iter_mut().zip(placed_capsules(def, positions)) {
         *slot = placed;
@@ -493,7 +493,12 @@ fn may_reach(
 
 /// The blade `blade` of a body placed at `positions` and `worlds`, in the world.
 fn blade_at(blade: &Blade, rest: DVec3, positions: &[DVec3], worlds: &[DQuat]) -> [DVec3; 2] {
-    let (p, w) = (positions[blade.joint], worlds[blade.joint]);
+    blade_from(blade, rest, positions[blade.joint], worlds[blade.joint])
+}
+
+/// The blade `blade` in the world, its joint (at rest at `rest`) placed at
+/// `p` and turned by `w`.
+fn blade_from(blade: &Blade, rest: DVec3, p: DVec3, w: DQuat) -> [DVec3; 2] {
     [p + w * (blade.from - rest), p + w * (blade.to - rest)]
 }
 
