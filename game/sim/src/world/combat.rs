@@ -28,6 +28,13 @@ pub struct Bout {
     pub left: Option<usize>,
 }
 
+/// Whether `i` and `j` fought one of `bouts` that is won (and still shown).
+pub(super) fn won_between(bouts: &[Bout], i: usize, j: usize) -> bool {
+    bouts
+        .iter()
+        .any(|b| b.won.is_some() && b.sides.contains(&i) && b.sides.contains(&j))
+}
+
 /// How fast a clean hit pushes back, metres a tick at skeleton scale.
 ///
 /// It decays by the push's decay a tick (0.85 of it kept): about

@@ -6,17 +6,20 @@ use std::f64::consts::{PI, TAU};
 
 use glam::{DQuat, DVec3};
 
+use super::moves::Moves;
 use super::terrain::ground_height;
-use super::{CLIMB, Character, MissingContent, NEAR, TICK_HZ, World};
+use super::{CLIMB, Character, MissingContent, NEAR, TICK_HZ};
 use crate::content::{Content, TABLE};
-use crate::input::TickInput;
 use crate::machine::Gait;
 
-impl World {
-    pub(super) fn locomote(&mut self, i: usize, content: &Content, input: TickInput) {
+impl Moves<'_> {
+    /// Character `i` turns toward what it faces and moves at its gait's
+    /// speed (the player as its input asks).
+    pub(super) fn locomote(&self, i: usize, content: &Content) {
         let (walk, run) = self.speeds;
+        let input = self.input;
         let target = self.face_target(i, content);
-        let c = &mut self.characters[i];
+        let c = self.character_mut(i);
         let scale = content.bodies[c.body].retarget.root_scale;
         let gait = content.machines[c.kind].states[c.base.state].gait;
         let speed = match gait {
@@ -68,15 +71,15 @@ impl World {
     /// Where character `i` wants to face: its partner; the next patrol
     /// corner while it walks or runs; the player when near.
     fn face_target(&self, i: usize, content: &Content) -> Option<DVec3> {
-        let c = &self.characters[i];
+        let c = self.character(i);
         if let Some(p) = c.partner {
-            return (!self.bout_won_between(i, p)).then(|| self.characters[p].position);
+            return (!self.bout_won_between(i, p)).then(|| self.character(p).position);
         }
         let moving = content.machines[c.kind].states[c.base.state].gait != Gait::None;
         if moving && content.machines[c.kind].name == "patrol" {
             return Some(patrol_corner(c.home, c.waypoint));
         }
-        let player = self.characters[0].position;
+        let player = self.character(0).position;
         if i != 0 && flat(player - c.position).length() < NEAR {
             return Some(player);
         }

@@ -23,6 +23,7 @@ mod grid;
 pub mod hash;
 mod layers;
 mod locomotion;
+mod moves;
 mod placed;
 pub mod plant;
 mod pool;
@@ -86,8 +87,9 @@ pub struct World {
     ///
     /// Those passes step its layers and plant its feet, and test every
     /// blade against the bodies near it at the start of the blades pass
-    /// (the pushes that follow are in character order); any count gives the
-    /// same bits. Not state: neither hashed nor recorded. The helper threads
+    /// (the pushes that follow are in character order); the decisions run
+    /// on them too, each share taking those whose partners are in its own
+    /// run ([`moves`]). Any count gives the same bits. Not state: neither hashed nor recorded. The helper threads
     /// are started at the first tick that asks for them and kept; no tick
     /// allocates after that (nor on one thread, once the separation's
     /// scratch has held the most pairs that push at once: four a character
@@ -99,8 +101,8 @@ pub struct World {
     apart: apart::Apart,
     /// The decisions' velocities (scratch).
     velocities: layers::Velocities,
-    /// The effects of this tick's arrivals (scratch).
-    strikes: Vec<(usize, crate::machine::Effect)>,
+    /// The decisions pass's scratch.
+    moves: moves::Scratch,
     /// Places bodies for the contact pass (scratch).
     placer: Placer,
     /// The contact pass's scratch.

@@ -200,7 +200,7 @@ impl World {
             pool: super::pool::Helpers::default(),
             apart: Apart::with_capacity(specs.len()),
             velocities: Velocities::new(joints),
-            strikes: Vec::with_capacity(2 * specs.len()),
+            moves: super::moves::Scratch::for_crowd(specs.len()),
             reactions: true,
             placer: super::Placer::new(content),
             contact: super::contact::Scratch::for_crowd(specs.len(), content),

@@ -1,7 +1,6 @@
 //! One tick of the world: decisions, animation, motion, effects.
 
 use super::apart::Disc;
-use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::{advance, compose, interrupt};
 use super::{ARMOURS, Character, WEAPONS, World};
 use crate::content::Content;
@@ -15,7 +14,8 @@ impl World {
     /// 2. Strikes meet bodies ([`super::contact`]): a swing stops where it
     ///    touches, and the blow lands or is blocked.
     /// 3. In character order, each decides on arrival (or reacts) and moves,
-    ///    reading where the others stand.
+    ///    reading where the player and its partner stand
+    ///    ([`super::moves`]).
     /// 4. The crowd is kept apart, and blades that lie in bodies push them
     ///    apart ([`super::contact`]); bouts are settled.
     /// 5. Each character plants its feet, reading only itself.
@@ -25,7 +25,7 @@ impl World {
     /// character first.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.step_to_strikes(content, input);
-        self.step_from_strikes(content, input);
+        self.step_from_strikes(content);
     }
 
     /// The tick up to its strikes pass (passes 1 and 2).
@@ -65,17 +65,13 @@ impl World {
     }
 
     /// The rest of the tick, from its decisions (passes 3 to 5).
-    fn step_from_strikes(&mut self, content: &Content, input: TickInput) {
-        let smooth = self.smooth;
-        let mut strikes = std::mem::take(&mut self.strikes);
+    fn step_from_strikes(&mut self, content: &Content) {
+        self.decide_and_move_all(content);
         for i in 0..self.characters.len() {
-            self.decide_and_move(i, content, input, smooth, &mut strikes);
+            for effect in self.moves.effects[i].into_iter().flatten() {
+                self.apply_effect(i, effect);
+            }
         }
-        for &(i, effect) in &strikes {
-            self.apply_effect(i, effect);
-        }
-        strikes.clear();
-        self.strikes = strikes;
         self.separate(content);
         // Before the feet are planted: a push moves a body, and its planted
         // feet hold where they are.
@@ -104,53 +100,6 @@ impl World {
             self.each(content, feet);
         }
         self.tick += 1;
-    }
-
-    /// Character `i` decides where a layer arrives and moves over the ground (the second pass).
-    ///
-    /// The effects of its arrivals go to `strikes`.
-    fn decide_and_move(
-        &mut self,
-        i: usize,
-        content: &Content,
-        input: TickInput,
-        smooth: bool,
-        strikes: &mut Vec<(usize, Effect)>,
-    ) {
-        // What it knows, found at most once, before either layer's
-        // decision, as before; and only when one decides.
-        let mut context = None;
-        if self.characters[i].base.motion.step >= self.characters[i].base.motion.divisor {
-            let known = *context.insert(self.context(i, content));
-            let c = &mut self.characters[i];
-            if let Some(effect) = arrived_base(c, content, &known, smooth, &mut self.velocities) {
-                strikes.push((i, effect));
-            }
-        } else if !content.machines[self.characters[i].kind].states[self.characters[i].base.state]
-            .reactions
-            .is_empty()
-        {
-            let known = *context.insert(self.context(i, content));
-            react_base(
-                &mut self.characters[i],
-                content,
-                &known,
-                smooth,
-                &mut self.velocities,
-            );
-        }
-        if self.characters[i]
-            .upper
-            .as_ref()
-            .is_some_and(|u| u.motion.step >= u.motion.divisor)
-        {
-            let known = context.unwrap_or_else(|| self.context(i, content));
-            let c = &mut self.characters[i];
-            if let Some(effect) = arrived_upper(c, content, &known, smooth, &mut self.velocities) {
-                strikes.push((i, effect));
-            }
-        }
-        self.locomote(i, content, input);
     }
 
     /// Whether the per-character passes run on this thread alone: one
@@ -184,49 +133,6 @@ impl World {
             part.iter_mut().for_each(|c| f(c, content));
         };
         self.pool.get(threads - 1).run(&job);
-    }
-
-    /// What character `i` knows for its decisions.
-    ///
-    /// In a bout that is won, its partner is out of sight: neither near nor
-    /// far, and it waits.
-    fn context(&self, i: usize, content: &Content) -> Context {
-        let c = &self.characters[i];
-        let player = &self.characters[0];
-        let partner = c
-            .partner
-            .filter(|&p| !self.bout_won_between(i, p))
-            .map(|p| &self.characters[p]);
-        let partner_distance = partner.map_or(f64::INFINITY, |p| {
-            super::locomotion::flat(p.position - c.position).length()
-        });
-        // Sparring closes to the shorter of the two reaches: where either
-        // can strike the other.
-        let theirs = partner.map_or(f64::INFINITY, |p| super::contact::reach(content, p));
-        let mine = super::contact::reach(content, c);
-        let reach = mine.min(theirs);
-        let reads = self.reactions || i == 0;
-        let partner_attacks = reads
-            && partner.is_some_and(|p| {
-                super::contact::winds_up(p, content).is_some_and(|t| t.ticks >= c.reaction)
-                    && partner_distance < theirs + 0.5
-            });
-        // An opening is struck from as far as its own blade reaches.
-        let partner_open = reads
-            && partner_distance < mine + 0.3
-            && partner.is_some_and(|p| super::contact::open(p, content));
-        Context {
-            player_distance: if i == 0 {
-                f64::INFINITY
-            } else {
-                super::locomotion::flat(player.position - c.position).length()
-            },
-            partner_distance,
-            partner_attacks,
-            partner_open,
-            reach,
-            input: if i == 0 { Some(self.input) } else { None },
-        }
     }
 
     fn apply_effect(&mut self, i: usize, effect: Effect) {

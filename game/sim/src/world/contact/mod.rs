@@ -924,9 +924,7 @@ impl World {
 
     /// Whether `i` and `j` fought a bout that is won (and still shown).
     pub(super) fn bout_won_between(&self, i: usize, j: usize) -> bool {
-        self.bouts
-            .iter()
-            .any(|b| b.won.is_some() && b.sides.contains(&i) && b.sides.contains(&j))
+        super::combat::won_between(&self.bouts, i, j)
     }
 }
 

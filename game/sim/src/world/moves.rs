@@ -1,0 +1,329 @@
+//! The decisions pass (the tick's third): in character order, each decides
+//! where a layer arrives (or reacts) and moves over the ground.
+//!
+//! A character reads itself, the player (character 0) and its partner, as
+//! they stand when its turn comes: the player has moved (it goes first), a
+//! partner before it in the order has moved, one after it has not. On
+//! [`World::threads`] threads the player goes first, then each share takes
+//! a run of characters in order, all but those whose partner (or the
+//! partner's partner...) is in another share's run; those go last, in
+//! order. Each thus reads what it reads in the order of one thread: the
+//! same bits on any count of threads.
+
+use std::marker::PhantomData;
+
+use super::combat::Bout;
+use super::decide::{Context, arrived_base, arrived_upper, react_base};
+use super::layers::Velocities;
+use super::{Character, World};
+use crate::content::Content;
+use crate::input::TickInput;
+use crate::machine::Effect;
+
+/// The effects of a character's arrivals in a tick: its body layer's, then
+/// its upper layer's.
+pub(super) type Effects = [Option<Effect>; 2];
+
+/// The pass's view of the world: the characters behind an address (each
+/// share of the pass moves its own) and what else the pass reads.
+///
+/// While a share decides for character `i`, it reads characters `i`, 0 and
+/// `i`'s partner, and writes `i` and the effects of `i` alone; the pass
+/// hands out the characters so that no other share writes those
+/// ([`World::decide_and_move_all`]).
+pub(super) struct Moves<'w> {
+    characters: *mut Character,
+    effects: *mut Effects,
+    len: usize,
+    pub(super) bouts: &'w [Bout],
+    reactions: bool,
+    pub(super) input: TickInput,
+    pub(super) speeds: (f64, f64),
+    smooth: bool,
+    _world: PhantomData<&'w mut [Character]>,
+}
+
+// SAFETY: the shares of the pass read and write characters as the type's
+// doc says: none writes what another reads or writes.
+unsafe impl Sync for Moves<'_> {}
+
+impl Moves<'_> {
+    /// Character `k`.
+    pub(super) fn character(&self, k: usize) -> &Character {
+        assert!(k < self.len, "character {k} of {}", self.len);
+        // SAFETY: in bounds; no share writes it while this one reads it.
+        unsafe { &*self.characters.add(k) }
+    }
+
+    /// Character `i`, to move: only by the share deciding for it, and while
+    /// no other reference to it lives.
+    #[allow(clippy::mut_from_ref)]
+    pub(super) fn character_mut(&self, i: usize) -> &mut Character {
+        assert!(i < self.len, "character {i} of {}", self.len);
+        // SAFETY: in bounds; the share deciding for `i` alone reaches it.
+        unsafe { &mut *self.characters.add(i) }
+    }
+
+    /// Whether `i` and `j` fought a bout that is won (and still shown).
+    pub(super) fn bout_won_between(&self, i: usize, j: usize) -> bool {
+        super::combat::won_between(self.bouts, i, j)
+    }
+
+    /// Character `i` decides where a layer arrives and moves over the
+    /// ground, with `v` for scratch; the effects of its arrivals go to its
+    /// slot of the pass's effects.
+    fn decide_and_move(&self, i: usize, content: &Content, v: &mut Velocities) {
+        let smooth = self.smooth;
+        let mut effects: Effects = [None, None];
+        // What it knows, found at most once, before either layer's
+        // decision, as before; and only when one decides.
+        let mut context = None;
+        let c = self.character(i);
+        if c.base.motion.step >= c.base.motion.divisor {
+            let known = *context.insert(self.context(i, content));
+            effects[0] = arrived_base(self.character_mut(i), content, &known, smooth, v);
+        } else if !content.machines[c.kind].states[c.base.state].reactions.is_empty() {
+            let known = *context.insert(self.context(i, content));
+            react_base(self.character_mut(i), content, &known, smooth, v);
+        }
+        if self
+            .character(i)
+            .upper
+            .as_ref()
+            .is_some_and(|u| u.motion.step >= u.motion.divisor)
+        {
+            let known = context.unwrap_or_else(|| self.context(i, content));
+            effects[1] = arrived_upper(self.character_mut(i), content, &known, smooth, v);
+        }
+        // SAFETY: in bounds (as the character's); only this share writes it.
+        unsafe { *self.effects.add(i) = effects };
+        self.locomote(i, content);
+    }
+
+    /// What character `i` knows for its decisions.
+    ///
+    /// In a bout that is won, its partner is out of sight: neither near nor
+    /// far, and it waits.
+    fn context(&self, i: usize, content: &Content) -> Context {
+        let c = self.character(i);
+        let player = self.character(0);
+        let partner = c
+            .partner
+            .filter(|&p| !self.bout_won_between(i, p))
+            .map(|p| self.character(p));
+        let partner_distance = partner.map_or(f64::INFINITY, |p| {
+            super::locomotion::flat(p.position - c.position).length()
+        });
+        // Sparring closes to the shorter of the two reaches: where either
+        // can strike the other.
+        let theirs = partner.map_or(f64::INFINITY, |p| super::contact::reach(content, p));
+        let mine = super::contact::reach(content, c);
+        let reach = mine.min(theirs);
+        let reads = self.reactions || i == 0;
+        let partner_attacks = reads
+            && partner.is_some_and(|p| {
+                super::contact::winds_up(p, content).is_some_and(|t| t.ticks >= c.reaction)
+                    && partner_distance < theirs + 0.5
+            });
+        // An opening is struck from as far as its own blade reaches.
+        let partner_open = reads
+            && partner_distance < mine + 0.3
+            && partner.is_some_and(|p| super::contact::open(p, content));
+        Context {
+            player_distance: if i == 0 {
+                f64::INFINITY
+            } else {
+                super::locomotion::flat(player.position - c.position).length()
+            },
+            partner_distance,
+            partner_attacks,
+            partner_open,
+            reach,
+            input: if i == 0 { Some(self.input) } else { None },
+        }
+    }
+}
+
+/// The run of characters of `share` among `threads`, of `n`, the player (0)
+/// left out.
+fn share_of(share: usize, threads: usize, n: usize) -> std::ops::Range<usize> {
+    let others = n.saturating_sub(1);
+    let run = others.div_ceil(threads);
+    let start = 1 + (share * run).min(others);
+    start..(start + run).min(n)
+}
+
+/// The pass's scratch: not state.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Scratch {
+    /// Each character's effects this tick.
+    pub(super) effects: Vec<Effects>,
+    /// Whether each character decides after the shares, on this thread.
+    last: Vec<bool>,
+    /// The scratch velocities of the helper threads' shares (the calling
+    /// thread's are the world's).
+    velocities: Vec<Velocities>,
+}
+
+impl Scratch {
+    /// Scratch for a crowd of `n`, grown so that no tick on one thread allocates.
+    pub(super) fn for_crowd(n: usize) -> Scratch {
+        Scratch {
+            effects: Vec::with_capacity(n),
+            last: Vec::with_capacity(n),
+            velocities: Vec::new(),
+        }
+    }
+}
+
+impl World {
+    /// The decisions pass, its effects left in the scratch's `effects`.
+    pub(super) fn decide_and_move_all(&mut self, content: &Content) {
+        let n = self.characters.len();
+        let threads = self.threads.get().min(n.saturating_sub(1));
+        let scratch = &mut self.moves;
+        scratch.effects.clear();
+        scratch.effects.resize(n, [None, None]);
+        if threads > 1 {
+            let joints = content.skeleton.len();
+            while scratch.velocities.len() < threads - 1 {
+                scratch.velocities.push(Velocities::new(joints));
+            }
+            scratch.last.clear();
+            scratch.last.resize(n, false);
+            mark_last(&self.characters, &mut scratch.last, threads);
+        }
+        let moves = Moves {
+            characters: self.characters.as_mut_ptr(),
+            effects: scratch.effects.as_mut_ptr(),
+            len: n,
+            bouts: &self.bouts,
+            reactions: self.reactions,
+            input: self.input,
+            speeds: self.speeds,
+            smooth: self.smooth,
+            _world: PhantomData,
+        };
+        if threads <= 1 {
+            for i in 0..n {
+                moves.decide_and_move(i, content, &mut self.velocities);
+            }
+            return;
+        }
+        moves.decide_and_move(0, content, &mut self.velocities);
+        /// An address shared by the shares, each reaching its own element.
+        struct Each(*mut Velocities);
+        // SAFETY: share `k` reaches element `k - 1` alone.
+        unsafe impl Sync for Each {}
+        let helpers = Each(scratch.velocities.as_mut_ptr());
+        let mine = Each(std::ptr::from_mut(&mut self.velocities));
+        let last: &[bool] = &scratch.last;
+        let job = |share: usize| {
+            let (mine, helpers) = (&mine, &helpers);
+            // SAFETY: each share its own scratch: the world's for share 0,
+            // a helper's own for the others.
+            let v = unsafe {
+                &mut *if share == 0 {
+                    mine.0
+                } else {
+                    helpers.0.add(share - 1)
+                }
+            };
+            for i in share_of(share, threads, n) {
+                if !last[i] {
+                    moves.decide_and_move(i, content, v);
+                }
+            }
+        };
+        self.pool.get(threads - 1).run(&job);
+        for (i, _) in last.iter().enumerate().filter(|&(_, &l)| l) {
+            moves.decide_and_move(i, content, &mut self.velocities);
+        }
+    }
+}
+
+/// Marks in `last` every character that must decide after the shares of
+/// `threads`: one whose partner is in another share's run, and, until none
+/// is left, one whose partner is marked or who is the partner of one
+/// marked (the player, who goes first, is nobody's to wait for).
+fn mark_last(characters: &[Character], last: &mut [bool], threads: usize) {
+    let n = characters.len();
+    let share = |k: usize| (0..threads).find(|&s| share_of(s, threads, n).contains(&k));
+    let partner = |k: usize| characters[k].partner.filter(|&p| p != 0 && p < n);
+    for i in 1..n {
+        if let Some(p) = partner(i)
+            && share(p) != share(i)
+        {
+            last[i] = true;
+            last[p] = true;
+        }
+    }
+    loop {
+        let mut changed = false;
+        for i in 1..n {
+            if let Some(p) = partner(i)
+                && last[i] != last[p]
+            {
+                last[i] = true;
+                last[p] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn partners_in_two_shares_and_those_who_read_them_go_last() {
+        let content =
+            crate::Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets"))
+                .unwrap();
+        for (n, threads) in [(41, 2), (41, 3), (100, 2), (7, 4)] {
+            let mut world = World::crowd(&content, 1, n).unwrap();
+            // A partner read by a second character too (the player's
+            // challenge leaves such pairs for a while).
+            world.characters[n - 1].partner = Some(2);
+            let mut last = vec![false; n];
+            mark_last(&world.characters, &mut last, threads);
+            let share = |k: usize| (0..threads).find(|&s| share_of(s, threads, n).contains(&k));
+            assert!(!last[0], "the player goes first");
+            for (i, c) in world.characters.iter().enumerate().skip(1) {
+                let Some(p) = c.partner.filter(|&p| p != 0) else {
+                    continue;
+                };
+                assert_eq!(last[i], last[p], "{n}/{threads}: {i} and its partner {p}");
+                if !last[i] {
+                    assert_eq!(share(i), share(p), "{n}/{threads}: {i} reads across shares");
+                }
+            }
+            assert!(
+                last[n - 1] && last[2],
+                "{n}/{threads}: the pair across the crowd goes last"
+            );
+            let later = last.iter().filter(|&&l| l).count();
+            assert!(n < 40 || later < n / 4, "{n}/{threads}: {later} go last");
+        }
+    }
+
+    #[test]
+    fn the_shares_take_every_character_but_the_player_once() {
+        for n in 0..40 {
+            for threads in 1..6 {
+                let mut seen = vec![0; n];
+                for s in 0..threads {
+                    for k in share_of(s, threads, n) {
+                        seen[k] += 1;
+                    }
+                }
+                let want: Vec<u32> = (0..n).map(|k| u32::from(k > 0)).collect();
+                assert_eq!(seen, want, "{n} characters, {threads} threads");
+            }
+        }
+    }
+}
