@@ -689,26 +689,32 @@ impl World {
         }
     }
 
-    /// Whether neither `i` nor any body its blade `blade` may meet (any
-    /// [`World::near_blade`] is drawn from) has been pushed this pass.
+    /// Whether neither `i` nor any body its blade `blade` may meet now (any
+    /// [`World::near_blade`] would give) has been pushed this pass.
     ///
-    /// Such a blade and bodies stand where they stood at the start of the
-    /// pass, and the cells they are filed in are those of then: the pairs
-    /// are those already tested (by the first sweep, or at once), and found
-    /// clear unless the blade is marked inside (a pair found otherwise by
-    /// a sweep is pushed).
+    /// Then the blade, and the bodies it may meet, stand where they stood
+    /// at the start of the pass, filed in the cells of then: they are
+    /// those it was tested against already (by the first sweep, or at
+    /// once), and found clear unless the blade is marked inside (a pair
+    /// found otherwise by a sweep is pushed). A body pushed away from the
+    /// blade since is not met again, as the test would not.
     fn unpushed_near(&self, i: usize, blade: &Blade, content: &Content) -> bool {
         let scratch = &self.contact;
         if scratch.pushed[i] {
             return false;
         }
         // The pushed are few: where each is filed is looked up, rather than
-        // who is filed near.
+        // who is filed near; then, as `near_blade`, whether it stands near.
         let c = &self.characters[i];
         let def = &content.bodies[c.body];
+        let mine = span(def, Some(blade));
         let grid = &scratch.grid;
         grid.window(c.position, search_radius(def, Some(blade), scratch.largest))
-            .is_none_or(|window| !scratch.pushed_list.iter().any(|&j| window.holds(grid.cell(j))))
+            .is_none_or(|window| {
+                !scratch.pushed_list.iter().any(|&j| {
+                    window.holds(grid.cell(j)) && within_span(c, &self.characters[j], mine, content)
+                })
+            })
     }
 
     /// Pushes `i` and `j` apart if `i`'s blade `blade` lies in `j`'s body, by
