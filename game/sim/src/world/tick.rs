@@ -7,6 +7,12 @@ use crate::content::Content;
 use crate::input::{TickInput, bits};
 use crate::machine::Effect;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The characters a thread takes at a time in [`World::each`]: enough that
+/// taking them costs little, few enough that the threads end together.
+const CHUNK: usize = 32;
+
 impl World {
     /// One tick with the player's `input`, in five passes.
     ///
@@ -110,27 +116,34 @@ impl World {
 
     /// Runs `f` on every character, on [`World::threads`] threads.
     ///
-    /// Two or more for a crowd of two or more, each taking a run of
-    /// neighbouring characters: this one and the world's kept helpers
-    /// ([`super::pool`]).
+    /// Two or more for a crowd of two or more: this one and the world's
+    /// kept helpers ([`super::pool`]), each taking the next [`CHUNK`]
+    /// neighbouring characters while any are left, so that a thread whose
+    /// characters cost less takes more of them.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
         /// The characters' address, shared by the shares of one job.
         struct Characters(*mut Character);
-        // SAFETY: each share reaches only its own run of characters.
+        // SAFETY: each chunk is taken by one share alone.
         unsafe impl Sync for Characters {}
         let threads = self.threads.get().min(self.characters.len());
         debug_assert!(threads >= 2, "one thread runs its own loops");
         let len = self.characters.len();
-        let run = len.div_ceil(threads);
         let base = Characters(self.characters.as_mut_ptr());
-        let job = |share: usize| {
-            let start = (share * run).min(len);
-            let end = (start + run).min(len);
+        let next = AtomicUsize::new(0);
+        let job = |_share: usize| {
             let base = &base;
-            // SAFETY: the runs of the shares are disjoint, and the pool
-            // returns only once every share is done with its run.
-            let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(start), end - start) };
-            part.iter_mut().for_each(|c| f(c, content));
+            loop {
+                let start = next.fetch_add(CHUNK, Ordering::Relaxed);
+                if start >= len {
+                    break;
+                }
+                let end = (start + CHUNK).min(len);
+                // SAFETY: each chunk is taken once (the counter hands out
+                // disjoint ones), and the pool returns only once every
+                // share is done with its chunks.
+                let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(start), end - start) };
+                part.iter_mut().for_each(|c| f(c, content));
+            }
         };
         self.pool.get(threads - 1).run(&job);
     }
