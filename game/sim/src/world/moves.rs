@@ -4,17 +4,18 @@
 //! A character reads itself, the player (character 0) and its partner, as
 //! they stand when its turn comes: the player has moved (it goes first), a
 //! partner before it in the order has moved, one after it has not. On
-//! [`World::threads`] threads the player goes first, then each share takes
-//! a run of characters in order, all but those whose partner (or the
-//! partner's partner...) is in another share's run; those go last, in
-//! order. Each thus reads what it reads in the order of one thread: the
-//! same bits on any count of threads.
+//! [`World::threads`] threads the player goes first, then the others in
+//! runs of neighbours ([`Chunks`]), each run in order on whichever thread
+//! takes it, all but those whose partner (or the partner's partner...) is
+//! in another run; those go last, in order. Each thus reads what it reads
+//! in the order of one thread: the same bits on any count of threads.
 
 use std::marker::PhantomData;
 
 use super::combat::Bout;
 use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::Velocities;
+use super::pool::{CHUNK, Chunks};
 use super::{Character, World};
 use crate::content::Content;
 use crate::input::TickInput;
@@ -144,13 +145,10 @@ impl Moves<'_> {
     }
 }
 
-/// The run of characters of `share` among `threads`, of `n`, the player (0)
-/// left out.
-fn share_of(share: usize, threads: usize, n: usize) -> std::ops::Range<usize> {
-    let others = n.saturating_sub(1);
-    let run = others.div_ceil(threads);
-    let start = 1 + (share * run).min(others);
-    start..(start + run).min(n)
+/// The run ([`Chunks`] of the characters but the player) character `k`
+/// (not the player) is in.
+fn run_of(k: usize) -> usize {
+    (k - 1) / CHUNK
 }
 
 /// The pass's scratch: not state.
@@ -191,7 +189,7 @@ impl World {
             }
             scratch.last.clear();
             scratch.last.resize(n, false);
-            mark_last(&self.characters, &mut scratch.last, threads);
+            mark_last(&self.characters, &mut scratch.last);
         }
         let moves = Moves {
             characters: self.characters.as_mut_ptr(),
@@ -218,6 +216,7 @@ impl World {
         let helpers = Each(scratch.velocities.as_mut_ptr());
         let mine = Each(std::ptr::from_mut(&mut self.velocities));
         let last: &[bool] = &scratch.last;
+        let chunks = Chunks::new(1..n);
         let job = |share: usize| {
             let (mine, helpers) = (&mine, &helpers);
             // SAFETY: each share its own scratch: the world's for share 0,
@@ -229,9 +228,11 @@ impl World {
                     helpers.0.add(share - 1)
                 }
             };
-            for i in share_of(share, threads, n) {
-                if !last[i] {
-                    moves.decide_and_move(i, content, v);
+            while let Some(run) = chunks.take() {
+                for i in run {
+                    if !last[i] {
+                        moves.decide_and_move(i, content, v);
+                    }
                 }
             }
         };
@@ -242,17 +243,16 @@ impl World {
     }
 }
 
-/// Marks in `last` every character that must decide after the shares of
-/// `threads`: one whose partner is in another share's run, and, until none
-/// is left, one whose partner is marked or who is the partner of one
-/// marked (the player, who goes first, is nobody's to wait for).
-fn mark_last(characters: &[Character], last: &mut [bool], threads: usize) {
+/// Marks in `last` every character that must decide after the runs: one
+/// whose partner is in another run, and, until none is left, one whose
+/// partner is marked or who is the partner of one marked (the player, who
+/// goes first, is nobody's to wait for).
+fn mark_last(characters: &[Character], last: &mut [bool]) {
     let n = characters.len();
-    let share = |k: usize| (0..threads).find(|&s| share_of(s, threads, n).contains(&k));
     let partner = |k: usize| characters[k].partner.filter(|&p| p != 0 && p < n);
     for i in 1..n {
         if let Some(p) = partner(i)
-            && share(p) != share(i)
+            && run_of(p) != run_of(i)
         {
             last[i] = true;
             last[p] = true;
@@ -280,50 +280,48 @@ mod tests {
     use super::*;
 
     #[test]
-    fn partners_in_two_shares_and_those_who_read_them_go_last() {
+    fn partners_in_two_runs_and_those_who_read_them_go_last() {
         let content =
             crate::Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets"))
                 .unwrap();
-        for (n, threads) in [(41, 2), (41, 3), (100, 2), (7, 4)] {
+        for n in [7, 41, 100, 301] {
             let mut world = World::crowd(&content, 1, n).unwrap();
             // A partner read by a second character too (the player's
             // challenge leaves such pairs for a while).
             world.characters[n - 1].partner = Some(2);
             let mut last = vec![false; n];
-            mark_last(&world.characters, &mut last, threads);
-            let share = |k: usize| (0..threads).find(|&s| share_of(s, threads, n).contains(&k));
+            mark_last(&world.characters, &mut last);
             assert!(!last[0], "the player goes first");
             for (i, c) in world.characters.iter().enumerate().skip(1) {
                 let Some(p) = c.partner.filter(|&p| p != 0) else {
                     continue;
                 };
-                assert_eq!(last[i], last[p], "{n}/{threads}: {i} and its partner {p}");
+                assert_eq!(last[i], last[p], "{n}: {i} and its partner {p}");
                 if !last[i] {
-                    assert_eq!(share(i), share(p), "{n}/{threads}: {i} reads across shares");
+                    assert_eq!(run_of(i), run_of(p), "{n}: {i} reads across runs");
                 }
             }
-            assert!(
-                last[n - 1] && last[2],
-                "{n}/{threads}: the pair across the crowd goes last"
-            );
+            // Across runs it goes last; in one (a small crowd) it need not.
+            let across = run_of(n - 1) != run_of(2);
+            assert_eq!(last[n - 1] && last[2], across, "{n}: the pair across the crowd");
             let later = last.iter().filter(|&&l| l).count();
-            assert!(n < 40 || later < n / 4, "{n}/{threads}: {later} go last");
+            assert!(n < 40 || later < n / 4, "{n}: {later} go last");
         }
     }
 
     #[test]
-    fn the_shares_take_every_character_but_the_player_once() {
-        for n in 0..40 {
-            for threads in 1..6 {
-                let mut seen = vec![0; n];
-                for s in 0..threads {
-                    for k in share_of(s, threads, n) {
-                        seen[k] += 1;
-                    }
+    fn the_runs_take_every_character_but_the_player_once() {
+        for n in 1..100 {
+            let chunks = Chunks::new(1..n);
+            let mut seen = vec![0; n];
+            while let Some(run) = chunks.take() {
+                for k in run {
+                    assert_eq!(run_of(k), (k - 1) / CHUNK);
+                    seen[k] += 1;
                 }
-                let want: Vec<u32> = (0..n).map(|k| u32::from(k > 0)).collect();
-                assert_eq!(seen, want, "{n} characters, {threads} threads");
             }
+            let want: Vec<u32> = (0..n).map(|k| u32::from(k > 0)).collect();
+            assert_eq!(seen, want, "{n} characters");
         }
     }
 }

@@ -6,8 +6,38 @@
 //! allocates nothing (a pool is started at the first tick that asks for
 //! its count of threads).
 
+use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
+
+/// The characters a share takes at a time from [`Chunks`]: enough that
+/// taking them costs little, few enough that the threads end together.
+pub(super) const CHUNK: usize = 32;
+
+/// Runs of [`CHUNK`] neighbouring indices of `start..end`, handed out in
+/// order to whichever share asks next: a share whose runs cost less takes
+/// more of them. Each run is handed out once.
+pub(super) struct Chunks {
+    next: AtomicUsize,
+    end: usize,
+}
+
+impl Chunks {
+    /// The runs of `range`.
+    pub(super) fn new(range: Range<usize>) -> Chunks {
+        Chunks {
+            next: AtomicUsize::new(range.start),
+            end: range.end,
+        }
+    }
+
+    /// The next run, if any is left.
+    pub(super) fn take(&self) -> Option<Range<usize>> {
+        let start = self.next.fetch_add(CHUNK, Ordering::Relaxed);
+        (start < self.end).then(|| start..(start + CHUNK).min(self.end))
+    }
+}
 
 /// A job: called once with each share's index, 0 on the calling thread.
 pub(super) type Job<'a> = dyn Fn(usize) + Sync + 'a;

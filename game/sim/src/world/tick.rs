@@ -2,16 +2,11 @@
 
 use super::apart::Disc;
 use super::layers::{advance, compose, interrupt};
+use super::pool::Chunks;
 use super::{ARMOURS, Character, WEAPONS, World};
 use crate::content::Content;
 use crate::input::{TickInput, bits};
 use crate::machine::Effect;
-
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// The characters a thread takes at a time in [`World::each`]: enough that
-/// taking them costs little, few enough that the threads end together.
-const CHUNK: usize = 32;
 
 impl World {
     /// One tick with the player's `input`, in five passes.
@@ -117,31 +112,25 @@ impl World {
     /// Runs `f` on every character, on [`World::threads`] threads.
     ///
     /// Two or more for a crowd of two or more: this one and the world's
-    /// kept helpers ([`super::pool`]), each taking the next [`CHUNK`]
-    /// neighbouring characters while any are left, so that a thread whose
-    /// characters cost less takes more of them.
+    /// kept helpers ([`super::pool`]), each taking the next run of
+    /// neighbouring characters while any are left ([`Chunks`]), so that a
+    /// thread whose characters cost less takes more of them.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
         /// The characters' address, shared by the shares of one job.
         struct Characters(*mut Character);
-        // SAFETY: each chunk is taken by one share alone.
+        // SAFETY: each run is taken by one share alone.
         unsafe impl Sync for Characters {}
         let threads = self.threads.get().min(self.characters.len());
         debug_assert!(threads >= 2, "one thread runs its own loops");
         let len = self.characters.len();
         let base = Characters(self.characters.as_mut_ptr());
-        let next = AtomicUsize::new(0);
+        let chunks = Chunks::new(0..len);
         let job = |_share: usize| {
             let base = &base;
-            loop {
-                let start = next.fetch_add(CHUNK, Ordering::Relaxed);
-                if start >= len {
-                    break;
-                }
-                let end = (start + CHUNK).min(len);
-                // SAFETY: each chunk is taken once (the counter hands out
-                // disjoint ones), and the pool returns only once every
-                // share is done with its chunks.
-                let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(start), end - start) };
+            while let Some(run) = chunks.take() {
+                // SAFETY: each run is handed out once, in bounds, and the
+                // pool returns only once every share is done with its runs.
+                let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(run.start), run.len()) };
                 part.iter_mut().for_each(|c| f(c, content));
             }
         };

@@ -2,14 +2,15 @@
 //! and every blade tested against the bodies near it, at once.
 //!
 //! Both read only the characters as they stand at the start of the pass, so
-//! the threads share no writes: each share places and tests its own run of
-//! neighbouring characters. What a share writes (a character's placement,
+//! the threads share no writes: each share places and tests the runs of
+//! neighbouring characters it takes ([`Chunks`]), each with its own placer. What a share writes (a character's placement,
 //! whether its blade lies in a body) is what the pass in character order
 //! would find for it as long as nobody near it has been pushed, which that
 //! pass checks ([`World::blades_apart`]).
 
 use super::{Scratch, depth, may_reach, place_into, search_radius, span, within_span};
 use crate::content::Content;
+use crate::world::pool::Chunks;
 use crate::world::{Character, Placer, World};
 
 /// An address shared by the shares of one job, each reaching only its own
@@ -17,8 +18,8 @@ use crate::world::{Character, Placer, World};
 #[derive(Clone, Copy)]
 struct Shared<T>(*mut T);
 
-// SAFETY: the shares of a job reach disjoint runs, and the pool returns only
-// once every share is done.
+// SAFETY: the shares of a job reach disjoint runs (each its own placer),
+// and the pool returns only once every share is done.
 unsafe impl<T> Sync for Shared<T> {}
 
 impl<T> Shared<T> {
@@ -32,13 +33,6 @@ impl<T> Shared<T> {
         // SAFETY: as the caller promises.
         unsafe { std::slice::from_raw_parts_mut(self.0.add(range.start), range.len()) }
     }
-}
-
-/// The run of characters of `share` among `threads`, for `n` characters.
-fn share_of(share: usize, threads: usize, n: usize) -> std::ops::Range<usize> {
-    let run = n.div_ceil(threads);
-    let start = (share * run).min(n);
-    start..(start + run).min(n)
 }
 
 impl World {
@@ -62,27 +56,32 @@ impl World {
             let capsules = Shared(scratch.capsules_of.as_mut_ptr());
             let placers = Shared(scratch.placers.as_mut_ptr());
             let first = Shared(std::ptr::from_mut(&mut self.placer));
+            let chunks = Chunks::new(0..n);
             pool.run(&|share| {
-                let run = share_of(share, threads, n);
-                // SAFETY: each share reaches its own placer, and its own run
-                // of the characters' slots.
-                let (placer, placed, blades, capsules) = unsafe {
-                    (
-                        if share == 0 {
-                            &mut first.run(0..1)[0]
-                        } else {
-                            &mut placers.run(share - 1..share)[0]
-                        },
-                        placed.run(run.clone()),
-                        blades.run(run.clone()),
-                        capsules.run(run.start * stride..run.end * stride),
-                    )
+                // SAFETY: each share reaches its own placer.
+                let placer = unsafe {
+                    if share == 0 {
+                        &mut first.run(0..1)[0]
+                    } else {
+                        &mut placers.run(share - 1..share)[0]
+                    }
                 };
-                for (k, c) in characters[run].iter().enumerate() {
-                    if !placed[k] {
-                        let slots = &mut capsules[k * stride..(k + 1) * stride];
-                        place_into(placer, c, content, &mut blades[k], slots);
-                        placed[k] = true;
+                while let Some(run) = chunks.take() {
+                    // SAFETY: each run of the characters' slots is handed
+                    // to one share alone.
+                    let (placed, blades, capsules) = unsafe {
+                        (
+                            placed.run(run.clone()),
+                            blades.run(run.clone()),
+                            capsules.run(run.start * stride..run.end * stride),
+                        )
+                    };
+                    for (k, c) in characters[run].iter().enumerate() {
+                        if !placed[k] {
+                            let slots = &mut capsules[k * stride..(k + 1) * stride];
+                            place_into(placer, c, content, &mut blades[k], slots);
+                            placed[k] = true;
+                        }
                     }
                 }
             });
@@ -91,12 +90,14 @@ impl World {
         let scratch: &Scratch = &self.contact;
         let placer: &Placer = &self.placer;
         let inside = Shared(marks.as_mut_ptr());
-        pool.run(&|share| {
-            let run = share_of(share, threads, n);
-            // SAFETY: each share writes its own run.
-            let inside = unsafe { inside.run(run.clone()) };
-            for (k, i) in run.enumerate() {
-                inside[k] = blade_inside(i, characters, scratch, placer, stride, content);
+        let chunks = Chunks::new(0..n);
+        pool.run(&|_share| {
+            while let Some(run) = chunks.take() {
+                // SAFETY: each run is handed to one share alone.
+                let inside = unsafe { inside.run(run.clone()) };
+                for (k, i) in run.enumerate() {
+                    inside[k] = blade_inside(i, characters, scratch, placer, stride, content);
+                }
             }
         });
         self.contact.inside = marks;
