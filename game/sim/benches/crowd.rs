@@ -2,7 +2,8 @@
 //! crowd`): AI through the index table, sampling, layers, locomotion,
 //! separation and planted feet (D10: forward kinematics down each leg and
 //! two-bone IK), the state hash excluded. 1,000 and 2,000 characters, on
-//! one thread and two ([`World::threads`]: the per-character passes split,
+//! one thread and two ([`World::threads`]: the per-character passes, the
+//! decisions and the blades' first test in runs handed to either thread,
 //! the same bits); and 2,000 with the feet off, whose difference from the
 //! first is the feet pass.
 
