@@ -76,7 +76,12 @@ impl World {
                             capsules.run(run.start * stride..run.end * stride),
                         )
                     };
-                    for (k, c) in characters[run].iter().enumerate() {
+                    for (k, c) in characters[run.clone()].iter().enumerate() {
+                        // The next one's rotations asked of the cache while
+                        // this one is placed (a hint, no bits).
+                        if let Some(next) = characters.get(run.start + k + 1) {
+                            engine::cache::prefetch(next.composed());
+                        }
                         if !placed[k] {
                             let slots = &mut capsules[k * stride..(k + 1) * stride];
                             place_into(placer, c, content, &mut blades[k], slots);

@@ -673,6 +673,13 @@ impl World {
                 if tested && !inside && self.unpushed_near(i, &blade, content) {
                     continue;
                 }
+                // The first sweep on one thread places nearly every body,
+                // each first as the next blade's or a neighbour's: the
+                // rotations of the one after the next are asked of the
+                // cache while this one is tested (a hint, no bits).
+                if !tested && let Some(far) = self.characters.get(i + 2) {
+                    engine::cache::prefetch(far.composed());
+                }
                 let near = self.near_blade(i, &blade, content);
                 for &j in &near {
                     if self.blade_out(i, j, &blade, content, stride) {
