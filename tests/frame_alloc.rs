@@ -9,8 +9,8 @@
 //!   allocates, on any tick past the warm-up.
 //!
 //! Not counted: with the overlay's labels on, the presenter clones each
-//! label. A world on more than one thread starts its helper
-//! threads every tick, which allocates ([`World::threads`]).
+//! label. A world on more than one thread starts its helper threads (and
+//! their scratch) at its first tick, which allocates ([`World::threads`]).
 
 use std::path::Path;
 

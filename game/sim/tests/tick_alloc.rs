@@ -59,3 +59,20 @@ fn on_two_threads_only_the_first_tick_allocates_its_helper() {
         }
     }
 }
+
+/// As many threads as characters: every pass asks the one pool of the same
+/// count (none started again a tick).
+#[test]
+fn with_a_thread_a_character_only_the_first_tick_allocates() {
+    let content = sim::Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+    let mut world = World::crowd(&content, 11, 3).unwrap();
+    world.threads = std::num::NonZeroUsize::new(3).unwrap();
+    let mut pilot = Autopilot::default();
+    for tick in 0..120 {
+        let input = pilot.input(&world, &content);
+        let stepped = allocations(|| world.step(&content, input));
+        if tick > 0 {
+            assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
+        }
+    }
+}

@@ -15,11 +15,17 @@ use crate::machine::Gait;
 impl Moves<'_> {
     /// Character `i` turns toward what it faces and moves at its gait's
     /// speed (the player as its input asks).
-    pub(super) fn locomote(&self, i: usize, content: &Content) {
+    ///
+    /// # Safety
+    /// As [`Moves::decide_and_move`]'s: only this share moves `i`, and no
+    /// share writes the player or `i`'s partner meanwhile.
+    pub(super) unsafe fn locomote(&self, i: usize, content: &Content) {
         let (walk, run) = self.speeds;
         let input = self.input;
-        let target = self.face_target(i, content);
-        let c = self.character_mut(i);
+        // SAFETY: as the caller promises; the target is a copy, read before
+        // the character is taken to move.
+        let target = unsafe { self.face_target(i, content) };
+        let c = unsafe { self.character_mut(i) };
         let scale = content.bodies[c.body].retarget.root_scale;
         let gait = content.machines[c.kind].states[c.base.state].gait;
         let speed = match gait {
@@ -70,16 +76,21 @@ impl Moves<'_> {
 
     /// Where character `i` wants to face: its partner; the next patrol
     /// corner while it walks or runs; the player when near.
-    fn face_target(&self, i: usize, content: &Content) -> Option<DVec3> {
-        let c = self.character(i);
+    ///
+    /// # Safety
+    /// As [`Moves::locomote`]'s.
+    unsafe fn face_target(&self, i: usize, content: &Content) -> Option<DVec3> {
+        // SAFETY (here and below): as the caller promises, none of `i`, its
+        // partner and the player is written meanwhile.
+        let c = unsafe { self.character(i) };
         if let Some(p) = c.partner {
-            return (!self.bout_won_between(i, p)).then(|| self.character(p).position);
+            return (!self.bout_won_between(i, p)).then(|| unsafe { self.character(p) }.position);
         }
         let moving = content.machines[c.kind].states[c.base.state].gait != Gait::None;
         if moving && content.machines[c.kind].name == "patrol" {
             return Some(patrol_corner(c.home, c.waypoint));
         }
-        let player = self.character(0).position;
+        let player = unsafe { self.character(0) }.position;
         if i != 0 && flat(player - c.position).length() < NEAR {
             return Some(player);
         }

@@ -83,13 +83,15 @@ pub struct World {
     pub reactions: bool,
     /// Ground speeds (metres per tick at skeleton scale) of walk and run.
     speeds: (f64, f64),
-    /// Threads for the passes in which each character reads only itself and the content.
+    /// Threads for the passes that split the characters between them.
     ///
-    /// Those passes step its layers and plant its feet, and test every
-    /// blade against the bodies near it at the start of the blades pass
-    /// (the pushes that follow are in character order); the decisions run
-    /// on them too, each share taking those whose partners are in its own
-    /// run ([`moves`]). Any count gives the same bits. Not state: neither hashed nor recorded. The helper threads
+    /// Those passes step each character's layers and plant its feet
+    /// (reading only itself), and test every blade against the bodies near
+    /// it at the start of the blades pass (the pushes that follow are in
+    /// character order); the decisions run on them too, in runs of
+    /// neighbours, those linked by partnership to another run after them
+    /// ([`moves`]). Any count gives the same bits. Not state: neither
+    /// hashed nor recorded. The helper threads
     /// are started at the first tick that asks for them and kept; no tick
     /// allocates after that (nor on one thread, once the separation's
     /// scratch has held the most pairs that push at once: four a character

@@ -6,9 +6,10 @@
 //! partner before it in the order has moved, one after it has not. On
 //! [`World::threads`] threads the player goes first, then the others in
 //! runs of neighbours ([`Chunks`]), each run in order on whichever thread
-//! takes it, all but those whose partner (or the partner's partner...) is
-//! in another run; those go last, in order. Each thus reads what it reads
-//! in the order of one thread: the same bits on any count of threads.
+//! takes it, all but those linked by partnership (either way, and on
+//! along the links) to a pair split across two runs; those go last, in
+//! order. Each thus reads what it reads in the order of one thread: the
+//! same bits on any count of threads.
 
 use std::marker::PhantomData;
 
@@ -31,7 +32,8 @@ pub(super) type Effects = [Option<Effect>; 2];
 /// While a share decides for character `i`, it reads characters `i`, 0 and
 /// `i`'s partner, and writes `i` and the effects of `i` alone; the pass
 /// hands out the characters so that no other share writes those
-/// ([`World::decide_and_move_all`]).
+/// ([`World::decide_and_move_all`]). It holds the characters and effects
+/// borrowed mutably for its life.
 pub(super) struct Moves<'w> {
     characters: *mut Character,
     effects: *mut Effects,
@@ -41,27 +43,64 @@ pub(super) struct Moves<'w> {
     pub(super) input: TickInput,
     pub(super) speeds: (f64, f64),
     smooth: bool,
-    _world: PhantomData<&'w mut [Character]>,
+    _world: PhantomData<(&'w mut [Character], &'w mut [Effects])>,
 }
 
 // SAFETY: the shares of the pass read and write characters as the type's
 // doc says: none writes what another reads or writes.
 unsafe impl Sync for Moves<'_> {}
 
-impl Moves<'_> {
+// The shares reach characters on several threads through `Moves`: what a
+// character holds must be fit for that (no `Rc`, no `Cell`).
+const _: () = {
+    const fn shared_across_threads<T: Send + Sync>() {}
+    shared_across_threads::<Character>();
+};
+
+impl<'w> Moves<'w> {
+    /// The view of `characters` and their `effects` (one slot each), with
+    /// the `bouts` and the world's reactions, input, speeds and smoothness.
+    fn new(
+        characters: &'w mut [Character],
+        effects: &'w mut [Effects],
+        bouts: &'w [Bout],
+        (reactions, input, speeds, smooth): (bool, TickInput, (f64, f64), bool),
+    ) -> Moves<'w> {
+        assert_eq!(characters.len(), effects.len(), "an effects slot a character");
+        Moves {
+            len: characters.len(),
+            characters: characters.as_mut_ptr(),
+            effects: effects.as_mut_ptr(),
+            bouts,
+            reactions,
+            input,
+            speeds,
+            smooth,
+            _world: PhantomData,
+        }
+    }
+
     /// Character `k`.
-    pub(super) fn character(&self, k: usize) -> &Character {
+    ///
+    /// # Safety
+    /// No other share writes character `k` while the result lives (the
+    /// pass's order: `k` is the character decided for, the player or its
+    /// partner).
+    pub(super) unsafe fn character(&self, k: usize) -> &Character {
         assert!(k < self.len, "character {k} of {}", self.len);
-        // SAFETY: in bounds; no share writes it while this one reads it.
+        // SAFETY: in bounds; the caller promises no share writes it.
         unsafe { &*self.characters.add(k) }
     }
 
-    /// Character `i`, to move: only by the share deciding for it, and while
-    /// no other reference to it lives.
+    /// Character `i`, to move.
+    ///
+    /// # Safety
+    /// Only the share deciding for `i` calls it, and no other reference to
+    /// character `i` is used while the result lives.
     #[allow(clippy::mut_from_ref)]
-    pub(super) fn character_mut(&self, i: usize) -> &mut Character {
+    pub(super) unsafe fn character_mut(&self, i: usize) -> &mut Character {
         assert!(i < self.len, "character {i} of {}", self.len);
-        // SAFETY: in bounds; the share deciding for `i` alone reaches it.
+        // SAFETY: in bounds; the caller promises it is the only reference.
         unsafe { &mut *self.characters.add(i) }
     }
 
@@ -73,45 +112,61 @@ impl Moves<'_> {
     /// Character `i` decides where a layer arrives and moves over the
     /// ground, with `v` for scratch; the effects of its arrivals go to its
     /// slot of the pass's effects.
-    fn decide_and_move(&self, i: usize, content: &Content, v: &mut Velocities) {
+    ///
+    /// # Safety
+    /// Only this share decides for `i`, and no share writes the player or
+    /// `i`'s partner meanwhile (the pass's order).
+    unsafe fn decide_and_move(&self, i: usize, content: &Content, v: &mut Velocities) {
         let smooth = self.smooth;
         let mut effects: Effects = [None, None];
         // What it knows, found at most once, before either layer's
-        // decision, as before; and only when one decides.
+        // decision, as before; and only when one decides. Each `&mut` to
+        // the character is taken after what was read of it is done with.
         let mut context = None;
-        let c = self.character(i);
-        if c.base.motion.step >= c.base.motion.divisor {
-            let known = *context.insert(self.context(i, content));
-            effects[0] = arrived_base(self.character_mut(i), content, &known, smooth, v);
-        } else if !content.machines[c.kind].states[c.base.state].reactions.is_empty() {
-            let known = *context.insert(self.context(i, content));
-            react_base(self.character_mut(i), content, &known, smooth, v);
+        // SAFETY (for every call below): as the caller promises; `c` is not
+        // used once a `&mut` to the character is taken.
+        let (arrived, reacts) = {
+            let c = unsafe { self.character(i) };
+            let reactions = &content.machines[c.kind].states[c.base.state].reactions;
+            (c.base.motion.step >= c.base.motion.divisor, !reactions.is_empty())
+        };
+        if arrived {
+            let known = *context.insert(unsafe { self.context(i, content) });
+            effects[0] = arrived_base(unsafe { self.character_mut(i) }, content, &known, smooth, v);
+        } else if reacts {
+            let known = *context.insert(unsafe { self.context(i, content) });
+            react_base(unsafe { self.character_mut(i) }, content, &known, smooth, v);
         }
-        if self
-            .character(i)
+        let upper_arrives = unsafe { self.character(i) }
             .upper
             .as_ref()
-            .is_some_and(|u| u.motion.step >= u.motion.divisor)
-        {
-            let known = context.unwrap_or_else(|| self.context(i, content));
-            effects[1] = arrived_upper(self.character_mut(i), content, &known, smooth, v);
+            .is_some_and(|u| u.motion.step >= u.motion.divisor);
+        if upper_arrives {
+            let known = context.unwrap_or_else(|| unsafe { self.context(i, content) });
+            effects[1] = arrived_upper(unsafe { self.character_mut(i) }, content, &known, smooth, v);
         }
-        // SAFETY: in bounds (as the character's); only this share writes it.
+        // SAFETY: in bounds (the character's; `new` holds a slot each), and
+        // only the share deciding for `i` writes its slot.
         unsafe { *self.effects.add(i) = effects };
-        self.locomote(i, content);
+        // SAFETY: as the caller promises.
+        unsafe { self.locomote(i, content) };
     }
 
     /// What character `i` knows for its decisions.
     ///
     /// In a bout that is won, its partner is out of sight: neither near nor
     /// far, and it waits.
-    fn context(&self, i: usize, content: &Content) -> Context {
-        let c = self.character(i);
-        let player = self.character(0);
+    ///
+    /// # Safety
+    /// As [`Moves::decide_and_move`]'s.
+    unsafe fn context(&self, i: usize, content: &Content) -> Context {
+        // SAFETY: as the caller promises: these three are not written
+        // meanwhile.
+        let (c, player) = unsafe { (self.character(i), self.character(0)) };
         let partner = c
             .partner
             .filter(|&p| !self.bout_won_between(i, p))
-            .map(|p| self.character(p));
+            .map(|p| unsafe { self.character(p) });
         let partner_distance = partner.map_or(f64::INFINITY, |p| {
             super::locomotion::flat(p.position - c.position).length()
         });
@@ -178,7 +233,8 @@ impl World {
     /// The decisions pass, its effects left in the scratch's `effects`.
     pub(super) fn decide_and_move_all(&mut self, content: &Content) {
         let n = self.characters.len();
-        let threads = self.threads.get().min(n.saturating_sub(1));
+        // As the other passes count them, so that all run on one pool.
+        let threads = self.threads.get().min(n);
         let scratch = &mut self.moves;
         scratch.effects.clear();
         scratch.effects.resize(n, [None, None]);
@@ -191,24 +247,21 @@ impl World {
             scratch.last.resize(n, false);
             mark_last(&self.characters, &mut scratch.last);
         }
-        let moves = Moves {
-            characters: self.characters.as_mut_ptr(),
-            effects: scratch.effects.as_mut_ptr(),
-            len: n,
-            bouts: &self.bouts,
-            reactions: self.reactions,
-            input: self.input,
-            speeds: self.speeds,
-            smooth: self.smooth,
-            _world: PhantomData,
-        };
+        let moves = Moves::new(
+            &mut self.characters,
+            &mut scratch.effects,
+            &self.bouts,
+            (self.reactions, self.input, self.speeds, self.smooth),
+        );
         if threads <= 1 {
             for i in 0..n {
-                moves.decide_and_move(i, content, &mut self.velocities);
+                // SAFETY: one thread decides for every character in turn.
+                unsafe { moves.decide_and_move(i, content, &mut self.velocities) };
             }
             return;
         }
-        moves.decide_and_move(0, content, &mut self.velocities);
+        // SAFETY: the player first, on this thread alone.
+        unsafe { moves.decide_and_move(0, content, &mut self.velocities) };
         /// An address shared by the shares, each reaching its own element.
         struct Each(*mut Velocities);
         // SAFETY: share `k` reaches element `k - 1` alone.
@@ -220,7 +273,7 @@ impl World {
         let job = |share: usize| {
             let (mine, helpers) = (&mine, &helpers);
             // SAFETY: each share its own scratch: the world's for share 0,
-            // a helper's own for the others.
+            // a helper's own for the others (`threads - 1` of them).
             let v = unsafe {
                 &mut *if share == 0 {
                     mine.0
@@ -231,14 +284,18 @@ impl World {
             while let Some(run) = chunks.take() {
                 for i in run {
                     if !last[i] {
-                        moves.decide_and_move(i, content, v);
+                        // SAFETY: the run is this share's alone, and `i`'s
+                        // partner is in it or is the player, who has gone
+                        // (`mark_last`); nobody outside the run reads `i`.
+                        unsafe { moves.decide_and_move(i, content, v) };
                     }
                 }
             }
         };
         self.pool.get(threads - 1).run(&job);
         for (i, _) in last.iter().enumerate().filter(|&(_, &l)| l) {
-            moves.decide_and_move(i, content, &mut self.velocities);
+            // SAFETY: the shares are done; the rest in order, here.
+            unsafe { moves.decide_and_move(i, content, &mut self.velocities) };
         }
     }
 }

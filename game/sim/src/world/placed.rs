@@ -110,8 +110,9 @@ impl Placer {
     /// forward kinematics, joint by joint, on fewer joints.
     ///
     /// # Panics
-    /// As [`Placer::place`]; also if `held` is not one of those joints.
-    pub fn place_touched(
+    /// As [`Placer::place`]. `held` must be one of those joints (checked in
+    /// debug builds; else its rotation is a stale one).
+    pub(crate) fn place_touched(
         &mut self,
         character: &Character,
         content: &Content,
@@ -147,7 +148,7 @@ impl Placer {
             self.positions[j] = turn * self.positions[j] + character.position;
         }
         let held = held.map(|h| {
-            assert!(touched.contains(&h), "joint {h} is not one blows meet");
+            debug_assert!(touched.contains(&h), "joint {h} is not one blows meet");
             turn * self.worlds[h]
         });
         (&self.positions[..n], held)

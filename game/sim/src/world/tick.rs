@@ -14,14 +14,14 @@ impl World {
     /// 1. Each character steps and composes its layers, reading only itself.
     /// 2. Strikes meet bodies ([`super::contact`]): a swing stops where it
     ///    touches, and the blow lands or is blocked.
-    /// 3. In character order, each decides on arrival (or reacts) and moves,
-    ///    reading where the player and its partner stand
+    /// 3. As in character order, each decides on arrival (or reacts) and
+    ///    moves, reading where the player and its partner stand
     ///    ([`super::moves`]).
     /// 4. The crowd is kept apart, and blades that lie in bodies push them
     ///    apart ([`super::contact`]); bouts are settled.
     /// 5. Each character plants its feet, reading only itself.
     ///
-    /// Passes 1 and 5 run on [`World::threads`] threads, and so does the
+    /// Passes 1, 3 and 5 run on [`World::threads`] threads, and so does the
     /// test of every blade that starts 4's blades; on one, 5 runs last
     /// character first.
     pub fn step(&mut self, content: &Content, input: TickInput) {

@@ -142,8 +142,8 @@ fn blade_inside(
                 return;
             }
             let count = content.bodies[t.body].capsules.len();
-            // As the pass: a blade not clear of the body (a depth above
-            // zero, or none to compare) pushes.
+            // As the pass, which pushes unless the depth is at most zero
+            // (so a NaN would push; `depth` gives none, folding with max).
             let d = depth(at[0], at[1], blade.radius, scratch.capsules(j, stride, count));
             inside = d > 0.0 || d.is_nan();
         },
