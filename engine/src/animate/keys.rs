@@ -251,8 +251,23 @@ mod tests {
                     );
                 }
                 // The copy `sample` runs here (fused where the processor
-                // has FMA) within 1e-6 of the baseline.
+                // has FMA) within 1e-6 of the baseline; the fused copy's two
+                // widths give the same bits.
                 keys.sample(t, &mut sampled).unwrap();
+                #[cfg(target_arch = "x86_64")]
+                if super::super::fused::available() {
+                    let mut at = [vec![Quat::IDENTITY; joints], vec![Quat::IDENTITY; joints]];
+                    for (four, o) in [false, true].into_iter().zip(&mut at) {
+                        // SAFETY: the processor has AVX2 and FMA.
+                        unsafe { super::super::fused::sample_at(four, &keys.blocks, t, o) };
+                    }
+                    let bits = |q: &[Quat]| {
+                        q.iter()
+                            .map(|q| q.to_array().map(f32::to_bits))
+                            .collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(&at[1]), bits(&at[0]), "four lanes against eight at {t}");
+                }
                 for (j, (a, b)) in sampled.iter().zip(&out).enumerate() {
                     let d = glam::Vec4::from(*a) - glam::Vec4::from(*b);
                     assert!(d.abs().max_element() < 1e-6, "joint {j} at {t}: {a} vs {b}");
