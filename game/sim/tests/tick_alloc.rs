@@ -43,36 +43,32 @@ fn a_crowd_of_a_thousand_ticks_without_allocating() {
     );
 }
 
-#[test]
-fn on_two_threads_only_the_first_tick_allocates_its_helper() {
+/// A crowd of `n` on `threads` threads: its first tick starts the helpers
+/// and allocates, no later one does.
+fn only_the_first_tick_allocates(n: usize, threads: usize) {
     let content = sim::Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
-    let mut world = World::crowd(&content, 11, 1_000).unwrap();
-    world.threads = std::num::NonZeroUsize::new(2).unwrap();
+    let mut world = World::crowd(&content, 11, n).unwrap();
+    world.threads = std::num::NonZeroUsize::new(threads).unwrap();
     let mut pilot = Autopilot::default();
     for tick in 0..120 {
         let input = pilot.input(&world, &content);
         let stepped = allocations(|| world.step(&content, input));
         if tick == 0 {
-            assert!(stepped > 0, "the helper thread starts at the first tick");
+            assert!(stepped > 0, "the helper threads start at the first tick");
         } else {
-            assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
+            assert_eq!(stepped, 0, "{n} on {threads}: tick {tick} allocated");
         }
     }
+}
+
+#[test]
+fn on_two_threads_only_the_first_tick_allocates_its_helper() {
+    only_the_first_tick_allocates(1_000, 2);
 }
 
 /// As many threads as characters: every pass asks the one pool of the same
 /// count (none started again a tick).
 #[test]
 fn with_a_thread_a_character_only_the_first_tick_allocates() {
-    let content = sim::Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
-    let mut world = World::crowd(&content, 11, 3).unwrap();
-    world.threads = std::num::NonZeroUsize::new(3).unwrap();
-    let mut pilot = Autopilot::default();
-    for tick in 0..120 {
-        let input = pilot.input(&world, &content);
-        let stepped = allocations(|| world.step(&content, input));
-        if tick > 0 {
-            assert_eq!(stepped, 0, "tick {tick}: the tick allocated");
-        }
-    }
+    only_the_first_tick_allocates(3, 3);
 }

@@ -158,18 +158,24 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// Up to `most` points (at least one) and a point to search from, over a
+    /// square `side` wide about the origin.
+    fn scatter(rng: &mut ChaCha8Rng, most: usize, side: f64) -> (Vec<DVec3>, DVec3) {
+        let n = 1 + rng.next_u32() as usize % most;
+        let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+        let mut point = || DVec3::new(unit() * side, 0.0, unit() * side);
+        let points = (0..n).map(|_| point()).collect();
+        (points, point())
+    }
+
     #[test]
     fn near_meets_every_point_within_its_radius_once() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut grid = Grid::default();
         for round in 0..30 {
-            let n = 1 + rng.next_u32() as usize % 200;
-            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
-            let points: Vec<DVec3> = (0..n)
-                .map(|_| DVec3::new(unit() * 40.0, 0.0, unit() * 40.0))
-                .collect();
+            let (points, at) = scatter(&mut rng, 200, 40.0);
+            let n = points.len();
             grid.file(0.5 + f64::from(round) * 0.1, points.iter().copied());
-            let at = DVec3::new(unit() * 40.0, 0.0, unit() * 40.0);
             let radius = f64::from(round) * 0.3;
             let mut met = vec![0u32; n];
             grid.near(at, radius, |j| met[j] += 1);
@@ -190,13 +196,9 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         let mut grid = Grid::default();
         for round in 0..40 {
-            let n = 1 + rng.next_u32() as usize % 300;
-            let mut unit = || f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
-            let points: Vec<DVec3> = (0..n)
-                .map(|_| DVec3::new(unit() * 30.0, 0.0, unit() * 30.0))
-                .collect();
+            let (points, at) = scatter(&mut rng, 300, 30.0);
+            let n = points.len();
             grid.file(1.0 + f64::from(round % 7) * 0.4, points.iter().copied());
-            let at = DVec3::new(unit() * 30.0, 0.0, unit() * 30.0);
             let radius = f64::from(round % 9) * 0.7;
             let window = grid.window(at, radius).expect("points filed, all finite");
             let mut met = vec![false; n];
