@@ -28,11 +28,12 @@ pub struct Bout {
     pub left: Option<usize>,
 }
 
-/// Whether `i` and `j` fought one of `bouts` that is won (and still shown).
-pub(super) fn won_between(bouts: &[Bout], i: usize, j: usize) -> bool {
-    bouts
-        .iter()
-        .any(|b| b.won.is_some() && b.sides.contains(&i) && b.sides.contains(&j))
+impl Bout {
+    /// Whether it is between `i` and `j` and won (and still shown).
+    #[must_use]
+    pub fn won_between(&self, i: usize, j: usize) -> bool {
+        self.won.is_some() && self.sides.contains(&i) && self.sides.contains(&j)
+    }
 }
 
 /// How fast a clean hit pushes back, metres a tick at skeleton scale.

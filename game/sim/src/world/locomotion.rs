@@ -6,95 +6,68 @@ use std::f64::consts::{PI, TAU};
 
 use glam::{DQuat, DVec3};
 
-use super::moves::Moves;
 use super::terrain::ground_height;
-use super::{CLIMB, Character, MissingContent, NEAR, TICK_HZ};
+use super::{CLIMB, Character, MissingContent, TICK_HZ};
 use crate::content::{Content, TABLE};
+use crate::input::TickInput;
 use crate::machine::Gait;
 
-impl Moves<'_> {
-    /// Character `i` turns toward what it faces and moves at its gait's
-    /// speed (the player as its input asks).
-    ///
-    /// # Safety
-    /// As [`Moves::decide_and_move`]'s: only this share moves `i`, and no
-    /// share writes the player or `i`'s partner meanwhile.
-    pub(super) unsafe fn locomote(&self, i: usize, content: &Content) {
-        let (walk, run) = self.speeds;
-        let input = self.input;
-        // SAFETY: as the caller promises; the target is a copy, read before
-        // the character is taken to move.
-        let target = unsafe { self.face_target(i, content) };
-        let c = unsafe { self.character_mut(i) };
-        let scale = content.bodies[c.body].retarget.root_scale;
-        let gait = content.machines[c.kind].states[c.base.state].gait;
-        let speed = match gait {
-            Gait::None => 0.0,
-            Gait::Walk => walk * scale,
-            Gait::Run => run * scale,
-        };
-        let desired = if i == 0 {
-            let (x, y) = (f64::from(input.move_x) / 127.0, f64::from(input.move_y) / 127.0);
-            if x * x + y * y > 0.01 {
-                // Forward is away from the camera, which looks along yaw.
-                let yaw = f64::from(input.yaw) / 65_536.0 * TAU;
-                let (s, co) = (libm::sin(yaw), libm::cos(yaw));
-                let dir = DVec3::new(s * y - co * x, 0.0, co * y + s * x);
-                Some(libm::atan2(dir.x, dir.z))
-            } else {
-                // Standing in a bout, the player squares up to the opponent.
-                target.map(|t| {
-                    let d = t - c.position;
-                    libm::atan2(d.x, d.z)
-                })
-            }
+/// Character `c` (the player if `player`, driven by its `input`) turns
+/// toward `target` and moves at its gait's speed, `speeds` those of walk and
+/// run.
+pub(super) fn locomote(
+    c: &mut Character,
+    player: bool,
+    target: Option<DVec3>,
+    (walk, run): (f64, f64),
+    input: TickInput,
+    content: &Content,
+) {
+    let scale = content.bodies[c.body].retarget.root_scale;
+    let gait = content.machines[c.kind].states[c.base.state].gait;
+    let speed = match gait {
+        Gait::None => 0.0,
+        Gait::Walk => walk * scale,
+        Gait::Run => run * scale,
+    };
+    let desired = if player {
+        let (x, y) = (f64::from(input.move_x) / 127.0, f64::from(input.move_y) / 127.0);
+        if x * x + y * y > 0.01 {
+            // Forward is away from the camera, which looks along yaw.
+            let yaw = f64::from(input.yaw) / 65_536.0 * TAU;
+            let (s, co) = (libm::sin(yaw), libm::cos(yaw));
+            let dir = DVec3::new(s * y - co * x, 0.0, co * y + s * x);
+            Some(libm::atan2(dir.x, dir.z))
         } else {
+            // Standing in a bout, the player squares up to the opponent.
             target.map(|t| {
                 let d = t - c.position;
                 libm::atan2(d.x, d.z)
             })
-        };
-        if let Some(h) = desired {
-            let diff = wrap_pi(h - c.heading);
-            let max = 6.0 / f64::from(TICK_HZ);
-            c.heading = wrap_pi(c.heading + diff.clamp(-max, max));
         }
-        if speed > 0.0 {
-            c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;
-        }
-        knock(c);
-        let ground = ground_height(c.position.x, c.position.z);
-        c.position.y += (ground - c.position.y).clamp(-CLIMB, CLIMB);
-        // Patrols turn at their corners.
-        if content.machines[c.kind].name == "patrol" {
-            let corner = patrol_corner(c.home, c.waypoint);
-            if flat(corner - c.position).length() < 0.6 {
-                c.waypoint = (c.waypoint + 1) % 4;
-            }
-        }
+    } else {
+        target.map(|t| {
+            let d = t - c.position;
+            libm::atan2(d.x, d.z)
+        })
+    };
+    if let Some(h) = desired {
+        let diff = wrap_pi(h - c.heading);
+        let max = 6.0 / f64::from(TICK_HZ);
+        c.heading = wrap_pi(c.heading + diff.clamp(-max, max));
     }
-
-    /// Where character `i` wants to face: its partner; the next patrol
-    /// corner while it walks or runs; the player when near.
-    ///
-    /// # Safety
-    /// As [`Moves::locomote`]'s.
-    unsafe fn face_target(&self, i: usize, content: &Content) -> Option<DVec3> {
-        // SAFETY (here and below): as the caller promises, none of `i`, its
-        // partner and the player is written meanwhile.
-        let c = unsafe { self.character(i) };
-        if let Some(p) = c.partner {
-            return (!self.bout_won_between(i, p)).then(|| unsafe { self.character(p) }.position);
+    if speed > 0.0 {
+        c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;
+    }
+    knock(c);
+    let ground = ground_height(c.position.x, c.position.z);
+    c.position.y += (ground - c.position.y).clamp(-CLIMB, CLIMB);
+    // Patrols turn at their corners.
+    if content.machines[c.kind].name == "patrol" {
+        let corner = patrol_corner(c.home, c.waypoint);
+        if flat(corner - c.position).length() < 0.6 {
+            c.waypoint = (c.waypoint + 1) % 4;
         }
-        let moving = content.machines[c.kind].states[c.base.state].gait != Gait::None;
-        if moving && content.machines[c.kind].name == "patrol" {
-            return Some(patrol_corner(c.home, c.waypoint));
-        }
-        let player = unsafe { self.character(0) }.position;
-        if i != 0 && flat(player - c.position).length() < NEAR {
-            return Some(player);
-        }
-        None
     }
 }
 
@@ -155,7 +128,8 @@ pub(super) fn stride_speed(content: &Content, gait: &str) -> Result<f64, Missing
     Ok(2.0 * step / f64::from(ticks))
 }
 
-fn patrol_corner(home: DVec3, k: u32) -> DVec3 {
+/// Corner `k` (of four) of the square a patrol walks around `home`.
+pub(super) fn patrol_corner(home: DVec3, k: u32) -> DVec3 {
     let offsets = [(-3.0, -3.0), (3.0, -3.0), (3.0, 3.0), (-3.0, 3.0)];
     let (x, z) = offsets[(k % 4) as usize];
     home + DVec3::new(x, 0.0, z)

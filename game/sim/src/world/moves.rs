@@ -13,6 +13,8 @@
 
 use std::marker::PhantomData;
 
+use glam::DVec3;
+
 use super::combat::Bout;
 use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::Velocities;
@@ -38,10 +40,10 @@ pub(super) struct Moves<'w> {
     characters: *mut Character,
     effects: *mut Effects,
     len: usize,
-    pub(super) bouts: &'w [Bout],
+    bouts: &'w [Bout],
     reactions: bool,
-    pub(super) input: TickInput,
-    pub(super) speeds: (f64, f64),
+    input: TickInput,
+    speeds: (f64, f64),
     smooth: bool,
     _world: PhantomData<(&'w mut [Character], &'w mut [Effects])>,
 }
@@ -105,8 +107,8 @@ impl<'w> Moves<'w> {
     }
 
     /// Whether `i` and `j` fought a bout that is won (and still shown).
-    pub(super) fn bout_won_between(&self, i: usize, j: usize) -> bool {
-        super::combat::won_between(self.bouts, i, j)
+    fn bout_won_between(&self, i: usize, j: usize) -> bool {
+        self.bouts.iter().any(|b| b.won_between(i, j))
     }
 
     /// Character `i` decides where a layer arrives and moves over the
@@ -148,8 +150,34 @@ impl<'w> Moves<'w> {
         // SAFETY: in bounds (the character's; `new` holds a slot each), and
         // only the share deciding for `i` writes its slot.
         unsafe { *self.effects.add(i) = effects };
-        // SAFETY: as the caller promises.
-        unsafe { self.locomote(i, content) };
+        // SAFETY: as the caller promises; the target is a copy, read
+        // before the character is taken to move.
+        let target = unsafe { self.face_target(i, content) };
+        let c = unsafe { self.character_mut(i) };
+        super::locomotion::locomote(c, i == 0, target, self.speeds, self.input, content);
+    }
+
+    /// Where character `i` wants to face: its partner; the next patrol
+    /// corner while it walks or runs; the player when near.
+    ///
+    /// # Safety
+    /// As [`Moves::decide_and_move`]'s.
+    unsafe fn face_target(&self, i: usize, content: &Content) -> Option<DVec3> {
+        // SAFETY (here and below): as the caller promises, none of `i`, its
+        // partner and the player is written meanwhile.
+        let c = unsafe { self.character(i) };
+        if let Some(p) = c.partner {
+            return (!self.bout_won_between(i, p)).then(|| unsafe { self.character(p) }.position);
+        }
+        let moving = content.machines[c.kind].states[c.base.state].gait != crate::machine::Gait::None;
+        if moving && content.machines[c.kind].name == "patrol" {
+            return Some(super::locomotion::patrol_corner(c.home, c.waypoint));
+        }
+        let player = unsafe { self.character(0) }.position;
+        if i != 0 && super::locomotion::flat(player - c.position).length() < super::NEAR {
+            return Some(player);
+        }
+        None
     }
 
     /// What character `i` knows for its decisions.

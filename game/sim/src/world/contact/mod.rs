@@ -937,7 +937,7 @@ impl World {
 
     /// Whether `i` and `j` fought a bout that is won (and still shown).
     pub(super) fn bout_won_between(&self, i: usize, j: usize) -> bool {
-        super::combat::won_between(&self.bouts, i, j)
+        self.bouts.iter().any(|b| b.won_between(i, j))
     }
 }
 
