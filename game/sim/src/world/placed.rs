@@ -128,21 +128,14 @@ impl Placer {
         }
         self.now = now;
         let touched = &self.touched[character.body];
-        let offset = retarget.root_offset(character.root_offset);
-        // As `engine::pose::joint_positions`: every rotation, then every
-        // position, each from its parent's.
-        for &j in touched {
-            self.worlds[j] = match skeleton.parent(j) {
-                Some(p) => self.worlds[p] * self.locals[j],
-                None => self.locals[j],
-            };
-        }
-        for &j in touched {
-            self.positions[j] = match skeleton.parent(j) {
-                Some(p) => self.positions[p] + self.worlds[j] * skeleton.bone(j),
-                None => skeleton.joints()[j].rest + offset,
-            };
-        }
+        engine::pose::joint_positions_along(
+            skeleton,
+            touched,
+            &self.locals[..n],
+            retarget.root_offset(character.root_offset),
+            &mut self.worlds[..n],
+            &mut self.positions[..n],
+        );
         let turn = DQuat::from_rotation_y(character.heading);
         for &j in touched {
             self.positions[j] = turn * self.positions[j] + character.position;
