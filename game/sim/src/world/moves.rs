@@ -18,7 +18,7 @@ use glam::DVec3;
 use super::combat::Bout;
 use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::Velocities;
-use super::pool::{CHUNK, Chunks};
+use super::pool::{CHUNK, Chunks, PerShare};
 use super::{Character, World};
 use crate::content::Content;
 use crate::input::TickInput;
@@ -290,25 +290,12 @@ impl World {
         }
         // SAFETY: the player first, on this thread alone.
         unsafe { moves.decide_and_move(0, content, &mut self.velocities) };
-        /// An address shared by the shares, each reaching its own element.
-        struct Each(*mut Velocities);
-        // SAFETY: share `k` reaches element `k - 1` alone.
-        unsafe impl Sync for Each {}
-        let helpers = Each(scratch.velocities.as_mut_ptr());
-        let mine = Each(std::ptr::from_mut(&mut self.velocities));
+        let velocities = PerShare::new(&mut self.velocities, &mut scratch.velocities);
         let last: &[bool] = &scratch.last;
         let chunks = Chunks::new(1..n);
         let job = |share: usize| {
-            let (mine, helpers) = (&mine, &helpers);
-            // SAFETY: each share its own scratch: the world's for share 0,
-            // a helper's own for the others (`threads - 1` of them).
-            let v = unsafe {
-                &mut *if share == 0 {
-                    mine.0
-                } else {
-                    helpers.0.add(share - 1)
-                }
-            };
+            // SAFETY: each share its own scratch (`threads - 1` helpers').
+            let v = unsafe { velocities.get(share) };
             while let Some(run) = chunks.take() {
                 for i in run {
                     if !last[i] {
@@ -321,9 +308,11 @@ impl World {
             }
         };
         self.pool.get(threads - 1).run(&job);
+        // SAFETY: the shares are done; share 0's scratch, on this thread.
+        let mine = unsafe { velocities.get(0) };
         for (i, _) in last.iter().enumerate().filter(|&(_, &l)| l) {
             // SAFETY: the shares are done; the rest in order, here.
-            unsafe { moves.decide_and_move(i, content, &mut self.velocities) };
+            unsafe { moves.decide_and_move(i, content, mine) };
         }
     }
 }

@@ -39,6 +39,71 @@ impl Chunks {
     }
 }
 
+/// An address the shares of one job share, each reaching only its own run
+/// of what it points to (as [`Chunks`] hand them out).
+pub(super) struct Runs<T>(*mut T);
+
+// SAFETY: the shares reach disjoint runs, and [`Pool::run`] returns only
+// once every share is done.
+unsafe impl<T> Sync for Runs<T> {}
+
+impl<T> Runs<T> {
+    /// The address of `slice`, for the shares of a job.
+    pub(super) fn new(slice: &mut [T]) -> Runs<T> {
+        Runs(slice.as_mut_ptr())
+    }
+
+    /// The run `range` of what it points to.
+    ///
+    /// # Safety
+    /// `range` lies in the slice it was made from, which outlives the
+    /// result, and no other share reaches that run while the result lives.
+    #[allow(clippy::mut_from_ref)]
+    pub(super) unsafe fn run(&self, range: Range<usize>) -> &mut [T] {
+        // SAFETY: as the caller promises.
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(range.start), range.len()) }
+    }
+}
+
+/// Scratch of each share of a job: the caller's own for share 0, the
+/// helpers' `k - 1` for share `k`.
+pub(super) struct PerShare<T> {
+    mine: *mut T,
+    helpers: Runs<T>,
+    count: usize,
+}
+
+// SAFETY: each share reaches its own element alone.
+unsafe impl<T> Sync for PerShare<T> {}
+
+impl<T> PerShare<T> {
+    /// The caller's scratch `mine` and the helpers' `helpers`.
+    pub(super) fn new(mine: &mut T, helpers: &mut [T]) -> PerShare<T> {
+        PerShare {
+            mine: std::ptr::from_mut(mine),
+            count: helpers.len(),
+            helpers: Runs::new(helpers),
+        }
+    }
+
+    /// Share `share`'s scratch.
+    ///
+    /// # Safety
+    /// Called by share `share` alone, while what it was made from lives.
+    #[allow(clippy::mut_from_ref)]
+    pub(super) unsafe fn get(&self, share: usize) -> &mut T {
+        assert!(share <= self.count, "share {share} of {} helpers", self.count);
+        // SAFETY: in bounds; as the caller promises.
+        unsafe {
+            if share == 0 {
+                &mut *self.mine
+            } else {
+                &mut self.helpers.run(share - 1..share)[0]
+            }
+        }
+    }
+}
+
 /// A job: called once with each share's index, 0 on the calling thread.
 pub(super) type Job<'a> = dyn Fn(usize) + Sync + 'a;
 

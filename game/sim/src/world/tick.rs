@@ -2,7 +2,7 @@
 
 use super::apart::Disc;
 use super::layers::{advance, compose, interrupt};
-use super::pool::Chunks;
+use super::pool::{Chunks, Runs};
 use super::{ARMOURS, Character, WEAPONS, World};
 use crate::content::Content;
 use crate::input::{TickInput, bits};
@@ -116,21 +116,16 @@ impl World {
     /// neighbouring characters while any are left ([`Chunks`]), so that a
     /// thread whose characters cost less takes more of them.
     fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
-        /// The characters' address, shared by the shares of one job.
-        struct Characters(*mut Character);
-        // SAFETY: each run is taken by one share alone.
-        unsafe impl Sync for Characters {}
         let threads = self.threads.get().min(self.characters.len());
         debug_assert!(threads >= 2, "one thread runs its own loops");
         let len = self.characters.len();
-        let base = Characters(self.characters.as_mut_ptr());
+        let characters = Runs::new(&mut self.characters);
         let chunks = Chunks::new(0..len);
         let job = |_share: usize| {
-            let base = &base;
             while let Some(run) = chunks.take() {
                 // SAFETY: each run is handed out once, in bounds, and the
                 // pool returns only once every share is done with its runs.
-                let part = unsafe { std::slice::from_raw_parts_mut(base.0.add(run.start), run.len()) };
+                let part = unsafe { characters.run(run) };
                 part.iter_mut().for_each(|c| f(c, content));
             }
         };

@@ -10,30 +10,8 @@
 
 use super::{Scratch, depth, may_reach, place_into, search_radius, span, within_span};
 use crate::content::Content;
-use crate::world::pool::Chunks;
+use crate::world::pool::{Chunks, PerShare, Runs};
 use crate::world::{Character, Placer, World};
-
-/// An address shared by the shares of one job, each reaching only its own
-/// run of what it points to.
-#[derive(Clone, Copy)]
-struct Shared<T>(*mut T);
-
-// SAFETY: the shares of a job reach disjoint runs (each its own placer),
-// and the pool returns only once every share is done.
-unsafe impl<T> Sync for Shared<T> {}
-
-impl<T> Shared<T> {
-    /// The run `range` of what it points to.
-    ///
-    /// # Safety
-    /// `range` lies in what it points to, and no other share reaches it
-    /// while the result lives.
-    #[allow(clippy::mut_from_ref)]
-    unsafe fn run(&self, range: std::ops::Range<usize>) -> &mut [T] {
-        // SAFETY: as the caller promises.
-        unsafe { std::slice::from_raw_parts_mut(self.0.add(range.start), range.len()) }
-    }
-}
 
 impl World {
     /// Places every character not placed yet (on the scratch's placers) and
@@ -51,21 +29,14 @@ impl World {
         let pool = self.pool.get(threads - 1);
         let characters: &[Character] = &self.characters;
         {
-            let placed = Shared(scratch.placed.as_mut_ptr());
-            let blades = Shared(scratch.blades.as_mut_ptr());
-            let capsules = Shared(scratch.capsules_of.as_mut_ptr());
-            let placers = Shared(scratch.placers.as_mut_ptr());
-            let first = Shared(std::ptr::from_mut(&mut self.placer));
+            let placed = Runs::new(&mut scratch.placed);
+            let blades = Runs::new(&mut scratch.blades);
+            let capsules = Runs::new(&mut scratch.capsules_of);
+            let placers = PerShare::new(&mut self.placer, &mut scratch.placers);
             let chunks = Chunks::new(0..n);
             pool.run(&|share| {
                 // SAFETY: each share reaches its own placer.
-                let placer = unsafe {
-                    if share == 0 {
-                        &mut first.run(0..1)[0]
-                    } else {
-                        &mut placers.run(share - 1..share)[0]
-                    }
-                };
+                let placer = unsafe { placers.get(share) };
                 while let Some(run) = chunks.take() {
                     // SAFETY: each run of the characters' slots is handed
                     // to one share alone.
@@ -94,7 +65,7 @@ impl World {
         let mut marks = std::mem::take(&mut self.contact.inside);
         let scratch: &Scratch = &self.contact;
         let placer: &Placer = &self.placer;
-        let inside = Shared(marks.as_mut_ptr());
+        let inside = Runs::new(&mut marks);
         let chunks = Chunks::new(0..n);
         pool.run(&|_share| {
             while let Some(run) = chunks.take() {
