@@ -32,6 +32,7 @@ impl World {
             let placed = Runs::new(&mut scratch.placed);
             let blades = Runs::new(&mut scratch.blades);
             let capsules = Runs::new(&mut scratch.capsules_of);
+            let balls = Runs::new(&mut scratch.balls);
             let placers = PerShare::new(&mut self.placer, &mut scratch.placers);
             let chunks = Chunks::new(0..n);
             pool.run(&|share| {
@@ -40,11 +41,12 @@ impl World {
                 while let Some(run) = chunks.take() {
                     // SAFETY: each run of the characters' slots is handed
                     // to one share alone.
-                    let (placed, blades, capsules) = unsafe {
+                    let (placed, blades, capsules, balls) = unsafe {
                         (
                             placed.run(run.clone()),
                             blades.run(run.clone()),
                             capsules.run(run.start * stride..run.end * stride),
+                            balls.run(run.clone()),
                         )
                     };
                     for (k, c) in characters[run.clone()].iter().enumerate() {
@@ -55,7 +57,7 @@ impl World {
                         }
                         if !placed[k] {
                             let slots = &mut capsules[k * stride..(k + 1) * stride];
-                            place_into(placer, c, content, &mut blades[k], slots);
+                            place_into(placer, c, content, &mut blades[k], slots, &mut balls[k]);
                             placed[k] = true;
                         }
                     }
@@ -110,6 +112,9 @@ fn blade_inside(
                 || !within_span(c, t, mine, content)
                 || !may_reach(at, &blade, t, placer, &scratch.extents, content)
             {
+                return;
+            }
+            if scratch.balls[j].clears(at[0], at[1], blade.radius) {
                 return;
             }
             let count = content.bodies[t.body].capsules.len();

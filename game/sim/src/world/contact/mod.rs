@@ -23,6 +23,9 @@
 use glam::{DQuat, DVec3};
 
 mod at_once;
+mod ball;
+
+use ball::Ball;
 
 use super::grid::Grid;
 use super::layers;
@@ -267,6 +270,8 @@ pub(super) struct Scratch {
     /// Each character's capsules this pass, once placed, at a stride of the
     /// most any body has.
     capsules_of: Vec<([DVec3; 2], f64)>,
+    /// Each character's capsules' ball this pass, once placed.
+    balls: Vec<Ball>,
     /// The characters filed where they stand, in cells as wide as a blade's
     /// search ([`search_radius`]).
     grid: Grid,
@@ -308,6 +313,7 @@ impl Scratch {
             placers: Vec::new(),
             blades: Vec::with_capacity(n),
             capsules_of: Vec::with_capacity(n * stride),
+            balls: Vec::with_capacity(n),
             grid: Grid::with_capacity(n),
             extents: content.bodies.iter().map(extent).collect(),
             largest,
@@ -435,13 +441,14 @@ pub(super) fn capsules_in_world(
 }
 
 /// Places `c` by `placer`: its blade (if its weapon has one) into `blade`,
-/// its capsules into the first of `capsules`.
+/// its capsules into the first of `capsules`, and their ball into `ball`.
 fn place_into(
     placer: &mut Placer,
     c: &Character,
     content: &Content,
     blade: &mut [DVec3; 2],
     capsules: &mut [([DVec3; 2], f64)],
+    ball: &mut Ball,
 ) {
     let def = &content.bodies[c.body];
     let held = def.blades[c.weapon];
@@ -453,6 +460,7 @@ fn place_into(
     for (slot, placed) in capsules.iter_mut().zip(placed_capsules(def, positions)) {
         *slot = placed;
     }
+    *ball = Ball::around(&capsules[..def.capsules.len()]);
 }
 
 /// Whether `t` stands near enough over the ground for the blade of `c`,
@@ -567,6 +575,7 @@ impl World {
         scratch.placed.resize(n, false);
         scratch.blades.resize(n, [DVec3::ZERO; 2]);
         scratch.capsules_of.resize(n * stride, ([DVec3::ZERO; 2], 0.0));
+        scratch.balls.resize(n, Ball::default());
         stride
     }
 
@@ -735,6 +744,11 @@ impl World {
         }
         self.place(j, content, stride);
         let now = self.contact.blades[i];
+        // Clear of the ball, the blade is clear of every capsule in it:
+        // what `depth` would find, without it.
+        if self.contact.balls[j].clears(now[0], now[1], blade.radius) {
+            return false;
+        }
         let count = content.bodies[self.characters[j].body].capsules.len();
         let capsules = self.contact.capsules(j, stride, count);
         if depth(now[0], now[1], blade.radius, capsules) <= 0.0 {
@@ -778,6 +792,7 @@ impl World {
             content,
             &mut self.contact.blades[i],
             &mut self.contact.capsules_of[i * stride..(i + 1) * stride],
+            &mut self.contact.balls[i],
         );
         self.contact.placed[i] = true;
     }
