@@ -590,9 +590,12 @@ impl World {
         self.contact.grid.near(
             c.position,
             search_radius(def, Some(blade), self.contact.largest),
-            |j| near.push(j),
+            |j| {
+                if j != i && within_span(c, &self.characters[j], mine, content) {
+                    near.push(j);
+                }
+            },
         );
-        near.retain(|&j| j != i && within_span(c, &self.characters[j], mine, content));
         near.sort_unstable();
         near
     }
