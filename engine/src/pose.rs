@@ -7,6 +7,10 @@ use glam::{DQuat, DVec3};
 use crate::rotation::swing;
 use crate::skeleton::{JointId, PointFileError, Skeleton};
 
+mod chain;
+
+pub use chain::Chain;
+
 /// One extreme pose of a skeleton, as canonical local rotations.
 ///
 /// Built from the pose's point file against the rest skeleton `R`:
@@ -128,30 +132,6 @@ pub fn joint_positions(
     world_rotations(skeleton, locals, worlds);
     assert_eq!(positions.len(), skeleton.len());
     positions_along(skeleton, skeleton.order(), worlds, root_offset, positions);
-}
-
-/// [`joint_positions`] of the joints of `order` alone: a parents-first run
-/// of the skeleton's order holding every parent of a joint it holds. The
-/// same operations joint by joint, so the same bits for those joints; the
-/// others' entries are left as they were.
-///
-/// # Panics
-/// If a slice is shorter than the skeleton or `order` names a joint outside it.
-pub fn joint_positions_along(
-    skeleton: &Skeleton,
-    order: &[JointId],
-    locals: &[DQuat],
-    root_offset: DVec3,
-    worlds: &mut [DQuat],
-    positions: &mut [DVec3],
-) {
-    for &j in order {
-        worlds[j] = match skeleton.parent(j) {
-            Some(p) => worlds[p] * locals[j],
-            None => locals[j],
-        };
-    }
-    positions_along(skeleton, order, worlds, root_offset, positions);
 }
 
 /// The positions of [`joint_positions`] from the world rotations, over `order`.

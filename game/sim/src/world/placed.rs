@@ -11,6 +11,7 @@
 //! heading about +Y and moves it to the character's position. Everything
 //! is f64 and the same bits in every build, like the tick itself.
 
+use engine::pose::Chain;
 use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
 
@@ -26,7 +27,7 @@ pub struct Placer {
     skeletons: Vec<Skeleton>,
     /// Per body, the joints of [`Placer::place_touched`] in the order
     /// forward kinematics visits them.
-    touched: Vec<Vec<JointId>>,
+    touched: Vec<Chain>,
     /// A character's current rotations (skeleton joints), where its legs
     /// are solved.
     now: Vec<DQuat>,
@@ -56,7 +57,8 @@ impl Placer {
                         j = p;
                     }
                 }
-                skeleton.order().iter().copied().filter(|&j| marked[j]).collect()
+                let order: Vec<JointId> = skeleton.order().iter().copied().filter(|&j| marked[j]).collect();
+                Chain::new(skeleton, &order).expect("a parents-first run of the order, with every parent")
             })
             .collect();
         Placer {
@@ -120,28 +122,29 @@ impl Placer {
     ) -> (&[DVec3], Option<DQuat>) {
         let mut now = std::mem::take(&mut self.now);
         let locals = character.locals_now(&mut now);
-        let skeleton = &self.skeletons[character.body];
+        let n = self.skeletons[character.body].len();
         let retarget = &content.bodies[character.body].retarget;
-        let n = skeleton.len();
-        for (l, q) in self.locals[..n].iter_mut().zip(retarget.gather(locals)) {
-            *l = *q;
+        let touched = &self.touched[character.body];
+        // The retargeted rotations of those joints alone.
+        for j in touched.joints() {
+            self.locals[j] = locals[retarget.map[j]];
         }
         self.now = now;
-        let touched = &self.touched[character.body];
-        engine::pose::joint_positions_along(
-            skeleton,
-            touched,
+        touched.place(
             &self.locals[..n],
             retarget.root_offset(character.root_offset),
             &mut self.worlds[..n],
             &mut self.positions[..n],
         );
         let turn = DQuat::from_rotation_y(character.heading);
-        for &j in touched {
+        for j in touched.joints() {
             self.positions[j] = turn * self.positions[j] + character.position;
         }
         let held = held.map(|h| {
-            debug_assert!(touched.contains(&h), "joint {h} is not one blows meet");
+            debug_assert!(
+                touched.joints().any(|j| j == h),
+                "joint {h} is not one blows meet"
+            );
             turn * self.worlds[h]
         });
         (&self.positions[..n], held)
