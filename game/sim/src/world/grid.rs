@@ -82,11 +82,13 @@ impl Grid {
             return None;
         }
         let cell = |v: f64| (v / self.width).floor() as i64;
-        let k = (radius / self.width).ceil().min(64.0) as i64;
-        let (cx, cz) = (cell(at.x), cell(at.z));
+        // The cells the square about the disc overlaps (at most 64 each way
+        // of `at`'s), widened by some ulps of the radius and of `at`, so
+        // that rounding never leaves out a point on the disc's edge.
+        let radius = radius.min(64.0 * self.width) * (1.0 + 1e-9) + (at.x.abs() + at.z.abs()) * 1e-15;
         Some(Window {
-            x: cx.saturating_sub(k)..=cx.saturating_add(k),
-            z: cz.saturating_sub(k)..=cz.saturating_add(k),
+            x: cell(at.x - radius)..=cell(at.x + radius),
+            z: cell(at.z - radius)..=cell(at.z + radius),
         })
     }
 
@@ -101,7 +103,7 @@ impl Grid {
     }
 
     /// Calls `f` with every point filed within `radius` of `at` over the
-    /// ground (in its cell or one whose square reaches that far), each once,
+    /// ground (those filed in the cells the square about that disc overlaps), each once,
     /// in the grid's order; others may come too (the caller measures).
     ///
     /// Nothing where nothing is filed or where `at` or `radius` is not finite.
