@@ -2,6 +2,7 @@
 
 use glam::{DQuat, DVec3};
 
+use crate::pair::{DQuatLanes, DVec3Lanes, Pair};
 use crate::skeleton::{JointId, Skeleton};
 
 /// A parents-first run of a skeleton's joints, each beside its parent and
@@ -102,6 +103,42 @@ impl Chain {
             }
         }
     }
+
+    /// [`Chain::place`] of two bodies of this chain at once, one a lane
+    /// ([`crate::pair`]: each lane the bits of [`Chain::place`] of its body
+    /// alone): `locals` and `root_offsets` each body's, into caller-owned
+    /// `worlds` and `positions` of lanes (indexed by [`JointId`]; lane `k`
+    /// body `k`'s). The others' entries are left as they were. Allocates
+    /// nothing.
+    ///
+    /// # Panics
+    /// If a slice is shorter than one more than the chain's largest joint.
+    pub fn place_pair(
+        &self,
+        locals: [&[DQuat]; 2],
+        root_offsets: [DVec3; 2],
+        worlds: &mut [DQuatLanes<Pair>],
+        positions: &mut [DVec3Lanes<Pair>],
+    ) {
+        let span = self.span;
+        let (l0, l1) = (&locals[0][..span], &locals[1][..span]);
+        let (worlds, positions) = (&mut worlds[..span], &mut positions[..span]);
+        for link in &self.links {
+            let j = link.joint;
+            let local = DQuatLanes::lanes([l0[j], l1[j]]);
+            match link.parent {
+                Some(p) => {
+                    let w = worlds[p] * local;
+                    worlds[j] = w;
+                    positions[j] = positions[p] + w.rotate(DVec3Lanes::splat(link.bone));
+                }
+                None => {
+                    worlds[j] = local;
+                    positions[j] = DVec3Lanes::lanes(root_offsets.map(|o| link.bone + o));
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -154,6 +191,46 @@ mod tests {
         let rest = vec![DQuat::IDENTITY; n];
         some.place(&rest, DVec3::ZERO, &mut w, &mut p);
         assert_eq!(p[hand], DVec3::new(0.5, 1.5, 0.0));
+    }
+
+    #[test]
+    fn two_bodies_placed_at_once_have_the_bits_of_each_alone() {
+        let skeleton = arm();
+        let n = skeleton.len();
+        let turns = |seed: f64| -> Vec<DQuat> {
+            (0..n)
+                .map(|j| {
+                    DQuat::from_axis_angle(
+                        DVec3::new(seed, 1.0, j as f64).normalize(),
+                        seed * (1.0 + j as f64),
+                    )
+                })
+                .collect()
+        };
+        let (a, b) = (turns(0.37), turns(-1.9));
+        let offsets = [DVec3::new(0.1, 0.2, 0.3), DVec3::new(-3.0, 0.5, 7.0)];
+        for chain in [
+            Chain::new(&skeleton, skeleton.order()).unwrap(),
+            Chain::new(&skeleton, &[0, 1, 2]).unwrap(),
+        ] {
+            let mut worlds = vec![DQuatLanes::splat(DQuat::NAN); n];
+            let mut positions = vec![DVec3Lanes::splat(DVec3::NAN); n];
+            chain.place_pair([&a, &b], offsets, &mut worlds, &mut positions);
+            for (k, locals) in [&a, &b].into_iter().enumerate() {
+                let (mut w, mut p) = (vec![DQuat::NAN; n], vec![DVec3::NAN; n]);
+                chain.place(locals, offsets[k], &mut w, &mut p);
+                for j in 0..n {
+                    assert_eq!(
+                        worlds[j].lane(k).to_array().map(f64::to_bits),
+                        w[j].to_array().map(f64::to_bits)
+                    );
+                    assert_eq!(
+                        positions[j].lane(k).to_array().map(f64::to_bits),
+                        p[j].to_array().map(f64::to_bits)
+                    );
+                }
+            }
+        }
     }
 
     #[test]
