@@ -11,6 +11,7 @@
 //! heading about +Y and moves it to the character's position. Everything
 //! is f64 and the same bits in every build, like the tick itself.
 
+use engine::pair::{DQuatLanes, DVec3Lanes, Pair};
 use engine::pose::Chain;
 use engine::{JointId, Skeleton};
 use glam::{DQuat, DVec3};
@@ -34,6 +35,12 @@ pub struct Placer {
     locals: Vec<DQuat>,
     worlds: Vec<DQuat>,
     positions: Vec<DVec3>,
+    /// For [`Placer::place_touched_pair`]: the second body's rotations and
+    /// positions, and both bodies' world rotations and positions in lanes.
+    second_locals: Vec<DQuat>,
+    second_positions: Vec<DVec3>,
+    pair_worlds: Vec<DQuatLanes<Pair>>,
+    pair_positions: Vec<DVec3Lanes<Pair>>,
 }
 
 impl Placer {
@@ -68,6 +75,10 @@ impl Placer {
             locals: vec![DQuat::IDENTITY; most],
             worlds: vec![DQuat::IDENTITY; most],
             positions: vec![DVec3::ZERO; most],
+            second_locals: vec![DQuat::IDENTITY; most],
+            second_positions: vec![DVec3::ZERO; most],
+            pair_worlds: vec![DQuatLanes::splat(DQuat::IDENTITY); most],
+            pair_positions: vec![DVec3Lanes::splat(DVec3::ZERO); most],
         }
     }
 
@@ -148,6 +159,57 @@ impl Placer {
             turn * self.worlds[h]
         });
         (&self.positions[..n], held)
+    }
+
+    /// [`Placer::place_touched`] of two characters of one body at once, in
+    /// the two lanes of [`engine::pair`]: the same bits as one at a time.
+    /// Gives each one's positions, and its held joint's world rotation if
+    /// asked. Allocates nothing.
+    ///
+    /// # Panics
+    /// As [`Placer::place_touched`]; also if the two have different bodies.
+    pub(crate) fn place_touched_pair(
+        &mut self,
+        characters: [&Character; 2],
+        content: &Content,
+        held: [Option<JointId>; 2],
+    ) -> ([&[DVec3]; 2], [Option<DQuat>; 2]) {
+        let body = characters[0].body;
+        assert_eq!(characters[1].body, body, "a pair placed at once has one body");
+        let n = self.skeletons[body].len();
+        let retarget = &content.bodies[body].retarget;
+        let touched = &self.touched[body];
+        // The retargeted rotations of those joints alone, each body's.
+        let mut now = std::mem::take(&mut self.now);
+        for (c, out) in characters.iter().zip([&mut self.locals, &mut self.second_locals]) {
+            let locals = c.locals_now(&mut now);
+            for j in touched.joints() {
+                out[j] = locals[retarget.map[j]];
+            }
+        }
+        self.now = now;
+        touched.place_pair(
+            [&self.locals[..n], &self.second_locals[..n]],
+            characters.map(|c| retarget.root_offset(c.root_offset)),
+            &mut self.pair_worlds[..n],
+            &mut self.pair_positions[..n],
+        );
+        let turn = DQuatLanes::lanes(characters.map(|c| DQuat::from_rotation_y(c.heading)));
+        let position = DVec3Lanes::lanes(characters.map(|c| c.position));
+        for j in touched.joints() {
+            let placed = turn.rotate(self.pair_positions[j]) + position;
+            (self.positions[j], self.second_positions[j]) = (placed.lane(0), placed.lane(1));
+        }
+        let held = [0, 1].map(|k| {
+            held[k].map(|h| {
+                debug_assert!(
+                    touched.joints().any(|j| j == h),
+                    "joint {h} is not one blows meet"
+                );
+                (turn * self.pair_worlds[h]).lane(k)
+            })
+        });
+        ([&self.positions[..n], &self.second_positions[..n]], held)
     }
 
     /// [`Placer::place`] of `character` with other rotations and root offset
@@ -251,6 +313,31 @@ mod tests {
             }
         }
         assert_eq!(checked, 12 * 60);
+        // Two at once, of one body, on the bits of each alone.
+        let mut pairs = 0;
+        for (a, c) in world.characters.iter().enumerate() {
+            let Some(d) = world.characters[a + 1..].iter().find(|d| d.body == c.body) else {
+                continue;
+            };
+            let def = &content.bodies[c.body];
+            let held = [c, d].map(|x| content.bodies[x.body].blades[x.weapon].map(|b| b.joint));
+            let mut alone = Vec::new();
+            for (x, h) in [c, d].into_iter().zip(held) {
+                let (p, w) = all.place_touched(x, &content, h);
+                alone.push((p.to_vec(), w));
+            }
+            let (positions, worlds) = touched.place_touched_pair([c, d], &content, held);
+            for k in 0..2 {
+                for cap in &def.capsules {
+                    for j in [cap.joint, cap.parent] {
+                        assert_eq!(positions[k][j].to_array(), alone[k].0[j].to_array(), "joint {j}");
+                    }
+                }
+                assert_eq!(worlds[k].map(|q| q.to_array()), alone[k].1.map(|q| q.to_array()));
+            }
+            pairs += 1;
+        }
+        assert!(pairs > 40, "{pairs}");
         // Fewer joints than the whole body: the hands' ends and the feet.
         let def = &content.bodies[0];
         assert!(

@@ -8,13 +8,16 @@
 //! would find for it as long as nobody near it has been pushed, which that
 //! pass checks ([`World::blades_apart`]).
 
-use super::{Scratch, depth, may_reach, place_into, search_radius, span, within_span};
+use super::{
+    AllSlots, Scratch, depth, may_reach, place_into, place_pair_into, search_radius, span, within_span,
+};
 use crate::content::Content;
 use crate::world::pool::{Chunks, PerShare, Runs};
 use crate::world::{Character, Placer, World};
 
 impl World {
-    /// Places every character not placed yet (on the scratch's placers) and
+    /// Places every character not placed yet (on the scratch's placers; two
+    /// of one body in a run at once, [`Placer::place_touched_pair`]) and
     /// marks in the scratch's `inside` each whose blade lies in a body it
     /// may meet, on `threads` threads (two or more); `stride` is the
     /// capsules a character's slots hold.
@@ -41,25 +44,36 @@ impl World {
                 while let Some(run) = chunks.take() {
                     // SAFETY: each run of the characters' slots is handed
                     // to one share alone.
-                    let (placed, blades, capsules, balls) = unsafe {
+                    let (placed, mut slots) = unsafe {
                         (
                             placed.run(run.clone()),
-                            blades.run(run.clone()),
-                            capsules.run(run.start * stride..run.end * stride),
-                            balls.run(run.clone()),
+                            AllSlots {
+                                blades: blades.run(run.clone()),
+                                capsules: capsules.run(run.start * stride..run.end * stride),
+                                balls: balls.run(run.clone()),
+                                stride,
+                            },
                         )
                     };
-                    for (k, c) in characters[run.clone()].iter().enumerate() {
+                    let run = &characters[run];
+                    for (k, c) in run.iter().enumerate() {
                         // The next one's rotations asked of the cache while
                         // this one is placed (a hint, no bits).
-                        if let Some(next) = characters.get(run.start + k + 1) {
+                        if let Some(next) = run.get(k + 1) {
                             engine::cache::prefetch(next.composed());
                         }
-                        if !placed[k] {
-                            let slots = &mut capsules[k * stride..(k + 1) * stride];
-                            place_into(placer, c, content, &mut blades[k], slots, &mut balls[k]);
-                            placed[k] = true;
+                        if placed[k] {
+                            continue;
                         }
+                        // Two of one body are placed at once, in lanes.
+                        let second = (k + 1..run.len()).find(|&m| !placed[m] && run[m].body == c.body);
+                        let Some(m) = second else {
+                            place_into(placer, c, content, slots.of(k));
+                            placed[k] = true;
+                            continue;
+                        };
+                        place_pair_into(placer, [c, &run[m]], content, slots.two(k, m));
+                        (placed[k], placed[m]) = (true, true);
                     }
                 }
             });

@@ -20,6 +20,7 @@
 //! strike each other no more: their blades still stop at each other's
 //! bodies, but no blow follows.
 
+use engine::JointId;
 use glam::{DQuat, DVec3};
 
 mod at_once;
@@ -440,27 +441,104 @@ pub(super) fn capsules_in_world(
     capsules_of(placer, &characters[j], content, out);
 }
 
-/// Places `c` by `placer`: its blade (if its weapon has one) into `blade`,
-/// its capsules into the first of `capsules`, and their ball into `ball`.
-fn place_into(
-    placer: &mut Placer,
+/// Where a character's placing for a contact pass is written: its blade
+/// (if its weapon has one), its capsules (into the first slots) and their
+/// ball.
+struct Slots<'a> {
+    blade: &'a mut [DVec3; 2],
+    capsules: &'a mut [([DVec3; 2], f64)],
+    ball: &'a mut Ball,
+}
+
+/// Each character's blade, capsules (at a stride of `stride` slots) and
+/// ball, as [`Scratch`] keeps them (or a run of them).
+struct AllSlots<'a> {
+    blades: &'a mut [[DVec3; 2]],
+    capsules: &'a mut [([DVec3; 2], f64)],
+    balls: &'a mut [Ball],
+    stride: usize,
+}
+
+impl AllSlots<'_> {
+    /// Character `k`'s.
+    fn of(&mut self, k: usize) -> Slots<'_> {
+        let stride = self.stride;
+        Slots {
+            blade: &mut self.blades[k],
+            capsules: &mut self.capsules[k * stride..(k + 1) * stride],
+            ball: &mut self.balls[k],
+        }
+    }
+
+    /// Characters `a`'s and `b`'s (`a < b`).
+    fn two(&mut self, a: usize, b: usize) -> [Slots<'_>; 2] {
+        let stride = self.stride;
+        let (b0, b1) = self.blades.split_at_mut(b);
+        let (s0, s1) = self.capsules.split_at_mut(b * stride);
+        let (l0, l1) = self.balls.split_at_mut(b);
+        [
+            Slots {
+                blade: &mut b0[a],
+                capsules: &mut s0[a * stride..(a + 1) * stride],
+                ball: &mut l0[a],
+            },
+            Slots {
+                blade: &mut b1[0],
+                capsules: &mut s1[..stride],
+                ball: &mut l1[0],
+            },
+        ]
+    }
+}
+
+/// Places `c` by `placer` into `slots`.
+fn place_into(placer: &mut Placer, c: &Character, content: &Content, slots: Slots<'_>) {
+    let (held, rest) = held_joint(placer, c, content);
+    let (positions, world) = placer.place_touched(c, content, held);
+    write_placed(c, content, rest, positions, world, slots);
+}
+
+/// [`place_into`] of two characters of one body at once
+/// ([`Placer::place_touched_pair`]): the same bits.
+fn place_pair_into(placer: &mut Placer, c: [&Character; 2], content: &Content, slots: [Slots<'_>; 2]) {
+    let held = c.map(|c| held_joint(placer, c, content));
+    let (positions, worlds) = placer.place_touched_pair(c, content, held.map(|h| h.0));
+    for (((c, positions), (world, (_, rest))), slots) in c
+        .into_iter()
+        .zip(positions)
+        .zip(worlds.into_iter().zip(held))
+        .zip(slots)
+    {
+        write_placed(c, content, rest, positions, world, slots);
+    }
+}
+
+/// The joint holding `c`'s blade, if its weapon has one, and where it
+/// stands in its body's reference pose.
+fn held_joint(placer: &Placer, c: &Character, content: &Content) -> (Option<JointId>, Option<DVec3>) {
+    let held = content.bodies[c.body].blades[c.weapon].map(|b| b.joint);
+    (held, held.map(|j| placer.skeleton(c.body).joints()[j].rest))
+}
+
+/// Writes into `slots` what the contact passes keep of `c` placed (its
+/// joints at `positions`, its held joint, at `rest` in the reference pose,
+/// turned by `world`, as [`Placer`] gives them).
+fn write_placed(
     c: &Character,
     content: &Content,
-    blade: &mut [DVec3; 2],
-    capsules: &mut [([DVec3; 2], f64)],
-    ball: &mut Ball,
+    rest: Option<DVec3>,
+    positions: &[DVec3],
+    world: Option<DQuat>,
+    slots: Slots<'_>,
 ) {
     let def = &content.bodies[c.body];
-    let held = def.blades[c.weapon];
-    let rest_at = held.map(|b| placer.skeleton(c.body).joints()[b.joint].rest);
-    let (positions, world) = placer.place_touched(c, content, held.map(|b| b.joint));
-    if let (Some(b), Some(r), Some(w)) = (held, rest_at, world) {
-        *blade = blade_from(&b, r, positions[b.joint], w);
+    if let (Some(b), Some(r), Some(w)) = (def.blades[c.weapon], rest, world) {
+        *slots.blade = blade_from(&b, r, positions[b.joint], w);
     }
-    for (slot, placed) in capsules.iter_mut().zip(placed_capsules(def, positions)) {
+    for (slot, placed) in slots.capsules.iter_mut().zip(placed_capsules(def, positions)) {
         *slot = placed;
     }
-    *ball = Ball::around(&capsules[..def.capsules.len()]);
+    *slots.ball = Ball::around(&slots.capsules[..def.capsules.len()]);
 }
 
 /// Whether `t` stands near enough over the ground for the blade of `c`,
@@ -789,14 +867,14 @@ impl World {
         if self.contact.placed[i] {
             return;
         }
-        place_into(
-            &mut self.placer,
-            &self.characters[i],
-            content,
-            &mut self.contact.blades[i],
-            &mut self.contact.capsules_of[i * stride..(i + 1) * stride],
-            &mut self.contact.balls[i],
-        );
+        let scratch = &mut self.contact;
+        let mut all = AllSlots {
+            blades: &mut scratch.blades,
+            capsules: &mut scratch.capsules_of,
+            balls: &mut scratch.balls,
+            stride,
+        };
+        place_into(&mut self.placer, &self.characters[i], content, all.of(i));
         self.contact.placed[i] = true;
     }
 
