@@ -9,7 +9,7 @@
 //! pass checks ([`World::blades_apart`]).
 
 use super::{
-    AllSlots, Scratch, depth, may_reach, place_into, place_pair_into, search_radius, span, within_span,
+    AllSlots, Reach, Scratch, depth, may_reach, place_into, place_pair_into, search_radius, within_span,
 };
 use crate::content::Content;
 use crate::world::pool::{Chunks, PerShare, Runs};
@@ -113,7 +113,7 @@ fn blade_inside(
     let Some(blade) = def.blades[c.weapon] else {
         return false;
     };
-    let mine = span(def, Some(&blade));
+    let reach = Reach::new(def, &blade, scratch.largest);
     let at = scratch.blades[i];
     let mut inside = false;
     scratch.grid.near(
@@ -123,7 +123,7 @@ fn blade_inside(
             let t = &characters[j];
             if inside
                 || j == i
-                || !within_span(c, t, mine, content)
+                || !within_span(c, t, reach, content)
                 || !may_reach(at, &blade, t, placer, &scratch.extents, content)
             {
                 return;

@@ -541,12 +541,42 @@ fn write_placed(
     *slots.ball = Ball::around(&slots.capsules[..def.capsules.len()]);
 }
 
+/// How far over the ground a blade reaches, for [`within_span`].
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    /// The blade's [`span`].
+    mine: f64,
+    /// Past the square of this, no body stands near enough, whatever its
+    /// size: the span and half the largest body, squared, and a part in a
+    /// trillion more (a square that large has a root, rounded, at least the
+    /// span and half of any body, rounded).
+    beyond: f64,
+}
+
+impl Reach {
+    /// The reach of a body of `def` holding `blade`, among bodies of root
+    /// scales up to `largest`.
+    fn new(def: &crate::body::BodyDef, blade: &Blade, largest: f64) -> Reach {
+        let mine = span(def, Some(blade));
+        let most = mine + 0.5 * largest;
+        Reach {
+            mine,
+            beyond: most * most * (1.0 + 1e-12),
+        }
+    }
+}
+
 /// Whether `t` stands near enough over the ground for the blade of `c`,
-/// which reaches `mine` (its [`span`]), to meet it: closer than that and
-/// half its body.
-fn within_span(c: &Character, t: &Character, mine: f64, content: &Content) -> bool {
+/// which reaches `reach`, to meet it: closer than its span and half `t`'s
+/// body. Those surely farther are told by the square of their distance,
+/// without `t`'s body.
+fn within_span(c: &Character, t: &Character, reach: Reach, content: &Content) -> bool {
+    let apart = super::locomotion::flat(t.position - c.position);
+    if apart.length_squared() > reach.beyond {
+        return false;
+    }
     let theirs = 0.5 * content.bodies[t.body].retarget.root_scale;
-    super::locomotion::flat(t.position - c.position).length() < mine + theirs
+    apart.length() < reach.mine + theirs
 }
 
 /// Whether blade `blade`, placed at `at`, can lie in the body of `t`, from
@@ -664,12 +694,12 @@ impl World {
         let mut near = std::mem::take(&mut self.contact.near);
         near.clear();
         let def = &content.bodies[c.body];
-        let mine = span(def, Some(blade));
+        let reach = Reach::new(def, blade, self.contact.largest);
         self.contact.grid.near(
             c.position,
             search_radius(def, Some(blade), self.contact.largest),
             |j| {
-                if j != i && within_span(c, &self.characters[j], mine, content) {
+                if j != i && within_span(c, &self.characters[j], reach, content) {
                     near.push(j);
                 }
             },
@@ -804,12 +834,12 @@ impl World {
         // who is filed near; then, as `near_blade`, whether it stands near.
         let c = &self.characters[i];
         let def = &content.bodies[c.body];
-        let mine = span(def, Some(blade));
+        let reach = Reach::new(def, blade, scratch.largest);
         let grid = &scratch.grid;
         grid.window(c.position, search_radius(def, Some(blade), scratch.largest))
             .is_none_or(|window| {
                 !scratch.pushed_list.iter().any(|&j| {
-                    window.holds(grid.cell(j)) && within_span(c, &self.characters[j], mine, content)
+                    window.holds(grid.cell(j)) && within_span(c, &self.characters[j], reach, content)
                 })
             })
     }
