@@ -15,7 +15,6 @@ use std::marker::PhantomData;
 
 use glam::DVec3;
 
-use super::combat::Bout;
 use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::Velocities;
 use super::pool::{CHUNK, Chunks, PerShare};
@@ -40,7 +39,8 @@ pub(super) struct Moves<'w> {
     characters: *mut Character,
     effects: *mut Effects,
     len: usize,
-    bouts: &'w [Bout],
+    /// The two sides of every bout that is won (and still shown).
+    won: &'w [[usize; 2]],
     reactions: bool,
     input: TickInput,
     speeds: (f64, f64),
@@ -61,11 +61,12 @@ const _: () = {
 
 impl<'w> Moves<'w> {
     /// The view of `characters` and their `effects` (one slot each), with
-    /// the `bouts` and the world's reactions, input, speeds and smoothness.
+    /// the sides of the bouts `won` and the world's reactions, input, speeds
+    /// and smoothness.
     fn new(
         characters: &'w mut [Character],
         effects: &'w mut [Effects],
-        bouts: &'w [Bout],
+        won: &'w [[usize; 2]],
         (reactions, input, speeds, smooth): (bool, TickInput, (f64, f64), bool),
     ) -> Moves<'w> {
         assert_eq!(characters.len(), effects.len(), "an effects slot a character");
@@ -73,7 +74,7 @@ impl<'w> Moves<'w> {
             len: characters.len(),
             characters: characters.as_mut_ptr(),
             effects: effects.as_mut_ptr(),
-            bouts,
+            won,
             reactions,
             input,
             speeds,
@@ -106,9 +107,12 @@ impl<'w> Moves<'w> {
         unsafe { &mut *self.characters.add(i) }
     }
 
-    /// Whether `i` and `j` fought a bout that is won (and still shown).
+    /// Whether `i` and `j` fought a bout that is won (and still shown):
+    /// [`super::combat::Bout::won_between`] of any bout, from the few won.
     fn bout_won_between(&self, i: usize, j: usize) -> bool {
-        self.bouts.iter().any(|b| b.won_between(i, j))
+        self.won
+            .iter()
+            .any(|sides| sides.contains(&i) && sides.contains(&j))
     }
 
     /// Character `i` decides where a layer arrives and moves over the
@@ -244,6 +248,9 @@ pub(super) struct Scratch {
     /// The scratch velocities of the helper threads' shares (the calling
     /// thread's are the world's).
     velocities: Vec<Velocities>,
+    /// The sides of the bouts won, this tick: a decision asks whether two
+    /// fought one for every character, and the won are few of the bouts.
+    won: Vec<[usize; 2]>,
 }
 
 impl Scratch {
@@ -253,6 +260,7 @@ impl Scratch {
             effects: Vec::with_capacity(n),
             last: Vec::with_capacity(n),
             velocities: Vec::new(),
+            won: Vec::with_capacity(n),
         }
     }
 }
@@ -275,10 +283,13 @@ impl World {
             scratch.last.resize(n, false);
             mark_last(&self.characters, &mut scratch.last);
         }
+        scratch.won.clear();
+        let won = self.bouts.iter().filter(|b| b.won.is_some());
+        scratch.won.extend(won.map(|b| b.sides));
         let moves = Moves::new(
             &mut self.characters,
             &mut scratch.effects,
-            &self.bouts,
+            &scratch.won,
             (self.reactions, self.input, self.speeds, self.smooth),
         );
         if threads <= 1 {
