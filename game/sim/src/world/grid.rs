@@ -45,7 +45,7 @@ impl Grid {
     pub(super) fn file(&mut self, width: f64, points: impl ExactSizeIterator<Item = DVec3>) {
         let n = points.len();
         self.width = width;
-        let cell = |v: f64| (v / width).floor() as i64;
+        let cell = |v: f64| floor_i64(v / width);
         self.cells.clear();
         self.cells.extend(points.map(|p| (cell(p.x), cell(p.z))));
         let mask = buckets(n) - 1;
@@ -81,7 +81,7 @@ impl Grid {
         {
             return None;
         }
-        let cell = |v: f64| (v / self.width).floor() as i64;
+        let cell = |v: f64| floor_i64(v / self.width);
         // The cells the square about the disc overlaps (at most 64 each way
         // of `at`'s), widened by some ulps of the radius and of `at`, so
         // that rounding never leaves out a point on the disc's edge.
@@ -139,6 +139,17 @@ impl Window {
     }
 }
 
+/// `v.floor() as i64` (saturating; 0 for a NaN), without `floor`: on
+/// x86-64 below SSE4.1 it is a library call, and the grid takes four a
+/// search and two a point filed. Truncated toward zero (as `as` does,
+/// saturating, a NaN 0), then one less where that is above `v`: the floor
+/// wherever the truncation is exact, and where it saturates the floor
+/// saturates the same way.
+fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if t as f64 > v { t.saturating_sub(1) } else { t }
+}
+
 /// Buckets for `n` points: a power of two, at least twice `n`, and at least 4.
 ///
 /// At least 4 so that the three buckets of a row's cells about a point's are
@@ -168,6 +179,39 @@ mod tests {
         let mut point = || DVec3::new(unit() * side, 0.0, unit() * side);
         let points = (0..n).map(|_| point()).collect();
         (points, point())
+    }
+
+    #[test]
+    fn the_floor_is_the_library_s_everywhere() {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            2f64.powi(52) + 0.5,
+            -(2f64.powi(52)) - 1.0,
+            2f64.powi(63),
+            -(2f64.powi(63)),
+            -(2f64.powi(63)) - 4096.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+        ];
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let random = (0..100_000).map(|k| {
+            let unit = f64::from(rng.next_u32()) / f64::from(u32::MAX) - 0.5;
+            unit * 10f64.powi(k % 24 - 4)
+        });
+        for v in special.into_iter().chain(random) {
+            assert_eq!(floor_i64(v), v.floor() as i64, "{v:e}");
+        }
     }
 
     #[test]
