@@ -72,9 +72,11 @@ impl Grid {
         }
     }
 
-    /// The cells [`Grid::near`] looks in for points within `radius` of
-    /// `at`: none where nothing is filed or where `at` or `radius` is not
-    /// finite.
+    /// The cells within `radius` of `at`'s cell, as many each way as a
+    /// radius takes cells (at most 64): none where nothing is filed or where
+    /// `at` or `radius` is not finite. They hold every point filed within
+    /// `radius` of `at`, and those [`Grid::near`] looks in
+    /// ([`Grid::search_window`]).
     pub(super) fn window(&self, at: DVec3, radius: f64) -> Option<Window> {
         if self.order.is_empty()
             || !(self.width > 0.0 && self.width.is_finite() && at.is_finite() && radius.is_finite())
@@ -82,14 +84,39 @@ impl Grid {
             return None;
         }
         let cell = |v: f64| floor_i64(v / self.width);
-        // The cells the square about the disc overlaps (at most 64 each way
-        // of `at`'s), widened by some ulps of the radius and of `at`, so
-        // that rounding never leaves out a point on the disc's edge.
-        let radius = radius.min(64.0 * self.width) * (1.0 + 1e-9) + (at.x.abs() + at.z.abs()) * 1e-15;
+        // `(radius / width).ceil().min(64.0) as i64`, the ceiling as the
+        // floor of the negation (no library call; a radius is at least 0).
+        let k = floor_i64(-(radius / self.width)).saturating_neg().min(64);
+        let (cx, cz) = (cell(at.x), cell(at.z));
         Some(Window {
-            x: cell(at.x - radius)..=cell(at.x + radius),
-            z: cell(at.z - radius)..=cell(at.z + radius),
+            x: cx.saturating_sub(k)..=cx.saturating_add(k),
+            z: cz.saturating_sub(k)..=cz.saturating_add(k),
         })
+    }
+
+    /// The cells [`Grid::near`] looks in for points within `radius` of
+    /// `at`: those of [`Grid::window`] that the square about the disc
+    /// overlaps (widened by some ulps of the radius and of `at`, so that
+    /// rounding never leaves out a point on the disc's edge). Fewer, where
+    /// the radius is less than a cell's width: a point filed in the others
+    /// is farther than `radius` from `at`, as long as it stands where it
+    /// was filed.
+    pub(super) fn search_window(&self, at: DVec3, radius: f64) -> Option<Window> {
+        Some(self.narrowed(&self.window(at, radius)?, at, radius))
+    }
+
+    /// [`Grid::search_window`] from the [`Grid::window`] `wide` of the same
+    /// `at` and `radius`.
+    pub(super) fn narrowed(&self, wide: &Window, at: DVec3, radius: f64) -> Window {
+        let cell = |v: f64| floor_i64(v / self.width);
+        let r = radius * (1.0 + 1e-9) + (at.x.abs() + at.z.abs()) * 1e-15;
+        let clip = |wide: &std::ops::RangeInclusive<i64>, v: f64| {
+            cell(v - r).max(*wide.start())..=cell(v + r).min(*wide.end())
+        };
+        Window {
+            x: clip(&wide.x, at.x),
+            z: clip(&wide.z, at.z),
+        }
     }
 
     /// The cell point `i` is filed in.
@@ -103,15 +130,21 @@ impl Grid {
     }
 
     /// Calls `f` with every point filed within `radius` of `at` over the
-    /// ground (those filed in the cells the square about that disc overlaps), each once,
-    /// in the grid's order; others may come too (the caller measures).
+    /// ground (those filed in the cells of [`Grid::search_window`]), each
+    /// once, in the grid's order; others may come too (the caller
+    /// measures).
     ///
     /// Nothing where nothing is filed or where `at` or `radius` is not finite.
-    pub(super) fn near(&self, at: DVec3, radius: f64, mut f: impl FnMut(usize)) {
-        let Some(window) = self.window(at, radius) else {
-            return;
-        };
-        for z in window.z {
+    pub(super) fn near(&self, at: DVec3, radius: f64, f: impl FnMut(usize)) {
+        if let Some(window) = self.search_window(at, radius) {
+            self.filed_in(&window, f);
+        }
+    }
+
+    /// Calls `f` with every point filed in the cells of `window`, each
+    /// once, in the grid's order.
+    pub(super) fn filed_in(&self, window: &Window, mut f: impl FnMut(usize)) {
+        for z in window.z.clone() {
             for x in window.x.clone() {
                 let b = self.bucket((x, z));
                 let run = self.starts[b] as usize..self.starts[b + 1] as usize;
@@ -246,12 +279,27 @@ mod tests {
             let n = points.len();
             grid.file(1.0 + f64::from(round % 7) * 0.4, points.iter().copied());
             let radius = f64::from(round % 9) * 0.7;
-            let window = grid.window(at, radius).expect("points filed, all finite");
+            let window = grid.search_window(at, radius).expect("points filed, all finite");
+            let wide = grid.window(at, radius).expect("points filed, all finite");
             let mut met = vec![false; n];
             grid.near(at, radius, |j| met[j] = true);
             for (j, &m) in met.iter().enumerate() {
                 assert_eq!(m, window.holds(grid.cell(j)), "round {round}: point {j}");
+                assert!(
+                    !m || wide.holds(grid.cell(j)),
+                    "round {round}: point {j} beyond the window"
+                );
             }
+        }
+        // Far out, the search stays within the window's cells.
+        grid.file(1.0, [DVec3::ZERO].into_iter());
+        for far in [1e18, 1e35, -1e300] {
+            let window = grid.search_window(DVec3::new(far, 0.0, far), 2.0).unwrap();
+            let cells = |r: &std::ops::RangeInclusive<i64>| r.end().saturating_sub(*r.start());
+            assert!(
+                cells(&window.x) <= 4 && cells(&window.z) <= 4,
+                "{far:e}: {window:?}"
+            );
         }
         assert_eq!(grid.window(DVec3::NAN, 1.0), None);
         assert_eq!(grid.window(DVec3::ZERO, f64::INFINITY), None);

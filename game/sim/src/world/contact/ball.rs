@@ -65,7 +65,9 @@ impl Ball {
     /// every capsule the ball holds ([`super::depth`] at most zero), by the
     /// blade's distance from the centre: farther than the ball's radius and
     /// the blade's, with a margin for rounding. False where it cannot tell,
-    /// and wherever a NaN is met.
+    /// and where the ball, the radius or the blade's start is NaN (a NaN in
+    /// its end alone may clear it: then every capsule's distance is NaN,
+    /// and `depth` finds the blade in none either).
     ///
     /// A capsule in the ball has both ends within `R - r` of the centre (its
     /// radius `r`, the ball's `R`), so its whole bone does, and a blade at
@@ -88,12 +90,9 @@ impl Ball {
 #[cfg(test)]
 mod tests {
     use super::super::depth;
+    use super::super::tests::v;
     use super::*;
     use rand::{RngExt, SeedableRng};
-
-    fn v(x: f64, y: f64, z: f64) -> DVec3 {
-        DVec3::new(x, y, z)
-    }
 
     #[test]
     fn the_ball_of_two_capsules_is_worked_by_hand() {

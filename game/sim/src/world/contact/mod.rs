@@ -695,15 +695,31 @@ impl World {
         near.clear();
         let def = &content.bodies[c.body];
         let reach = Reach::new(def, blade, self.contact.largest);
-        self.contact.grid.near(
-            c.position,
+        let (grid, radius) = (
+            &self.contact.grid,
             search_radius(def, Some(blade), self.contact.largest),
-            |j| {
-                if j != i && within_span(c, &self.characters[j], reach, content) {
-                    near.push(j);
-                }
-            },
         );
+        let meets = |j: usize| j != i && within_span(c, &self.characters[j], reach, content);
+        let Some(wide) = grid.window(c.position, radius) else {
+            return near;
+        };
+        let searched = grid.narrowed(&wide, c.position, radius);
+        grid.filed_in(&searched, |j| {
+            if meets(j) {
+                near.push(j);
+            }
+        });
+        // A body pushed since it was filed stands away from its cell: one
+        // filed in the window's cells the search leaves out is met here, as
+        // a search of the whole window would meet it. (In the strikes pass
+        // the list is the last blades pass's, filed where they stand: none
+        // of those is met.)
+        for &j in &self.contact.pushed_list {
+            let cell = grid.cell(j);
+            if wide.holds(cell) && !searched.holds(cell) && meets(j) {
+                near.push(j);
+            }
+        }
         near.sort_unstable();
         near
     }
@@ -1082,7 +1098,8 @@ pub const BLOCK_RAISED: u32 = 5;
 mod tests {
     use super::*;
 
-    fn v(x: f64, y: f64, z: f64) -> DVec3 {
+    /// A point (shorter in the tests' worked numbers).
+    pub(super) fn v(x: f64, y: f64, z: f64) -> DVec3 {
         DVec3::new(x, y, z)
     }
 
