@@ -131,18 +131,7 @@ pub fn joint_positions(
 ) {
     world_rotations(skeleton, locals, worlds);
     assert_eq!(positions.len(), skeleton.len());
-    positions_along(skeleton, skeleton.order(), worlds, root_offset, positions);
-}
-
-/// The positions of [`joint_positions`] from the world rotations, over `order`.
-fn positions_along(
-    skeleton: &Skeleton,
-    order: &[JointId],
-    worlds: &[DQuat],
-    root_offset: DVec3,
-    positions: &mut [DVec3],
-) {
-    for &j in order {
+    for &j in skeleton.order() {
         positions[j] = match skeleton.parent(j) {
             Some(p) => positions[p] + worlds[j] * skeleton.bone(j),
             None => skeleton.joints()[j].rest + root_offset,
