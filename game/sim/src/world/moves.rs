@@ -15,6 +15,7 @@ use std::marker::PhantomData;
 
 use glam::DVec3;
 
+use super::combat::Bout;
 use super::decide::{Context, arrived_base, arrived_upper, react_base};
 use super::layers::Velocities;
 use super::pool::{CHUNK, Chunks, PerShare};
@@ -39,8 +40,8 @@ pub(super) struct Moves<'w> {
     characters: *mut Character,
     effects: *mut Effects,
     len: usize,
-    /// The two sides of every bout that is won (and still shown).
-    won: &'w [[usize; 2]],
+    /// The bouts that are won (and still shown).
+    won: &'w [Bout],
     reactions: bool,
     input: TickInput,
     speeds: (f64, f64),
@@ -61,12 +62,12 @@ const _: () = {
 
 impl<'w> Moves<'w> {
     /// The view of `characters` and their `effects` (one slot each), with
-    /// the sides of the bouts `won` and the world's reactions, input, speeds
-    /// and smoothness.
+    /// the bouts `won` and the world's reactions, input, speeds and
+    /// smoothness.
     fn new(
         characters: &'w mut [Character],
         effects: &'w mut [Effects],
-        won: &'w [[usize; 2]],
+        won: &'w [Bout],
         (reactions, input, speeds, smooth): (bool, TickInput, (f64, f64), bool),
     ) -> Moves<'w> {
         assert_eq!(characters.len(), effects.len(), "an effects slot a character");
@@ -108,11 +109,9 @@ impl<'w> Moves<'w> {
     }
 
     /// Whether `i` and `j` fought a bout that is won (and still shown):
-    /// [`super::combat::Bout::won_between`] of any bout, from the few won.
+    /// [`Bout::won_between`] of any bout, asked of the few won.
     fn bout_won_between(&self, i: usize, j: usize) -> bool {
-        self.won
-            .iter()
-            .any(|sides| sides.contains(&i) && sides.contains(&j))
+        self.won.iter().any(|b| b.won_between(i, j))
     }
 
     /// Character `i` decides where a layer arrives and moves over the
@@ -248,9 +247,9 @@ pub(super) struct Scratch {
     /// The scratch velocities of the helper threads' shares (the calling
     /// thread's are the world's).
     velocities: Vec<Velocities>,
-    /// The sides of the bouts won, this tick: a decision asks whether two
+    /// The bouts won, this tick (copies): a decision asks whether two
     /// fought one for every character, and the won are few of the bouts.
-    won: Vec<[usize; 2]>,
+    won: Vec<Bout>,
 }
 
 impl Scratch {
@@ -285,7 +284,7 @@ impl World {
         }
         scratch.won.clear();
         let won = self.bouts.iter().filter(|b| b.won.is_some());
-        scratch.won.extend(won.map(|b| b.sides));
+        scratch.won.extend(won.cloned());
         let moves = Moves::new(
             &mut self.characters,
             &mut scratch.effects,
