@@ -131,16 +131,10 @@ impl Placer {
         content: &Content,
         held: Option<JointId>,
     ) -> (&[DVec3], Option<DQuat>) {
-        let mut now = std::mem::take(&mut self.now);
-        let locals = character.locals_now(&mut now);
         let n = self.skeletons[character.body].len();
         let retarget = &content.bodies[character.body].retarget;
         let touched = &self.touched[character.body];
-        // The retargeted rotations of those joints alone.
-        for j in touched.joints() {
-            self.locals[j] = locals[retarget.map[j]];
-        }
-        self.now = now;
+        gather_touched(touched, retarget, character, &mut self.now, &mut self.locals);
         touched.place(
             &self.locals[..n],
             retarget.root_offset(character.root_offset),
@@ -152,10 +146,7 @@ impl Placer {
             self.positions[j] = turn * self.positions[j] + character.position;
         }
         let held = held.map(|h| {
-            debug_assert!(
-                touched.joints().any(|j| j == h),
-                "joint {h} is not one blows meet"
-            );
+            debug_assert_touched(touched, h);
             turn * self.worlds[h]
         });
         (&self.positions[..n], held)
@@ -179,15 +170,14 @@ impl Placer {
         let n = self.skeletons[body].len();
         let retarget = &content.bodies[body].retarget;
         let touched = &self.touched[body];
-        // The retargeted rotations of those joints alone, each body's.
-        let mut now = std::mem::take(&mut self.now);
-        for (c, out) in characters.iter().zip([&mut self.locals, &mut self.second_locals]) {
-            let locals = c.locals_now(&mut now);
-            for j in touched.joints() {
-                out[j] = locals[retarget.map[j]];
-            }
-        }
-        self.now = now;
+        gather_touched(touched, retarget, characters[0], &mut self.now, &mut self.locals);
+        gather_touched(
+            touched,
+            retarget,
+            characters[1],
+            &mut self.now,
+            &mut self.second_locals,
+        );
         touched.place_pair(
             [&self.locals[..n], &self.second_locals[..n]],
             characters.map(|c| retarget.root_offset(c.root_offset)),
@@ -202,10 +192,7 @@ impl Placer {
         }
         let held = [0, 1].map(|k| {
             held[k].map(|h| {
-                debug_assert!(
-                    touched.joints().any(|j| j == h),
-                    "joint {h} is not one blows meet"
-                );
+                debug_assert_touched(touched, h);
                 (turn * self.pair_worlds[h]).lane(k)
             })
         });
@@ -248,6 +235,31 @@ impl Placer {
         }
         (&self.positions[..n], &self.worlds[..n])
     }
+}
+
+/// The current rotations of `character`'s joints of `touched` (body
+/// joints), retargeted from its skeleton's, into `out`; the others are left
+/// as they were. `now` is scratch for [`Character::locals_now`].
+fn gather_touched(
+    touched: &Chain,
+    retarget: &engine::Retarget,
+    character: &Character,
+    now: &mut Vec<DQuat>,
+    out: &mut [DQuat],
+) {
+    let locals = character.locals_now(now);
+    for j in touched.joints() {
+        out[j] = locals[retarget.map[j]];
+    }
+}
+
+/// Checks, in debug builds, that `held` is one of the joints of `touched`
+/// (else the rotation given for it would be a stale one).
+fn debug_assert_touched(touched: &Chain, held: JointId) {
+    debug_assert!(
+        touched.joints().any(|j| j == held),
+        "joint {held} is not one blows meet"
+    );
 }
 
 #[cfg(test)]
