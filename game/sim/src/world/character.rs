@@ -9,6 +9,7 @@ use engine::{JointId, Transition};
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
 
+use super::contact::Swing;
 use super::{ARMOURS, WEAPONS};
 
 /// Where the current transition's curve comes from.
@@ -194,6 +195,13 @@ pub struct Character {
     pub body: usize,
     /// Index of its machine in the content.
     pub kind: usize,
+    /// The layer that swings a strike, if one does, as
+    /// [`super::contact::swing`] found it once its layers stepped this tick
+    /// (and again wherever the strikes pass changes its layers).
+    ///
+    /// Not state: what the strikes pass reads of a character that does not
+    /// swing, beside its position, so that it reads nothing else of it.
+    pub(super) swinging: Option<Swing>,
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,
     /// The layers composed (skeleton joints) at its last tick; stale while `alone`.
@@ -270,6 +278,7 @@ const _: () = {
         offset_of!(Character, heading),
         offset_of!(Character, body),
         offset_of!(Character, kind),
+        offset_of!(Character, swinging),
         offset_of!(Character, root_offset),
         offset_of!(Character, locals),
         offset_of!(Character, alone),
@@ -310,7 +319,7 @@ const _: () = {
 
 /// A character's size in bytes on x86-64.
 #[cfg(target_arch = "x86_64")]
-const SIZE: usize = 1712;
+const SIZE: usize = 1728;
 
 impl Character {
     /// The layers composed at its last tick (skeleton joints), before the feet pass.

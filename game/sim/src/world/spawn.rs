@@ -133,6 +133,7 @@ impl World {
                 name: (*name).to_owned(),
                 body: body_index,
                 kind: kind_index,
+                swinging: None,
                 position: DVec3::new(*x, 0.0, *z),
                 heading: *heading,
                 base: Track {

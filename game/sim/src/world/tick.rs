@@ -200,6 +200,7 @@ fn layers(c: &mut Character, content: &Content) {
         advance(u, content, c.kind);
     }
     compose(c, content);
+    c.swinging = super::contact::swing(c, content);
 }
 
 #[cfg(test)]

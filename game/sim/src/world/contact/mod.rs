@@ -731,8 +731,11 @@ impl World {
     pub(super) fn strikes(&mut self, content: &Content) {
         let stride = self.begin_pass(content);
         for i in 0..self.characters.len() {
-            let Some(swing) = swing(&self.characters[i], content) else {
-                self.characters[i].blade = None;
+            let Some(swing) = self.characters[i].swinging else {
+                let c = &mut self.characters[i];
+                if c.blade.is_some() {
+                    c.blade = None;
+                }
                 continue;
             };
             let c = &self.characters[i];
@@ -760,6 +763,10 @@ impl World {
                 let point = self.stop_at_touch(i, j, swing, &blade, rest, content);
                 self.characters[i].blade = None;
                 self.strike_meets(i, j, swing, point, content);
+                // Their layers changed: whether they swing, again.
+                for k in [i, j] {
+                    self.characters[k].swinging = self::swing(&self.characters[k], content);
+                }
                 self.contact.placed[i] = false;
                 self.contact.placed[j] = false;
             } else {
