@@ -46,21 +46,23 @@ pub struct Motion {
 
 /// One layer's cursor over the character's machine (D11).
 ///
-/// Its state, the pose it is reaching, the transition running and the rotations
-/// it gives. (Laid out in this order: its own transition, read only while its
-/// curve is [`Curve::Own`], last.)
+/// The rotations it gives, its state, the pose it is reaching and the
+/// transition running. (Laid out in this order: the rotations, which the
+/// contact and feet passes read of the body's layer, in the line of its
+/// state; its own transition, read only while its curve is [`Curve::Own`],
+/// last.)
 #[derive(Debug, Clone)]
 #[repr(C)]
 pub struct Track {
+    /// The rotations this layer gives, for every skeleton joint (the upper
+    /// layer's count only on its subtree).
+    pub locals: Rotations,
     /// Current state of the machine.
     pub state: usize,
     /// Index of the pose being reached in the state's poses.
     pub seq: usize,
     /// The transition running.
     pub motion: Motion,
-    /// The rotations this layer gives, for every skeleton joint (the upper
-    /// layer's count only on its subtree).
-    pub locals: Rotations,
     /// The root offset this layer gives (skeleton scale; the body's is the
     /// character's).
     pub root_offset: DVec3,
