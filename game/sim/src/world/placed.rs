@@ -29,6 +29,9 @@ pub struct Placer {
     /// Per body, the joints of [`Placer::place_touched`] in the order
     /// forward kinematics visits them.
     touched: Vec<Chain>,
+    /// Per body, each joint a blade of it is carried by, with the chain of
+    /// that joint and those above it ([`Placer::place_held`]).
+    held: Vec<Vec<(JointId, Chain)>>,
     /// A character's current rotations (skeleton joints), where its legs
     /// are solved.
     now: Vec<DQuat>,
@@ -55,22 +58,28 @@ impl Placer {
             .iter()
             .zip(&skeletons)
             .map(|(def, skeleton)| {
-                let mut marked = vec![false; skeleton.len()];
                 let ends = def.capsules.iter().map(|k| k.joint);
-                for mut j in ends.chain(def.blades.iter().flatten().map(|b| b.joint)) {
-                    marked[j] = true;
-                    while let Some(p) = skeleton.parent(j) {
-                        marked[p] = true;
-                        j = p;
-                    }
-                }
-                let order: Vec<JointId> = skeleton.order().iter().copied().filter(|&j| marked[j]).collect();
-                Chain::new(skeleton, &order).expect("a parents-first run of the order, with every parent")
+                chain_of(skeleton, ends.chain(blade_joints(def)))
+            })
+            .collect();
+        let held = content
+            .bodies
+            .iter()
+            .zip(&skeletons)
+            .map(|(def, skeleton)| {
+                let mut joints: Vec<JointId> = blade_joints(def).collect();
+                joints.sort_unstable();
+                joints.dedup();
+                joints
+                    .into_iter()
+                    .map(|j| (j, chain_of(skeleton, std::iter::once(j))))
+                    .collect()
             })
             .collect();
         Placer {
             skeletons,
             touched,
+            held,
             now: Vec::with_capacity(content.skeleton.len()),
             locals: vec![DQuat::IDENTITY; most],
             worlds: vec![DQuat::IDENTITY; most],
@@ -150,6 +159,39 @@ impl Placer {
             turn * self.worlds[h]
         });
         (&self.positions[..n], held)
+    }
+
+    /// Where `character`'s joint `held` (one a blade of its body is carried
+    /// by) stands in the world, and its world rotation: the bits of
+    /// [`Placer::place_now`] for that joint, by forward kinematics down to it
+    /// alone. Allocates nothing.
+    ///
+    /// # Panics
+    /// As [`Placer::place`]; also if no blade of the body is carried by `held`.
+    pub(crate) fn place_held(
+        &mut self,
+        character: &Character,
+        content: &Content,
+        held: JointId,
+    ) -> (DVec3, DQuat) {
+        let n = self.skeletons[character.body].len();
+        let retarget = &content.bodies[character.body].retarget;
+        let (_, chain) = self.held[character.body]
+            .iter()
+            .find(|(j, _)| *j == held)
+            .expect("a joint that carries a blade of the body");
+        gather_touched(chain, retarget, character, &mut self.now, &mut self.locals);
+        chain.place(
+            &self.locals[..n],
+            retarget.root_offset(character.root_offset),
+            &mut self.worlds[..n],
+            &mut self.positions[..n],
+        );
+        let turn = DQuat::from_rotation_y(character.heading);
+        (
+            turn * self.positions[held] + character.position,
+            turn * self.worlds[held],
+        )
     }
 
     /// [`Placer::place_touched`] of two characters of one body at once, in
@@ -237,6 +279,26 @@ impl Placer {
     }
 }
 
+/// The chain of `skeleton`'s joints `ends` and every joint above them, in
+/// the skeleton's order.
+fn chain_of(skeleton: &Skeleton, ends: impl Iterator<Item = JointId>) -> Chain {
+    let mut marked = vec![false; skeleton.len()];
+    for mut j in ends {
+        marked[j] = true;
+        while let Some(p) = skeleton.parent(j) {
+            marked[p] = true;
+            j = p;
+        }
+    }
+    let order: Vec<JointId> = skeleton.order().iter().copied().filter(|&j| marked[j]).collect();
+    Chain::new(skeleton, &order).expect("a parents-first run of the order, with every parent")
+}
+
+/// The joints a blade of `def` is carried by (once each blade).
+fn blade_joints(def: &crate::body::BodyDef) -> impl Iterator<Item = JointId> + '_ {
+    def.blades.iter().flatten().map(|b| b.joint)
+}
+
 /// The current rotations of `character`'s joints of `touched` (body
 /// joints), retargeted from its skeleton's, into `out`; the others are left
 /// as they were. `now` is scratch for [`Character::locals_now`].
@@ -298,7 +360,7 @@ mod tests {
         let mut world = World::crowd(&content, 5, 60).unwrap();
         let mut pilot = crate::autopilot::Autopilot::default();
         let (mut all, mut touched) = (Placer::new(&content), Placer::new(&content));
-        let mut checked = 0;
+        let (mut checked, mut held_alone) = (0, 0);
         for tick in 0..240 {
             let input = pilot.input(&world, &content);
             world.step(&content, input);
@@ -319,12 +381,21 @@ mod tests {
                 if let (Some(h), Some(w)) = (held, world_held) {
                     assert_eq!(some[h].to_array(), positions[h].to_array(), "held {h}");
                     assert_eq!(w.to_array(), worlds[h].to_array(), "held {h}");
+                    // Down to the held joint alone: the same bits.
+                    let (p, w) = touched.place_held(c, &content, h);
+                    assert_eq!(
+                        (p.to_array(), w.to_array()),
+                        (positions[h].to_array(), worlds[h].to_array()),
+                        "held {h} alone"
+                    );
+                    held_alone += 1;
                 }
                 assert_eq!(held.is_some(), world_held.is_some());
                 checked += 1;
             }
         }
         assert_eq!(checked, 12 * 60);
+        assert!(held_alone > 12 * 50, "{held_alone} held joints placed alone");
         // Two at once, of one body, on the bits of each alone.
         let mut pairs = 0;
         for (a, c) in world.characters.iter().enumerate() {
@@ -350,12 +421,16 @@ mod tests {
             pairs += 1;
         }
         assert!(pairs > 40, "{pairs}");
-        // Fewer joints than the whole body: the hands' ends and the feet.
+        // Fewer joints than the whole body: the hands' ends and the feet;
+        // fewer still down to a held joint.
         let def = &content.bodies[0];
         assert!(
             touched.touched[0].len() < def.own.len(),
             "{}",
             touched.touched[0].len()
         );
+        for (_, chain) in &touched.held[0] {
+            assert!(chain.len() < touched.touched[0].len(), "{}", chain.len());
+        }
     }
 }

@@ -9,7 +9,8 @@
 //! pass checks ([`World::blades_apart`]).
 
 use super::{
-    AllSlots, Reach, Scratch, depth, may_reach, place_into, place_pair_into, search_radius, within_span,
+    AllSlots, Placed, Reach, Scratch, depth, may_reach, place_into, place_pair_into, search_radius,
+    within_span,
 };
 use crate::content::Content;
 use crate::world::pool::{Chunks, PerShare, Runs};
@@ -62,18 +63,19 @@ impl World {
                         if let Some(next) = run.get(k + 1) {
                             engine::cache::prefetch(next.composed());
                         }
-                        if placed[k] {
+                        if placed[k] != Placed::Not {
                             continue;
                         }
                         // Two of one body are placed at once, in lanes.
-                        let second = (k + 1..run.len()).find(|&m| !placed[m] && run[m].body == c.body);
+                        let second =
+                            (k + 1..run.len()).find(|&m| placed[m] == Placed::Not && run[m].body == c.body);
                         let Some(m) = second else {
                             place_into(placer, c, content, slots.of(k));
-                            placed[k] = true;
+                            placed[k] = Placed::Body;
                             continue;
                         };
                         place_pair_into(placer, [c, &run[m]], content, slots.two(k, m));
-                        (placed[k], placed[m]) = (true, true);
+                        (placed[k], placed[m]) = (Placed::Body, Placed::Body);
                     }
                 }
             });

@@ -243,6 +243,17 @@ pub struct Depth {
     pub swinging: bool,
 }
 
+/// How much of a character a contact pass has placed (since it last moved).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Placed {
+    /// Nothing.
+    Not,
+    /// Its blade alone ([`World::place_blade`]).
+    Blade,
+    /// Its blade (if it holds one), its capsules and their ball ([`World::place`]).
+    Body,
+}
+
 /// The scratch of the contact pass: not state.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Scratch {
@@ -254,8 +265,8 @@ pub(super) struct Scratch {
     layer: Vec<DQuat>,
     /// The characters near a blade.
     near: Vec<usize>,
-    /// Whether each character is placed this pass.
-    placed: Vec<bool>,
+    /// How much of each character is placed this pass.
+    placed: Vec<Placed>,
     /// Whether each character has been pushed this pass (the blades pass).
     pushed: Vec<bool>,
     /// The characters pushed this pass, in the order first pushed.
@@ -680,7 +691,7 @@ impl World {
         let stride = content.bodies.iter().map(|b| b.capsules.len()).max().unwrap_or(0);
         let scratch = &mut self.contact;
         scratch.placed.clear();
-        scratch.placed.resize(n, false);
+        scratch.placed.resize(n, Placed::Not);
         scratch.blades.resize(n, [DVec3::ZERO; 2]);
         scratch.capsules_of.resize(n * stride, ([DVec3::ZERO; 2], 0.0));
         scratch.balls.resize(n, Ball::default());
@@ -743,7 +754,7 @@ impl World {
                 continue;
             };
             let near = self.near_blade(i, &blade, content);
-            self.place(i, content, stride);
+            self.place_blade(i, content);
             let now = self.contact.blades[i];
             let before = self.characters[i].blade.unwrap_or(now);
             let mut touch: Option<(f64, usize)> = None;
@@ -767,8 +778,8 @@ impl World {
                 for k in [i, j] {
                     self.characters[k].swinging = self::swing(&self.characters[k], content);
                 }
-                self.contact.placed[i] = false;
-                self.contact.placed[j] = false;
+                self.contact.placed[i] = Placed::Not;
+                self.contact.placed[j] = Placed::Not;
             } else {
                 self.characters[i].blade = Some(now);
             }
@@ -872,7 +883,7 @@ impl World {
     /// they stand: moving one over the ground moves its blade or body
     /// rigidly); returns whether it pushed.
     fn blade_out(&mut self, i: usize, j: usize, blade: &Blade, content: &Content, stride: usize) -> bool {
-        self.place(i, content, stride);
+        self.place_blade(i, content);
         if !self.may_reach(i, j, blade, content) {
             return false;
         }
@@ -896,8 +907,8 @@ impl World {
             .max(content.bodies[cj.body].retarget.root_scale);
         let push = clearance(now, blade.radius, capsules, away, MOST_PUSH * scale);
         self.push_apart(i, j, away, push);
-        self.contact.placed[i] = false;
-        self.contact.placed[j] = false;
+        self.contact.placed[i] = Placed::Not;
+        self.contact.placed[j] = Placed::Not;
         true
     }
 
@@ -917,7 +928,7 @@ impl World {
 
     /// Places character `i` for the pass (its blade and capsules), unless it is placed already.
     fn place(&mut self, i: usize, content: &Content, stride: usize) {
-        if self.contact.placed[i] {
+        if self.contact.placed[i] == Placed::Body {
             return;
         }
         let scratch = &mut self.contact;
@@ -928,7 +939,25 @@ impl World {
             stride,
         };
         place_into(&mut self.placer, &self.characters[i], content, all.of(i));
-        self.contact.placed[i] = true;
+        self.contact.placed[i] = Placed::Body;
+    }
+
+    /// Places the blade of character `i` for the pass (its weapon's, if it
+    /// has one), unless it is placed already: forward kinematics down to the
+    /// joint that holds it alone ([`Placer::place_held`]), the bits
+    /// [`World::place`] gives it. A blade's holder is placed whole only
+    /// where a blade may meet its body.
+    fn place_blade(&mut self, i: usize, content: &Content) {
+        if self.contact.placed[i] != Placed::Not {
+            return;
+        }
+        let c = &self.characters[i];
+        if let Some(blade) = content.bodies[c.body].blades[c.weapon] {
+            let rest = self.placer.skeleton(c.body).joints()[blade.joint].rest;
+            let (p, w) = self.placer.place_held(c, content, blade.joint);
+            self.contact.blades[i] = blade_from(&blade, rest, p, w);
+        }
+        self.contact.placed[i] = Placed::Blade;
     }
 
     /// Pushes `i` and `j` apart by `push` over the ground along `away` (from
