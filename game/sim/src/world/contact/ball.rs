@@ -165,7 +165,8 @@ mod tests {
             let d = depth(a, b, radius, &capsules);
             if ball.clears(a, b, radius) {
                 cleared += 1;
-                assert!(d <= 0.0, "{d}");
+                // Below zero: not even touching.
+                assert!(d < 0.0, "{d}");
                 // Some of them within 0.3 of touching.
                 near += usize::from(d > -0.3);
             }

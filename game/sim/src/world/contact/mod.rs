@@ -203,9 +203,27 @@ pub fn first_touch(
     radius: f64,
     capsules: &[([DVec3; 2], f64)],
 ) -> Option<f64> {
+    touch_in(&Ball::default(), before, now, radius, capsules)
+}
+
+/// [`first_touch`] of a body whose capsules `ball` holds ([`Ball::around`]
+/// them): the same answer. A sample of the sweep the ball clears lies
+/// outside every capsule, its depth below zero, so it is not measured.
+fn touch_in(
+    ball: &Ball,
+    before: [DVec3; 2],
+    now: [DVec3; 2],
+    radius: f64,
+    capsules: &[([DVec3; 2], f64)],
+) -> Option<f64> {
+    // Only whether the depth is at least zero is asked of a sample.
     let at = |s: f64| {
         let (a, b) = (before[0].lerp(now[0], s), before[1].lerp(now[1], s));
-        depth(a, b, radius, capsules)
+        if ball.clears(a, b, radius) {
+            f64::NEG_INFINITY
+        } else {
+            depth(a, b, radius, capsules)
+        }
     };
     if at(0.0) >= 0.0 {
         return Some(0.0);
@@ -761,8 +779,8 @@ impl World {
             for &j in &near {
                 self.place(j, content, stride);
                 let count = content.bodies[self.characters[j].body].capsules.len();
-                if let Some(s) =
-                    first_touch(before, now, blade.radius, self.contact.capsules(j, stride, count))
+                let capsules = self.contact.capsules(j, stride, count);
+                if let Some(s) = touch_in(&self.contact.balls[j], before, now, blade.radius, capsules)
                     && touch.is_none_or(|(best, _)| s < best)
                 {
                     touch = Some((s, j));
@@ -1185,6 +1203,47 @@ mod tests {
     /// A capsule standing on the origin, 2 m tall, 0.2 m round.
     fn post() -> Vec<([DVec3; 2], f64)> {
         vec![([v(0.0, 0.0, 0.0), v(0.0, 2.0, 0.0)], 0.2)]
+    }
+
+    /// A sweep against a body with its ball gives what it gives without:
+    /// random bodies and sweeps about them, many touching, many not, many
+    /// of whose samples the ball clears.
+    #[test]
+    fn a_sweep_finds_the_same_first_touch_with_the_ball() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(33);
+        let mut point = |spread: f64| {
+            v(
+                rng.random_range(-spread..spread),
+                rng.random_range(-spread..spread),
+                rng.random_range(-spread..spread),
+            )
+        };
+        let (mut touched, mut missed, mut cleared) = (0, 0, 0);
+        for round in 0..4_000 {
+            let at = point(20.0);
+            let count = 1 + round % 11;
+            let capsules: Vec<([DVec3; 2], f64)> = (0..count)
+                .map(|k| ([at + point(0.8), at + point(0.8)], 0.02 * (1 + k % 9) as f64))
+                .collect();
+            let ball = Ball::around(&capsules);
+            let before = [at + point(2.5), at + point(2.5)];
+            let now = [before[0] + point(0.6), before[1] + point(0.6)];
+            let radius = 0.01 * (round % 12) as f64;
+            let with = touch_in(&ball, before, now, radius, &capsules);
+            assert_eq!(
+                with.map(f64::to_bits),
+                first_touch(before, now, radius, &capsules).map(f64::to_bits),
+                "round {round}"
+            );
+            touched += usize::from(with.is_some());
+            missed += usize::from(with.is_none());
+            cleared += usize::from(ball.clears(now[0], now[1], radius));
+        }
+        assert!(
+            touched > 500 && missed > 500 && cleared > 500,
+            "{touched} touched, {missed} missed, {cleared} ends cleared"
+        );
     }
 
     #[test]
