@@ -28,7 +28,7 @@ mod ball;
 
 use ball::Ball;
 
-use super::grid::Grid;
+use super::grid::{Grid, Window};
 use super::layers;
 use super::{Blow, Character, Placer, Track, World};
 use crate::body::{Blade, Capsule};
@@ -289,6 +289,11 @@ pub(super) struct Scratch {
     pushed: Vec<bool>,
     /// The characters pushed this pass, in the order first pushed.
     pushed_list: Vec<usize>,
+    /// Whether a character pushed this pass is filed in the cell of each
+    /// character or one of its eight neighbours ([`Scratch::mark_pushed`]):
+    /// only then can [`World::unpushed_near`] find one near it, as a
+    /// blade's search reaches a cell each way at most.
+    near_pushed: Vec<bool>,
     /// Whether each character's blade lies in a body near it at the start of
     /// the blades pass, where that is tested at once ([`at_once`]).
     inside: Vec<bool>,
@@ -339,6 +344,7 @@ impl Scratch {
             placed: Vec::with_capacity(n),
             pushed: Vec::with_capacity(n),
             pushed_list: Vec::with_capacity(n),
+            near_pushed: Vec::with_capacity(n),
             inside: Vec::with_capacity(n),
             placers: Vec::new(),
             blades: Vec::with_capacity(n),
@@ -351,11 +357,33 @@ impl Scratch {
         }
     }
 
-    /// Marks character `i` pushed this pass.
+    /// Marks character `i` pushed this pass, and those filed about it near a push.
     fn mark_pushed(&mut self, i: usize) {
         if !self.pushed[i] {
             self.pushed[i] = true;
             self.pushed_list.push(i);
+            self.mark_near_push(i);
+        }
+    }
+
+    /// Marks every character filed in pushed `j`'s cell or a neighbour of
+    /// it near a push.
+    fn mark_near_push(&mut self, j: usize) {
+        let (x, z) = self.grid.cell(j);
+        let around = Window {
+            x: x.saturating_sub(1)..=x.saturating_add(1),
+            z: z.saturating_sub(1)..=z.saturating_add(1),
+        };
+        let near = &mut self.near_pushed;
+        self.grid.filed_in(&around, |i| near[i] = true);
+    }
+
+    /// After the characters are filed again where they stand: those near
+    /// a push, marked afresh.
+    fn mark_near_pushes_again(&mut self) {
+        self.near_pushed.fill(false);
+        for k in 0..self.pushed_list.len() {
+            self.mark_near_push(self.pushed_list[k]);
         }
     }
 
@@ -823,6 +851,8 @@ impl World {
         self.contact.pushed.clear();
         self.contact.pushed.resize(n, false);
         self.contact.pushed_list.clear();
+        self.contact.near_pushed.clear();
+        self.contact.near_pushed.resize(n, false);
         let threads = self.threads.get().min(n);
         let at_once = threads > 1;
         if at_once {
@@ -833,15 +863,26 @@ impl World {
         for sweep in 0..SWEEPS {
             if sweep > 0 {
                 self.file_for_blades();
+                self.contact.mark_near_pushes_again();
             }
             let mut pushed = false;
             for i in 0..n {
+                let tested = sweep > 0 || at_once;
+                let inside = sweep == 0 && at_once && self.contact.inside[i];
+                // Neither pushed nor filed near a push: `unpushed_near`
+                // holds, found without reading the character.
+                let far = !self.contact.pushed[i] && !self.contact.near_pushed[i];
+                if tested && !inside && far {
+                    debug_assert!(
+                        self.blade_of_holder(i, content)
+                            .is_none_or(|b| self.unpushed_near(i, &b, content))
+                    );
+                    continue;
+                }
                 let c = &self.characters[i];
                 let Some(blade) = content.bodies[c.body].blades[c.weapon] else {
                     continue;
                 };
-                let tested = sweep > 0 || at_once;
-                let inside = sweep == 0 && at_once && self.contact.inside[i];
                 if tested && !inside && self.unpushed_near(i, &blade, content) {
                     continue;
                 }
@@ -866,6 +907,12 @@ impl World {
                 break;
             }
         }
+    }
+
+    /// The blade `i`'s weapon has, if any.
+    fn blade_of_holder(&self, i: usize, content: &Content) -> Option<Blade> {
+        let c = &self.characters[i];
+        content.bodies[c.body].blades[c.weapon]
     }
 
     /// Whether neither `i` nor any body its blade `blade` may meet now (any
