@@ -12,14 +12,14 @@ use glam::DVec3;
 pub(super) struct Grid {
     /// Each point's cell.
     cells: Vec<(i64, i64)>,
-    /// Where each bucket's points start in `order` (one more than buckets).
+    /// Where each bucket's points start in `order` (two more than buckets:
+    /// bucket `b`'s run is `starts[b]..starts[b + 1]`, and the last entry,
+    /// scratch of the filing, is the count).
     pub(super) starts: Vec<u32>,
     /// The points by bucket, each bucket's in increasing order.
     pub(super) order: Vec<u32>,
     /// The cell of each point of `order`, beside it (read in runs).
     pub(super) filed: Vec<(i64, i64)>,
-    /// While filing, each bucket's next free slot in `order`.
-    next: Vec<u32>,
     /// The cells' width.
     width: f64,
     /// The buckets less one (a power of two less one).
@@ -31,10 +31,9 @@ impl Grid {
     pub(super) fn with_capacity(n: usize) -> Grid {
         Grid {
             cells: Vec::with_capacity(n),
-            starts: Vec::with_capacity(buckets(n) + 1),
+            starts: Vec::with_capacity(buckets(n) + 2),
             order: Vec::with_capacity(n),
             filed: Vec::with_capacity(n),
-            next: Vec::with_capacity(buckets(n)),
             width: 0.0,
             mask: 0,
         }
@@ -50,22 +49,22 @@ impl Grid {
         self.cells.extend(points.map(|p| (cell(p.x), cell(p.z))));
         let mask = buckets(n) - 1;
         self.mask = mask;
+        // A counting sort, each bucket counted two entries along: summed,
+        // `starts[b + 1]` is where bucket `b` starts, and filing moves it on
+        // to where the bucket ends, which is where `b + 1` starts.
         self.starts.clear();
-        self.starts.resize(mask + 2, 0);
+        self.starts.resize(mask + 3, 0);
         for &c in &self.cells {
-            self.starts[bucket_of(c, mask) + 1] += 1;
+            self.starts[bucket_of(c, mask) + 2] += 1;
         }
-        for b in 1..self.starts.len() {
+        for b in 2..self.starts.len() {
             self.starts[b] += self.starts[b - 1];
         }
-        self.order.clear();
+        // Every slot is written below: what they held is not cleared first.
         self.order.resize(n, 0);
-        self.filed.clear();
         self.filed.resize(n, (0, 0));
-        self.next.clear();
-        self.next.extend_from_slice(&self.starts[..=mask]);
         for (i, &c) in self.cells.iter().enumerate() {
-            let slot = &mut self.next[bucket_of(c, mask)];
+            let slot = &mut self.starts[bucket_of(c, mask) + 1];
             self.order[*slot as usize] = i as u32;
             self.filed[*slot as usize] = c;
             *slot += 1;
@@ -305,5 +304,36 @@ mod tests {
         assert_eq!(grid.window(DVec3::ZERO, f64::INFINITY), None);
         grid.file(1.0, std::iter::empty());
         assert_eq!(grid.window(DVec3::ZERO, 1.0), None);
+    }
+
+    /// Each bucket's run holds its points, each once, in increasing
+    /// order, beside their cells: filing after filing, more points and
+    /// fewer (what the last filing left is never read).
+    #[test]
+    fn filing_puts_each_point_in_its_bucket_in_order() {
+        let mut rng = ChaCha8Rng::seed_from_u64(15);
+        let mut grid = Grid::default();
+        for round in 0..60 {
+            let (points, _) = scatter(&mut rng, if round % 3 == 0 { 5 } else { 400 }, 30.0);
+            let n = points.len();
+            grid.file(0.7, points.iter().copied());
+            assert_eq!((grid.order.len(), grid.filed.len()), (n, n));
+            assert_eq!(grid.starts.len(), grid.mask + 3);
+            assert_eq!((grid.starts[0], grid.starts[grid.mask + 1]), (0, n as u32));
+            let mut seen = vec![false; n];
+            for b in 0..=grid.mask {
+                let run = grid.starts[b] as usize..grid.starts[b + 1] as usize;
+                let order = &grid.order[run.clone()];
+                assert!(order.windows(2).all(|w| w[0] < w[1]), "round {round}: bucket {b}");
+                for (&j, &c) in order.iter().zip(&grid.filed[run]) {
+                    let j = j as usize;
+                    assert_eq!(c, grid.cell(j));
+                    assert_eq!(grid.bucket(c), b);
+                    assert!(!seen[j], "round {round}: point {j} twice");
+                    seen[j] = true;
+                }
+            }
+            assert!(seen.iter().all(|&s| s), "round {round}: a point left out");
+        }
     }
 }
