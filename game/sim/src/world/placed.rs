@@ -174,16 +174,40 @@ impl Placer {
         content: &Content,
         held: JointId,
     ) -> (DVec3, DQuat) {
+        let mut now = std::mem::take(&mut self.now);
+        let locals = character.locals_now(&mut now);
+        let placed = self.place_held_with(character, locals, character.root_offset, content, held);
+        self.now = now;
+        placed
+    }
+
+    /// [`Placer::place_held`] of `character` with other rotations and root
+    /// offset (skeleton joints, skeleton scale): the bits of
+    /// [`Placer::place_with`] for that joint. Allocates nothing.
+    ///
+    /// # Panics
+    /// As [`Placer::place_held`]; also if `locals` is not one rotation a
+    /// skeleton joint.
+    pub(crate) fn place_held_with(
+        &mut self,
+        character: &Character,
+        locals: &[DQuat],
+        root_offset: DVec3,
+        content: &Content,
+        held: JointId,
+    ) -> (DVec3, DQuat) {
         let n = self.skeletons[character.body].len();
         let retarget = &content.bodies[character.body].retarget;
         let (_, chain) = self.held[character.body]
             .iter()
             .find(|(j, _)| *j == held)
             .expect("a joint that carries a blade of the body");
-        gather_touched(chain, retarget, character, &mut self.now, &mut self.locals);
+        for j in chain.joints() {
+            self.locals[j] = locals[retarget.map[j]];
+        }
         chain.place(
             &self.locals[..n],
-            retarget.root_offset(character.root_offset),
+            retarget.root_offset(root_offset),
             &mut self.worlds[..n],
             &mut self.positions[..n],
         );

@@ -1070,10 +1070,12 @@ impl World {
             }
             if swing.upper { c.root_offset } else { root }
         };
+        // Down to the joint that holds the blade alone (the bits of the
+        // whole body's placing for it).
         let place = |s: f64, scratch: &mut Scratch, placer: &mut super::Placer| {
             let root = pose_at(s, scratch);
-            let (positions, worlds) = placer.place_with(c, &scratch.locals, root, content);
-            blade_at(blade, rest, positions, worlds)
+            let (p, w) = placer.place_held_with(c, &scratch.locals, root, content, blade.joint);
+            blade_from(blade, rest, p, w)
         };
         let (mut lo, mut hi) = (0.0, 1.0);
         if step == 0 {
@@ -1099,8 +1101,10 @@ impl World {
         let s = if step == 0 { 1.0 } else { lo.min(hi) };
         let root = pose_at(s, &mut scratch);
         let tip = {
-            let (positions, worlds) = self.placer.place_with(c, &scratch.locals, root, content);
-            blade_at(blade, rest, positions, worlds)[1]
+            let (p, w) = self
+                .placer
+                .place_held_with(c, &scratch.locals, root, content, blade.joint);
+            blade_from(blade, rest, p, w)[1]
         };
         let c = &mut self.characters[i];
         let track = swing.track_mut(c);
