@@ -199,10 +199,12 @@ pub struct Character {
     pub kind: usize,
     /// The layer that swings a strike, if one does, as
     /// [`super::contact::swing`] found it once its layers stepped this tick
-    /// (and again wherever the strikes pass changes its layers).
+    /// (and again wherever the strikes pass changes its layers), for the
+    /// strikes pass: stale after it (the decisions change states).
     ///
     /// Not state: what the strikes pass reads of a character that does not
-    /// swing, beside its position, so that it reads nothing else of it.
+    /// swing, beside its position (a character's first bytes), so that it
+    /// reads nothing else of it.
     pub(super) swinging: Option<Swing>,
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,

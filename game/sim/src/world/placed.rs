@@ -384,6 +384,10 @@ mod tests {
         let mut world = World::crowd(&content, 5, 60).unwrap();
         let mut pilot = crate::autopilot::Autopilot::default();
         let (mut all, mut touched) = (Placer::new(&content), Placer::new(&content));
+        // Down to the held joint alone, on a placer of its own (what it
+        // holds is the last character's).
+        let mut alone = Placer::new(&content);
+        let mut last: Option<(Vec<DQuat>, DVec3)> = None;
         let (mut checked, mut held_alone) = (0, 0);
         for tick in 0..240 {
             let input = pilot.input(&world, &content);
@@ -406,14 +410,27 @@ mod tests {
                     assert_eq!(some[h].to_array(), positions[h].to_array(), "held {h}");
                     assert_eq!(w.to_array(), worlds[h].to_array(), "held {h}");
                     // Down to the held joint alone: the same bits.
-                    let (p, w) = touched.place_held(c, &content, h);
+                    let (p, w) = alone.place_held(c, &content, h);
                     assert_eq!(
                         (p.to_array(), w.to_array()),
                         (positions[h].to_array(), worlds[h].to_array()),
                         "held {h} alone"
                     );
+                    // With other rotations and root offset (the last
+                    // character's): as the whole body placed with them.
+                    if let Some((locals, root)) = &last {
+                        let (p, w) = alone.place_held_with(c, locals, *root, &content, h);
+                        let (positions, worlds) = all.place_with(c, locals, *root, &content);
+                        assert_eq!(
+                            (p.to_array(), w.to_array()),
+                            (positions[h].to_array(), worlds[h].to_array()),
+                            "held {h} alone, other rotations"
+                        );
+                    }
                     held_alone += 1;
                 }
+                let mut now = Vec::new();
+                last = Some((c.locals_now(&mut now).to_vec(), c.root_offset));
                 assert_eq!(held.is_some(), world_held.is_some());
                 checked += 1;
             }
@@ -453,6 +470,7 @@ mod tests {
             "{}",
             touched.touched[0].len()
         );
+        assert!(!touched.held[0].is_empty(), "a blade's joint");
         for (_, chain) in &touched.held[0] {
             assert!(chain.len() < touched.touched[0].len(), "{}", chain.len());
         }

@@ -63,12 +63,12 @@ impl World {
                         if let Some(next) = run.get(k + 1) {
                             engine::cache::prefetch(next.composed());
                         }
-                        if placed[k] != Placed::Not {
+                        if placed[k] == Placed::Body {
                             continue;
                         }
                         // Two of one body are placed at once, in lanes.
                         let second =
-                            (k + 1..run.len()).find(|&m| placed[m] == Placed::Not && run[m].body == c.body);
+                            (k + 1..run.len()).find(|&m| placed[m] != Placed::Body && run[m].body == c.body);
                         let Some(m) = second else {
                             place_into(placer, c, content, slots.of(k));
                             placed[k] = Placed::Body;

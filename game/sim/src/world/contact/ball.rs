@@ -1,9 +1,10 @@
 //! A ball round a placed body's capsules: a blade clear of the ball is clear
 //! of every capsule in it, so none of them need be tested.
 //!
-//! Only whether a blade lies in a body (its depth above zero) is decided
-//! this way, never how deep: where the ball cannot tell, the capsules are
-//! tested as before, so the contact passes find the same bits.
+//! Only whether a blade lies in or touches a body (its depth above zero,
+//! or at least zero) is decided this way, never how deep: a blade the ball
+//! clears has a depth below zero, and where the ball cannot tell, the
+//! capsules are tested as before, so the contact passes find the same bits.
 
 use glam::DVec3;
 
@@ -62,12 +63,11 @@ impl Ball {
     }
 
     /// Whether a blade segment `a b` of radius `radius` surely lies outside
-    /// every capsule the ball holds ([`super::depth`] at most zero), by the
+    /// every capsule the ball holds ([`super::depth`] below zero), by the
     /// blade's distance from the centre: farther than the ball's radius and
     /// the blade's, with a margin for rounding. False where it cannot tell,
-    /// and where the ball, the radius or the blade's start is NaN (a NaN in
-    /// its end alone may clear it: then every capsule's distance is NaN,
-    /// and `depth` finds the blade in none either).
+    /// and wherever a NaN is met (in the ball, the radius or either end of
+    /// the blade: the distance is then NaN).
     ///
     /// A capsule in the ball has both ends within `R - r` of the centre (its
     /// radius `r`, the ball's `R`), so its whole bone does, and a blade at
@@ -129,6 +129,7 @@ mod tests {
         let ball = Ball::around(&[([v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0)], 0.1)]);
         assert!(ball.clears(far.0, far.1, 0.1));
         assert!(!ball.clears(v(f64::NAN, 0.0, 0.0), far.1, 0.1));
+        assert!(!ball.clears(far.0, v(1e3, f64::NAN, 0.0), 0.1));
         assert!(!ball.clears(far.0, far.1, f64::NAN));
         let nan = Ball::around(&[([v(f64::NAN, 0.0, 0.0), v(0.0, 1.0, 0.0)], 0.1)]);
         assert!(!nan.clears(far.0, far.1, 0.1));

@@ -991,7 +991,7 @@ impl World {
         )
     }
 
-    /// Places character `i` for the pass (its blade and capsules), unless it is placed already.
+    /// Places character `i` for the pass (its blade and capsules), unless it is placed whole already.
     fn place(&mut self, i: usize, content: &Content, stride: usize) {
         if self.contact.placed[i] == Placed::Body {
             return;
