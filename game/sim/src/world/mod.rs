@@ -90,7 +90,7 @@ pub struct World {
     /// it at the start of the blades pass (the pushes that follow are in
     /// character order); the decisions run on them too, in runs of
     /// neighbours, those linked by partnership to another run after them
-    /// ([`moves`]). Any count gives the same bits. Not state: neither
+    /// (`world::moves`). Any count gives the same bits. Not state: neither
     /// hashed nor recorded. The helper threads
     /// are started at the first tick that asks for them and kept; no tick
     /// allocates after that (nor on one thread, once the separation's

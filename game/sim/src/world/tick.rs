@@ -16,7 +16,7 @@ impl World {
     ///    touches, and the blow lands or is blocked.
     /// 3. As in character order, each decides on arrival (or reacts) and
     ///    moves, reading where the player and its partner stand
-    ///    ([`super::moves`]).
+    ///    (`world::moves`).
     /// 4. The crowd is kept apart, and blades that lie in bodies push them
     ///    apart ([`super::contact`]); bouts are settled.
     /// 5. Each character plants its feet, reading only itself.
