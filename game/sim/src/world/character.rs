@@ -9,7 +9,6 @@ use engine::{JointId, Transition};
 use glam::{DQuat, DVec3};
 use rand_chacha::ChaCha8Rng;
 
-use super::contact::Swing;
 use super::{ARMOURS, WEAPONS};
 
 /// Where the current transition's curve comes from.
@@ -143,6 +142,35 @@ impl std::ops::Deref for Rotations {
         match &self.shown {
             Some((baked, k)) => baked.rotations(*k),
             None => &self.written,
+        }
+    }
+}
+
+/// Which layer of a character swings a strike, and the pose index its strike is at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Swing {
+    /// The upper layer (else the body's).
+    pub(super) upper: bool,
+    /// The index of the strike pose in the state's poses.
+    pub(super) at: usize,
+}
+
+impl Swing {
+    /// The layer of `c` that swings.
+    pub(super) fn track(self, c: &Character) -> &Track {
+        if self.upper {
+            c.upper.as_deref().expect("an upper swing has its layer")
+        } else {
+            &c.base
+        }
+    }
+
+    /// [`Swing::track`], to change.
+    pub(super) fn track_mut(self, c: &mut Character) -> &mut Track {
+        if self.upper {
+            c.upper.as_deref_mut().expect("an upper swing has its layer")
+        } else {
+            &mut c.base
         }
     }
 }

@@ -28,6 +28,7 @@ mod ball;
 
 use ball::Ball;
 
+use super::character::Swing;
 use super::grid::{Grid, Window};
 use super::layers;
 use super::{Blow, Character, Placer, Track, World};
@@ -39,35 +40,6 @@ use crate::machine::{Effect, State};
 pub const SAMPLES: u32 = 8;
 /// Halvings of the fraction of the tick at which the blade touches.
 const HALVINGS: u32 = 10;
-
-/// Which layer of a character swings a strike, and the pose index its strike is at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) struct Swing {
-    /// The upper layer (else the body's).
-    pub(super) upper: bool,
-    /// The index of the strike pose in the state's poses.
-    pub(super) at: usize,
-}
-
-impl Swing {
-    /// The layer of `c` that swings.
-    fn track(self, c: &Character) -> &Track {
-        if self.upper {
-            c.upper.as_deref().expect("an upper swing has its layer")
-        } else {
-            &c.base
-        }
-    }
-
-    /// [`Swing::track`], to change.
-    fn track_mut(self, c: &mut Character) -> &mut Track {
-        if self.upper {
-            c.upper.as_deref_mut().expect("an upper swing has its layer")
-        } else {
-            &mut c.base
-        }
-    }
-}
 
 /// The strike pose of a state (its `strike` effect's), if it has one.
 #[must_use]
