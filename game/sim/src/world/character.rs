@@ -231,8 +231,8 @@ pub struct Character {
     /// strikes pass: stale after it (the decisions change states).
     ///
     /// Not state: what the strikes pass reads of a character that does not
-    /// swing, beside its position (a character's first bytes), so that it
-    /// reads nothing else of it.
+    /// swing, in its first bytes, and its blade (let go if it was kept), so
+    /// that it reads nothing else of it (not its layers).
     pub(super) swinging: Option<Swing>,
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,
