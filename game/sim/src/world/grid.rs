@@ -86,11 +86,7 @@ impl Grid {
         // `(radius / width).ceil().min(64.0) as i64`, the ceiling as the
         // floor of the negation (no library call; a radius is at least 0).
         let k = floor_i64(-(radius / self.width)).saturating_neg().min(64);
-        let (cx, cz) = (cell(at.x), cell(at.z));
-        Some(Window {
-            x: cx.saturating_sub(k)..=cx.saturating_add(k),
-            z: cz.saturating_sub(k)..=cz.saturating_add(k),
-        })
+        Some(Window::about((cell(at.x), cell(at.z)), k))
     }
 
     /// The cells [`Grid::near`] looks in for points within `radius` of
@@ -165,6 +161,15 @@ pub(super) struct Window {
 }
 
 impl Window {
+    /// The cells within `k` of cell `(x, z)` each way (saturating at the
+    /// edges of the cells' range).
+    pub(super) fn about((x, z): (i64, i64), k: i64) -> Window {
+        Window {
+            x: x.saturating_sub(k)..=x.saturating_add(k),
+            z: z.saturating_sub(k)..=z.saturating_add(k),
+        }
+    }
+
     /// Whether cell `c` is one of the window's.
     pub(super) fn holds(&self, c: (i64, i64)) -> bool {
         self.x.contains(&c.0) && self.z.contains(&c.1)

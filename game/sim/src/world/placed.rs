@@ -202,9 +202,7 @@ impl Placer {
             .iter()
             .find(|(j, _)| *j == held)
             .expect("a joint that carries a blade of the body");
-        for j in chain.joints() {
-            self.locals[j] = locals[retarget.map[j]];
-        }
+        gather(chain, retarget, locals, &mut self.locals);
         chain.place(
             &self.locals[..n],
             retarget.root_offset(root_offset),
@@ -333,8 +331,13 @@ fn gather_touched(
     now: &mut Vec<DQuat>,
     out: &mut [DQuat],
 ) {
-    let locals = character.locals_now(now);
-    for j in touched.joints() {
+    gather(touched, retarget, character.locals_now(now), out);
+}
+
+/// The rotations `locals` (skeleton joints) of `chain`'s joints (body
+/// joints), retargeted, into `out`; the others are left as they were.
+fn gather(chain: &Chain, retarget: &engine::Retarget, locals: &[DQuat], out: &mut [DQuat]) {
+    for j in chain.joints() {
         out[j] = locals[retarget.map[j]];
     }
 }

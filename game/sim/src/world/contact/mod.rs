@@ -341,11 +341,7 @@ impl Scratch {
     /// Marks every character filed in pushed `j`'s cell or a neighbour of
     /// it near a push.
     fn mark_near_push(&mut self, j: usize) {
-        let (x, z) = self.grid.cell(j);
-        let around = Window {
-            x: x.saturating_sub(1)..=x.saturating_add(1),
-            z: z.saturating_sub(1)..=z.saturating_add(1),
-        };
+        let around = Window::about(self.grid.cell(j), 1);
         let near = &mut self.near_pushed;
         self.grid.filed_in(&around, |i| near[i] = true);
     }
@@ -762,6 +758,7 @@ impl World {
         for i in 0..self.characters.len() {
             let Some(swing) = self.characters[i].swinging else {
                 let c = &mut self.characters[i];
+                // Most keep none: their blade's line is read, not written.
                 if c.blade.is_some() {
                     c.blade = None;
                 }
@@ -851,8 +848,7 @@ impl World {
                     );
                     continue;
                 }
-                let c = &self.characters[i];
-                let Some(blade) = content.bodies[c.body].blades[c.weapon] else {
+                let Some(blade) = self.blade_of_holder(i, content) else {
                     continue;
                 };
                 if tested && !inside && self.unpushed_near(i, &blade, content) {
@@ -988,8 +984,8 @@ impl World {
         if self.contact.placed[i] != Placed::Not {
             return;
         }
-        let c = &self.characters[i];
-        if let Some(blade) = content.bodies[c.body].blades[c.weapon] {
+        if let Some(blade) = self.blade_of_holder(i, content) {
+            let c = &self.characters[i];
             let rest = self.placer.skeleton(c.body).joints()[blade.joint].rest;
             let (p, w) = self.placer.place_held(c, content, blade.joint);
             self.contact.blades[i] = blade_from(&blade, rest, p, w);
