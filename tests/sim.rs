@@ -135,7 +135,7 @@ fn soak(ticks: u64, every: u64) {
             for c in &world.characters {
                 let locals = c.locals_now(&mut now);
                 assert!(locals.iter().all(|q| q.is_finite()), "NaN at tick {tick}");
-                assert!(c.position.is_finite() && c.heading.is_finite());
+                assert!(c.position.is_finite() && c.heading().is_finite());
                 joint_positions(s, locals, c.root_offset, &mut w, &mut p);
                 for (j, want) in rest.iter().enumerate() {
                     if let Some(parent) = s.parent(j) {

@@ -182,7 +182,7 @@ fn the_root_stands_at_the_position_and_the_feet_on_the_ground() {
             // D6: the root offset at the body's scale, then the heading and
             // the position.
             let local = hip + retarget.root_offset(c.root_offset);
-            let want = DQuat::from_rotation_y(c.heading) * local + c.position;
+            let want = DQuat::from_rotation_y(c.heading()) * local + c.position;
             let got = row(tick, i, &skeleton.joints()[skeleton.root()].name);
             assert!(
                 (got - want).length() < 2e-6,

@@ -122,7 +122,7 @@ impl Snapshot {
             debug_assert!(handed.is_ok(), "{handed:?}");
             s.root_offset = retarget.root_offset(c.root_offset).as_vec3();
             s.position = c.position.as_vec3();
-            s.heading = c.heading as f32;
+            s.heading = c.heading() as f32;
             c.wears_into(&mut s.wears);
             let m = &c.base.motion;
             reuse(&mut s.label);

@@ -219,8 +219,9 @@ pub struct Character {
     ///
     /// By [`super::terrain::ground_height`], at most [`super::CLIMB`] a tick.
     pub position: DVec3,
-    /// Facing, radians about +Y; 0 faces +Z.
-    pub heading: f64,
+    /// Facing, radians about +Y; 0 faces +Z ([`Character::heading`]; set by
+    /// [`Character::face`], which keeps its half turn beside it).
+    pub(crate) heading: f64,
     /// Index of its body in the content.
     pub body: usize,
     /// Index of its machine in the content.
@@ -234,6 +235,12 @@ pub struct Character {
     /// swing, in its first bytes, and its blade (let go if it was kept), so
     /// that it reads nothing else of it (not its layers).
     pub(super) swinging: Option<Swing>,
+    /// The sine and cosine of half the heading, the turn every placing of
+    /// the body takes ([`Character::turn`]): found where the heading is set,
+    /// not at each of the some four placings a tick.
+    ///
+    /// Not state: the heading's, to the bit.
+    pub(super) half_turn: (f64, f64),
     /// Current root offset (skeleton scale).
     pub root_offset: DVec3,
     /// The layers composed (skeleton joints) at its last tick; stale while `alone`.
@@ -311,6 +318,7 @@ const _: () = {
         offset_of!(Character, body),
         offset_of!(Character, kind),
         offset_of!(Character, swinging),
+        offset_of!(Character, half_turn),
         offset_of!(Character, root_offset),
         offset_of!(Character, locals),
         offset_of!(Character, alone),
@@ -349,11 +357,46 @@ const _: () = {
     assert!(std::mem::size_of::<Character>() == SIZE, "Character changed size");
 };
 
+/// The sine and cosine of half of `heading`, as `DQuat::from_rotation_y` finds them.
+pub(super) fn half_turn(heading: f64) -> (f64, f64) {
+    libm::sincos(heading * 0.5)
+}
+
+/// The turn about +Y of the sine and cosine `half` of half an angle, as
+/// `DQuat::from_rotation_y` builds it.
+fn turn_of((s, c): (f64, f64)) -> DQuat {
+    DQuat::from_xyzw(0.0, s, 0.0, c)
+}
+
 /// A character's size in bytes on x86-64.
 #[cfg(target_arch = "x86_64")]
-const SIZE: usize = 1728;
+const SIZE: usize = 1744;
 
 impl Character {
+    /// Its facing, radians about +Y; 0 faces +Z.
+    #[must_use]
+    pub fn heading(&self) -> f64 {
+        self.heading
+    }
+
+    /// Faces it `heading` radians about +Y.
+    pub(super) fn face(&mut self, heading: f64) {
+        self.heading = heading;
+        self.half_turn = half_turn(heading);
+    }
+
+    /// Its heading's turn about +Y, `DQuat::from_rotation_y(heading)` to the bit.
+    #[must_use]
+    pub(super) fn turn(&self) -> DQuat {
+        let turn = turn_of(self.half_turn);
+        debug_assert_eq!(
+            turn.to_array().map(f64::to_bits),
+            DQuat::from_rotation_y(self.heading).to_array().map(f64::to_bits),
+            "the heading was set past `face`"
+        );
+        turn
+    }
+
     /// The layers composed at its last tick (skeleton joints), before the feet pass.
     ///
     /// The body's rotations while it played alone.
@@ -514,6 +557,30 @@ mod tests {
             NonZeroU32::new(4).unwrap(),
         );
         Arc::new(Baked::new(&tr, 100).unwrap())
+    }
+
+    #[test]
+    fn a_half_turn_is_the_turn_of_its_heading_to_the_bit() {
+        use rand::{RngExt, SeedableRng};
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let mut rng = ChaCha8Rng::seed_from_u64(32);
+        let edges = [
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            FRAC_PI_2,
+            -FRAC_PI_2,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        let random = (0..10_000).map(|_| rng.random_range(-7.0..7.0));
+        let bits = |q: DQuat| q.to_array().map(f64::to_bits);
+        for h in edges.into_iter().chain(random) {
+            let turn = turn_of(half_turn(h));
+            assert_eq!(bits(turn), bits(DQuat::from_rotation_y(h)), "heading {h}");
+        }
     }
 
     #[test]

@@ -204,7 +204,7 @@ impl World {
         let p = &mut self.characters[0];
         p.position = at;
         p.home = at;
-        p.heading = libm::atan2(-dir.x, -dir.z);
+        p.face(libm::atan2(-dir.x, -dir.z));
     }
 
     /// Character `j`'s reaction time, ticks (how long it takes to read a

@@ -54,7 +54,7 @@ pub(super) fn locomote(
     if let Some(h) = desired {
         let diff = wrap_pi(h - c.heading);
         let max = 6.0 / f64::from(TICK_HZ);
-        c.heading = wrap_pi(c.heading + diff.clamp(-max, max));
+        c.face(wrap_pi(c.heading + diff.clamp(-max, max)));
     }
     if speed > 0.0 {
         c.position += DVec3::new(libm::sin(c.heading), 0.0, libm::cos(c.heading)) * speed;

@@ -150,7 +150,7 @@ impl Placer {
             &mut self.worlds[..n],
             &mut self.positions[..n],
         );
-        let turn = DQuat::from_rotation_y(character.heading);
+        let turn = character.turn();
         for j in touched.joints() {
             self.positions[j] = turn * self.positions[j] + character.position;
         }
@@ -209,7 +209,7 @@ impl Placer {
             &mut self.worlds[..n],
             &mut self.positions[..n],
         );
-        let turn = DQuat::from_rotation_y(character.heading);
+        let turn = character.turn();
         (
             turn * self.positions[held] + character.position,
             turn * self.worlds[held],
@@ -248,7 +248,7 @@ impl Placer {
             &mut self.pair_worlds[..n],
             &mut self.pair_positions[..n],
         );
-        let turn = DQuatLanes::lanes(characters.map(|c| DQuat::from_rotation_y(c.heading)));
+        let turn = DQuatLanes::lanes(characters.map(Character::turn));
         let position = DVec3Lanes::lanes(characters.map(|c| c.position));
         for j in touched.joints() {
             let placed = turn.rotate(self.pair_positions[j]) + position;
@@ -292,7 +292,7 @@ impl Placer {
             &mut self.worlds[..n],
             &mut self.positions[..n],
         );
-        let turn = DQuat::from_rotation_y(character.heading);
+        let turn = character.turn();
         for (p, w) in self.positions[..n].iter_mut().zip(&mut self.worlds[..n]) {
             *p = turn * *p + character.position;
             *w = turn * *w;
@@ -370,7 +370,7 @@ mod tests {
         c.locals.iter_mut().for_each(|q| *q = DQuat::IDENTITY);
         (c.alone, c.solved) = (false, None);
         c.root_offset = DVec3::ZERO;
-        c.heading = std::f64::consts::FRAC_PI_2;
+        c.face(std::f64::consts::FRAC_PI_2);
         c.position = DVec3::new(2.0, 0.0, -3.0);
         let (skeleton, placed) = placer.place(&c, &content);
         assert_eq!(placed.len(), skeleton.len());

@@ -264,7 +264,7 @@ pub(super) fn plant(c: &mut Character, content: &Content) {
     let own = &def.own;
     let scale = def.retarget.root_scale;
     let root_offset = def.retarget.root_offset(c.root_offset);
-    let turn = DQuat::from_rotation_y(c.heading);
+    let turn = c.turn();
     let forward = turn * DVec3::Z;
     let position = c.position;
     let standing = content.machines[c.kind].states[c.base.state].gait == Gait::None;

@@ -136,6 +136,7 @@ impl World {
                 swinging: None,
                 position: DVec3::new(*x, 0.0, *z),
                 heading: *heading,
+                half_turn: super::character::half_turn(*heading),
                 base: Track {
                     state: machine.start,
                     seq: 0,

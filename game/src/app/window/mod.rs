@@ -115,7 +115,7 @@ impl App {
         if self.controls.orbit_rate != 0.0 {
             self.camera_moved = Instant::now();
         }
-        let heading = self.world.characters[0].heading as f32;
+        let heading = self.world.characters[0].heading() as f32;
         let moving = self.controls.moving();
         let idle = self.camera_moved.elapsed().as_secs_f32() > super::camera::SWING_AFTER;
         if self.recentre {

@@ -619,7 +619,7 @@ fn may_reach(
     let def = &content.bodies[t.body];
     let skeleton = placer.skeleton(t.body);
     let root = skeleton.joints()[skeleton.root()].rest + def.retarget.root_offset(t.root_offset);
-    let turned = DQuat::from_rotation_y(t.heading) * root + t.position;
+    let turned = t.turn() * root + t.position;
     let flat = |v: DVec3| glam::DVec2::new(v.x, v.z);
     let [a, b] = at.map(flat);
     let at = flat(turned);
