@@ -560,8 +560,12 @@ fn write_placed(
     if let (Some(b), Some(r), Some(w)) = (def.blades[c.weapon], rest, world) {
         *slots.blade = blade_from(&b, r, positions[b.joint], w);
     }
-    for (slot, placed) in slots.capsules.iter_mut().zip(placed_capsules(def, positions)) {
-        *slot = placed;
+    // Field by field (as `placed_capsules` gives them): a whole slot built
+    // aside and copied in was stored in parts and loaded across them, which
+    // the store buffer does not forward.
+    for (slot, k) in slots.capsules.iter_mut().zip(&def.capsules) {
+        slot.0 = [positions[k.parent], positions[k.joint]];
+        slot.1 = k.radius;
     }
     *slots.ball = Ball::around(&slots.capsules[..def.capsules.len()]);
 }
