@@ -58,7 +58,7 @@ impl World {
                 layers(&mut self.characters[i], content);
             }
         } else {
-            self.each(content, layers);
+            self.each(content, layers, |c, _| super::layers::prefetch(c));
         }
         // Strikes meet bodies where this tick's poses put them, while each
         // layer's curve is the one that brought it there.
@@ -98,7 +98,12 @@ impl World {
                 feet(&mut self.characters[i], content);
             }
         } else {
-            self.each(content, feet);
+            let ahead = |c: &Character, content: &Content| {
+                if plant {
+                    super::plant::prefetch(c, content);
+                }
+            };
+            self.each(content, feet, ahead);
         }
         self.tick += 1;
     }
@@ -115,7 +120,15 @@ impl World {
     /// kept helpers ([`super::pool`]), each taking the next run of
     /// neighbouring characters while any are left ([`Chunks`]), so that a
     /// thread whose characters cost less takes more of them.
-    fn each(&mut self, content: &Content, f: impl Fn(&mut Character, &Content) + Sync) {
+    ///
+    /// `ahead` is asked of each character while the one before it in its
+    /// run is worked on (a hint to the cache: it changes nothing).
+    fn each(
+        &mut self,
+        content: &Content,
+        f: impl Fn(&mut Character, &Content) + Sync,
+        ahead: impl Fn(&Character, &Content) + Sync,
+    ) {
         let threads = self.threads.get().min(self.characters.len());
         debug_assert!(threads >= 2, "one thread runs its own loops");
         let len = self.characters.len();
@@ -126,7 +139,12 @@ impl World {
                 // SAFETY: each run is handed out once, in bounds, and the
                 // pool returns only once every share is done with its runs.
                 let part = unsafe { characters.run(run) };
-                part.iter_mut().for_each(|c| f(c, content));
+                for k in 0..part.len() {
+                    if let Some(next) = part.get(k + 1) {
+                        ahead(next, content);
+                    }
+                    f(&mut part[k], content);
+                }
             }
         };
         self.pool.get(threads - 1).run(&job);
