@@ -18,11 +18,16 @@
 //! summed in the order of the pairs `(i, j)`, `i < j`, taken
 //! lexicographically, as a loop over every pair would: the grid changes
 //! the cost, never a bit ([`Apart::push`]'s tests hold it to that loop).
+//! On several threads each takes a share of the discs in the grid's order
+//! and keeps the pairs it finds; sorted together, they are the same.
 //! Nothing is allocated once the scratch has grown to the crowd.
 
 use glam::DVec3;
 
+use std::ops::Range;
+
 use super::grid::Grid;
+use super::pool::{PerShare, Pool};
 
 /// A character for the pass: where it stands and its body's root scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +50,8 @@ pub(super) struct Apart {
     grid: Grid,
     /// The pairs `(i, j)`, `i < j`, that push, and the push `j` takes.
     pairs: Vec<(u32, u32, DVec3)>,
+    /// The pairs the helper threads find, each its own (on several threads).
+    helpers_pairs: Vec<Vec<(u32, u32, DVec3)>>,
 }
 
 impl Apart {
@@ -58,11 +65,15 @@ impl Apart {
             pushes: Vec::with_capacity(n),
             grid: Grid::with_capacity(n),
             pairs: Vec::with_capacity(4 * n),
+            helpers_pairs: Vec::new(),
         }
     }
 
-    /// Computes every disc's push into [`Apart::pushes`].
-    pub(super) fn push(&mut self) {
+    /// Computes every disc's push into [`Apart::pushes`], finding the
+    /// pairs on `pool`'s threads and this one where one is given (each a
+    /// share of the discs in the grid's order: the same pairs, sorted into
+    /// the same order, so the same bits).
+    pub(super) fn push(&mut self, pool: Option<&Pool>) {
         let discs = &self.discs;
         let n = discs.len();
         self.pushes.clear();
@@ -71,46 +82,28 @@ impl Apart {
         let overlap = 0.45 * (largest + largest);
         let width = cell_width(discs, overlap);
         self.grid.file(width, discs.iter().map(|d| d.at));
-        let grid = &self.grid;
-        let mask = grid.mask;
-        let bucket = |c: (i64, i64)| grid.bucket(c);
-        // The discs met in the order they are filed (neighbours in the
-        // ground after one another: their buckets are at hand), each meeting
-        // the cells after its own (the next in its row, the three of the
-        // next row: each pair of neighbouring cells once) and the discs of
-        // its own cell after it; each pair that pushes kept, lower index
-        // first, then the pushes summed in the pairs' order.
         self.pairs.clear();
-        for (&i, &(cx, cz)) in grid.order.iter().zip(&grid.filed) {
-            for (dz, dx) in [(0, 0..=1), (1, -1..=1)] {
-                let Some(z) = cz.checked_add(dz) else {
-                    continue;
-                };
-                // The buckets of cells (cx + dx, z): one run, or two where
-                // they wrap.
-                let first = bucket((cx.wrapping_add(*dx.start()), z));
-                let last = (first + (dx.end() - dx.start()) as usize) & mask;
-                let runs = if first <= last {
-                    [first..last + 1, 0..0]
-                } else {
-                    [first..mask + 1, 0..last + 1]
-                };
-                for span in runs {
-                    let run = grid.starts[span.start] as usize..grid.starts[span.end] as usize;
-                    // Only these cells (a bucket may hold others), and of
-                    // its own cell only the discs after it.
-                    for (&j, &(x, cell_z)) in grid.order[run.clone()].iter().zip(&grid.filed[run]) {
-                        let meets = cell_z == z
-                            && x.checked_sub(cx)
-                                .is_some_and(|d| dx.contains(&d) && (d != 0 || dz != 0 || j > i));
-                        if !meets {
-                            continue;
-                        }
-                        let (lo, hi) = (i.min(j), i.max(j));
-                        if let Some(push) = pair_push(&discs[lo as usize], &discs[hi as usize]) {
-                            self.pairs.push((lo, hi, push));
-                        }
-                    }
+        match pool.filter(|p| p.helpers() > 0) {
+            None => pairs_among(&self.grid, discs, 0..n, &mut self.pairs),
+            Some(pool) => {
+                let shares = pool.helpers() + 1;
+                // Each helper's storage grown once to what one thread's
+                // holds (the pairs of all), so no tick allocates.
+                let most = self.pairs.capacity();
+                while self.helpers_pairs.len() < shares - 1 {
+                    self.helpers_pairs.push(Vec::with_capacity(most));
+                }
+                let grid = &self.grid;
+                let helpers = &mut self.helpers_pairs[..shares - 1];
+                let out = PerShare::new(&mut self.pairs, helpers);
+                pool.run(&|share| {
+                    // SAFETY: each share reaches its own list.
+                    let out = unsafe { out.get(share) };
+                    out.clear();
+                    pairs_among(grid, discs, share * n / shares..(share + 1) * n / shares, out);
+                });
+                for found in &self.helpers_pairs[..shares - 1] {
+                    self.pairs.extend_from_slice(found);
                 }
             }
         }
@@ -119,6 +112,52 @@ impl Apart {
         for &(i, j, push) in &self.pairs {
             add(&mut self.pushes[i as usize], -push);
             add(&mut self.pushes[j as usize], push);
+        }
+    }
+}
+
+/// The pairs of `discs` (filed in `grid`) that push, met from the discs of
+/// `filed` (positions in the grid's order), into `out`.
+///
+/// The discs are met in the order they are filed (neighbours in the
+/// ground after one another: their buckets are at hand), each meeting
+/// the cells after its own (the next in its row, the three of the next
+/// row: each pair of neighbouring cells once) and the discs of its own
+/// cell after it; each pair that pushes kept, lower index first.
+fn pairs_among(grid: &Grid, discs: &[Disc], filed: Range<usize>, out: &mut Vec<(u32, u32, DVec3)>) {
+    let mask = grid.mask;
+    let bucket = |c: (i64, i64)| grid.bucket(c);
+    for (&i, &(cx, cz)) in grid.order[filed.clone()].iter().zip(&grid.filed[filed]) {
+        for (dz, dx) in [(0, 0..=1), (1, -1..=1)] {
+            let Some(z) = cz.checked_add(dz) else {
+                continue;
+            };
+            // The buckets of cells (cx + dx, z): one run, or two where
+            // they wrap.
+            let first = bucket((cx.wrapping_add(*dx.start()), z));
+            let last = (first + (dx.end() - dx.start()) as usize) & mask;
+            let runs = if first <= last {
+                [first..last + 1, 0..0]
+            } else {
+                [first..mask + 1, 0..last + 1]
+            };
+            for span in runs {
+                let run = grid.starts[span.start] as usize..grid.starts[span.end] as usize;
+                // Only these cells (a bucket may hold others), and of
+                // its own cell only the discs after it.
+                for (&j, &(x, cell_z)) in grid.order[run.clone()].iter().zip(&grid.filed[run]) {
+                    let meets = cell_z == z
+                        && x.checked_sub(cx)
+                            .is_some_and(|d| dx.contains(&d) && (d != 0 || dz != 0 || j > i));
+                    if !meets {
+                        continue;
+                    }
+                    let (lo, hi) = (i.min(j), i.max(j));
+                    if let Some(push) = pair_push(&discs[lo as usize], &discs[hi as usize]) {
+                        out.push((lo, hi, push));
+                    }
+                }
+            }
         }
     }
 }
@@ -179,6 +218,8 @@ mod tests {
     fn the_grid_gives_the_bits_of_every_pair() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut apart = Apart::default();
+        // On one, two and three threads.
+        let pools = [Pool::new(1), Pool::new(2)];
         for round in 0..40 {
             let n = rng.next_u32() as usize % 300;
             // Crowds from packed (most discs overlap several) to sparse.
@@ -195,8 +236,14 @@ mod tests {
                     },
                 })
                 .collect();
-            apart.push();
-            assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
+            apart.push(None);
+            let pushes = every_pair(&apart.discs);
+            assert_eq!(apart.pushes, pushes, "round {round}");
+            for pool in &pools {
+                apart.push(Some(pool));
+                let threads = pool.helpers() + 1;
+                assert_eq!(apart.pushes, pushes, "round {round}, {threads} threads");
+            }
             if n > 10 && spread < 3.0 {
                 assert!(
                     apart.pushes.iter().any(Option::is_some),
@@ -237,7 +284,7 @@ mod tests {
                     }
                 })
                 .collect();
-            apart.push();
+            apart.push(None);
             assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
         }
     }
@@ -271,7 +318,7 @@ mod tests {
             ],
             ..Apart::default()
         };
-        apart.push();
+        apart.push(None);
         // Overlap 0.9 − 0.5 = 0.4 between the second and each of the first
         // and third, which stand on one point: 0.2 for each of those, 0.4
         // for the second.
@@ -304,7 +351,7 @@ mod tests {
                         scale: 1.0,
                     })
                     .to_vec();
-                apart.push();
+                apart.push(None);
                 assert!(apart.pushes[0].is_some(), "at {a}: {dx}, {dz}");
                 assert_eq!(apart.pushes, every_pair(&apart.discs));
             }
@@ -325,7 +372,7 @@ mod tests {
                 .collect();
             let wide = cell_width(&apart.discs, 0.9) == 1.8;
             assert_eq!(wide, round % 4 >= 2, "round {round}");
-            apart.push();
+            apart.push(None);
             assert_eq!(apart.pushes, every_pair(&apart.discs), "round {round}");
             assert!(
                 apart.pushes.iter().any(Option::is_some),

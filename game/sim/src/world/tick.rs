@@ -186,13 +186,15 @@ impl World {
     /// In a fenced world, also out of the pillars and inside the fence
     /// ([`super::arena::confine`]).
     fn separate(&mut self, content: &Content) {
+        let threads = self.threads.get().min(self.characters.len());
+        let pool = (threads > 1).then(|| self.pool.get(threads - 1));
         let apart = &mut self.apart;
         apart.discs.clear();
         apart.discs.extend(self.characters.iter().map(|c| Disc {
             at: c.position,
             scale: content.bodies[c.body].retarget.root_scale,
         }));
-        apart.push();
+        apart.push(pool);
         for (c, push) in self.characters.iter_mut().zip(&apart.pushes) {
             if let Some(p) = push {
                 c.position += *p;
