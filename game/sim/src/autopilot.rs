@@ -93,7 +93,7 @@ impl Autopilot {
         }
         // Aims: a light push of the stick towards the target while it is
         // not faced, before the strikes (t < 180).
-        let facing = glam::DVec3::new(libm::sin(me_c.heading), 0.0, libm::cos(me_c.heading));
+        let facing = glam::DVec3::new(libm::sin(me_c.heading()), 0.0, libm::cos(me_c.heading()));
         let (move_x, move_y) = if t < 180 && dist > 1e-9 && facing.dot(d / dist) < AIMED {
             ((-d.x / dist * 24.0) as i8, (d.z / dist * 24.0) as i8)
         } else {

@@ -359,7 +359,7 @@ pub fn dump(world: &World, content: &Content) -> String {
             "character {i} {}: position {:?} heading {} state {} pose {} motion {} -> {} {}/{} upper {} equipment {:?} hash {:016x}\n",
             c.name,
             c.position.to_array(),
-            c.heading,
+            c.heading(),
             world.state_name(i, content),
             c.base.seq,
             c.base.motion.from,

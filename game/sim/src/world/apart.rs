@@ -88,7 +88,8 @@ impl Apart {
             Some(pool) => {
                 let shares = pool.helpers() + 1;
                 // Each helper's storage grown once to what one thread's
-                // holds (the pairs of all), so no tick allocates.
+                // holds (the pairs of all: some 320 KB for a crowd of 2,000),
+                // so no tick allocates.
                 let most = self.pairs.capacity();
                 while self.helpers_pairs.len() < shares - 1 {
                     self.helpers_pairs.push(Vec::with_capacity(most));
@@ -99,6 +100,8 @@ impl Apart {
                 pool.run(&|share| {
                     // SAFETY: each share reaches its own list.
                     let out = unsafe { out.get(share) };
+                    // (Share 0's is `pairs`, cleared above; a helper's holds
+                    // the last tick's.)
                     out.clear();
                     pairs_among(grid, discs, share * n / shares..(share + 1) * n / shares, out);
                 });
@@ -250,6 +253,27 @@ mod tests {
                     "round {round} pushes someone"
                 );
             }
+        }
+    }
+
+    /// Fewer discs than threads: the shares left without a disc find
+    /// nothing, the others every pair.
+    #[test]
+    fn fewer_discs_than_threads_push_as_one_thread_does() {
+        let pool = Pool::new(2);
+        for n in 0..4 {
+            let mut apart = Apart {
+                discs: (0..n)
+                    .map(|k| Disc {
+                        at: DVec3::new(0.3 * k as f64, 0.0, 0.0),
+                        scale: 1.0,
+                    })
+                    .collect(),
+                ..Apart::default()
+            };
+            apart.push(Some(&pool));
+            assert_eq!(apart.pushes, every_pair(&apart.discs), "{n} discs");
+            assert_eq!(apart.pushes.iter().any(Option::is_some), n > 1, "{n} discs");
         }
     }
 

@@ -221,7 +221,7 @@ pub struct Character {
     pub position: DVec3,
     /// Facing, radians about +Y; 0 faces +Z ([`Character::heading`]; set by
     /// [`Character::face`], which keeps its half turn beside it).
-    pub(crate) heading: f64,
+    pub(super) heading: f64,
     /// Index of its body in the content.
     pub body: usize,
     /// Index of its machine in the content.

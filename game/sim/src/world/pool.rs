@@ -74,7 +74,7 @@ pub(super) struct PerShare<T> {
 }
 
 // SAFETY: each share reaches its own element alone.
-unsafe impl<T> Sync for PerShare<T> {}
+unsafe impl<T: Send> Sync for PerShare<T> {}
 
 impl<T> PerShare<T> {
     /// The caller's scratch `mine` and the helpers' `helpers`.

@@ -121,8 +121,8 @@ impl World {
     /// neighbouring characters while any are left ([`Chunks`]), so that a
     /// thread whose characters cost less takes more of them.
     ///
-    /// `ahead` is asked of each character while the one before it in its
-    /// run is worked on (a hint to the cache: it changes nothing).
+    /// `ahead` is asked of each character of a run just before `f` runs on
+    /// the one before it (a hint to the cache: it changes nothing).
     fn each(
         &mut self,
         content: &Content,
