@@ -268,8 +268,7 @@ impl World {
     /// The decisions pass, its effects left in the scratch's `effects`.
     pub(super) fn decide_and_move_all(&mut self, content: &Content) {
         let n = self.characters.len();
-        // As the other passes count them, so that all run on one pool.
-        let threads = self.threads.get().min(n);
+        let threads = self.shares();
         let scratch = &mut self.moves;
         scratch.effects.clear();
         scratch.effects.resize(n, [None, None]);

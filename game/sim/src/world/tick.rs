@@ -108,10 +108,17 @@ impl World {
         self.tick += 1;
     }
 
+    /// The threads a pass splits the characters between: [`World::threads`],
+    /// at most one a character. Every pass counts them so, so that all run
+    /// on the one pool of that count.
+    pub(super) fn shares(&self) -> usize {
+        self.threads.get().min(self.characters.len())
+    }
+
     /// Whether the per-character passes run on this thread alone: one
     /// thread asked, or one character.
     fn one_thread(&self) -> bool {
-        self.threads.get().min(self.characters.len()) <= 1
+        self.shares() <= 1
     }
 
     /// Runs `f` on every character, on [`World::threads`] threads.
@@ -129,7 +136,7 @@ impl World {
         f: impl Fn(&mut Character, &Content) + Sync,
         ahead: impl Fn(&Character, &Content) + Sync,
     ) {
-        let threads = self.threads.get().min(self.characters.len());
+        let threads = self.shares();
         debug_assert!(threads >= 2, "one thread runs its own loops");
         let len = self.characters.len();
         let characters = Runs::new(&mut self.characters);
@@ -186,7 +193,7 @@ impl World {
     /// In a fenced world, also out of the pillars and inside the fence
     /// ([`super::arena::confine`]).
     fn separate(&mut self, content: &Content) {
-        let threads = self.threads.get().min(self.characters.len());
+        let threads = self.shares();
         let pool = (threads > 1).then(|| self.pool.get(threads - 1));
         let apart = &mut self.apart;
         apart.discs.clear();

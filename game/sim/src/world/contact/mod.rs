@@ -826,7 +826,7 @@ impl World {
         self.contact.pushed_list.clear();
         self.contact.near_pushed.clear();
         self.contact.near_pushed.resize(n, false);
-        let threads = self.threads.get().min(n);
+        let threads = self.shares();
         let at_once = threads > 1;
         if at_once {
             self.test_blades_at_once(content, stride, threads);
