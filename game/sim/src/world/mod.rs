@@ -86,7 +86,8 @@ pub struct World {
     /// Threads for the passes that split the characters between them.
     ///
     /// Those passes step each character's layers and plant its feet
-    /// (reading only itself), and test every blade against the bodies near
+    /// (reading only itself), find the pairs the separation pushes (summed
+    /// in the pairs' order), and test every blade against the bodies near
     /// it at the start of the blades pass (the pushes that follow are in
     /// character order); the decisions run on them too, in runs of
     /// neighbours, those linked by partnership to another run after them

@@ -21,9 +21,9 @@ impl World {
     ///    apart ([`super::contact`]); bouts are settled.
     /// 5. Each character plants its feet, reading only itself.
     ///
-    /// Passes 1, 3 and 5 run on [`World::threads`] threads, and so does the
-    /// test of every blade that starts 4's blades; on one, 5 runs last
-    /// character first.
+    /// Passes 1, 3 and 5 run on [`World::threads`] threads, and so do the
+    /// search for the pairs that 4's separation pushes and the test of every
+    /// blade that starts 4's blades; on one, 5 runs last character first.
     pub fn step(&mut self, content: &Content, input: TickInput) {
         self.step_to_strikes(content, input);
         self.step_from_strikes(content);
