@@ -175,19 +175,33 @@ pub fn first_touch(
     radius: f64,
     capsules: &[([DVec3; 2], f64)],
 ) -> Option<f64> {
-    touch_in(&Ball::default(), before, now, radius, capsules)
+    touch_in(&Ball::default(), before, now, radius, capsules, &mut Vec::new())
 }
 
 /// [`first_touch`] of a body whose capsules `ball` holds ([`Ball::around`]
 /// them): the same answer. A sample of the sweep the ball clears lies
 /// outside every capsule, its depth below zero, so it is not measured.
+///
+/// Nor is a capsule that the ball round the whole sweep clears: every
+/// sample of the blade lies in that ball (its ends on the lines between
+/// the sweep's, in the hull of those four), so such a capsule's depth is
+/// below zero at every sample, and only whether a sample's deepest is at
+/// least zero is asked. The others are copied into `near` (scratch).
 fn touch_in(
     ball: &Ball,
     before: [DVec3; 2],
     now: [DVec3; 2],
     radius: f64,
     capsules: &[([DVec3; 2], f64)],
+    near: &mut Vec<([DVec3; 2], f64)>,
 ) -> Option<f64> {
+    let sweep = Ball::around(&[(before, radius), (now, radius)]);
+    near.clear();
+    near.extend(capsules.iter().filter(|&&([p, q], r)| !sweep.clears(p, q, r)));
+    if near.is_empty() {
+        return None;
+    }
+    let capsules = &near[..];
     // Only whether the depth is at least zero is asked of a sample.
     let at = |s: f64| {
         let (a, b) = (before[0].lerp(now[0], s), before[1].lerp(now[1], s));
@@ -249,6 +263,8 @@ enum Placed {
 pub(super) struct Scratch {
     /// The capsules of the character tested, in the world.
     capsules: Vec<([DVec3; 2], f64)>,
+    /// The capsules of a body a sweep may touch ([`touch_in`]).
+    swept: Vec<([DVec3; 2], f64)>,
     /// The striker's rotations at a fraction of the tick.
     locals: Vec<DQuat>,
     /// A layer's rotations sampled at that fraction.
@@ -310,6 +326,7 @@ impl Scratch {
             .fold(0.0, f64::max);
         Scratch {
             capsules: Vec::with_capacity(stride),
+            swept: Vec::with_capacity(stride),
             locals: Vec::with_capacity(joints),
             layer: Vec::with_capacity(joints),
             near: Vec::with_capacity(n),
@@ -620,10 +637,7 @@ fn may_reach(
     extents: &[f64],
     content: &Content,
 ) -> bool {
-    let def = &content.bodies[t.body];
-    let skeleton = placer.skeleton(t.body);
-    let root = skeleton.joints()[skeleton.root()].rest + def.retarget.root_offset(t.root_offset);
-    let turned = t.turn() * root + t.position;
+    let turned = root_in_world(t, placer, content);
     let flat = |v: DVec3| glam::DVec2::new(v.x, v.z);
     let [a, b] = at.map(flat);
     let at = flat(turned);
@@ -634,6 +648,15 @@ fn may_reach(
         0.0
     };
     (a + ab * along - at).length() <= extents[t.body] + blade.radius + 1e-9
+}
+
+/// Where the root joint of `t`'s body stands in the world: the bits of
+/// its placing ([`Placer::place`]).
+fn root_in_world(t: &Character, placer: &Placer, content: &Content) -> DVec3 {
+    let skeleton = placer.skeleton(t.body);
+    let root =
+        skeleton.joints()[skeleton.root()].rest + content.bodies[t.body].retarget.root_offset(t.root_offset);
+    t.turn() * root + t.position
 }
 
 /// The blade `blade` of a body placed at `positions` and `worlds`, in the world.
@@ -777,16 +800,34 @@ impl World {
             let now = self.contact.blades[i];
             let before = self.characters[i].blade.unwrap_or(now);
             let mut touch: Option<(f64, usize)> = None;
+            let mut swept = std::mem::take(&mut self.contact.swept);
+            // Every sample of the blade lies in the ball of its sweep
+            // ([`touch_in`]), and every capsule of a body within its
+            // extent of its root joint: a body that ball clears by that
+            // much is touched nowhere, and is not placed.
+            let sweep = Ball::around(&[(before, blade.radius), (now, blade.radius)]);
             for &j in &near {
+                let t = &self.characters[j];
+                let root = root_in_world(t, &self.placer, content);
+                if sweep.clears(root, root, self.contact.extents[t.body]) {
+                    continue;
+                }
                 self.place(j, content, stride);
                 let count = content.bodies[self.characters[j].body].capsules.len();
                 let capsules = self.contact.capsules(j, stride, count);
-                if let Some(s) = touch_in(&self.contact.balls[j], before, now, blade.radius, capsules)
-                    && touch.is_none_or(|(best, _)| s < best)
+                if let Some(s) = touch_in(
+                    &self.contact.balls[j],
+                    before,
+                    now,
+                    blade.radius,
+                    capsules,
+                    &mut swept,
+                ) && touch.is_none_or(|(best, _)| s < best)
                 {
                     touch = Some((s, j));
                 }
             }
+            self.contact.swept = swept;
             self.contact.near = near;
             if let Some((_, j)) = touch {
                 let rest = self.placer.skeleton(self.characters[i].body).joints()[blade.joint].rest;
@@ -1228,9 +1269,50 @@ mod tests {
         vec![([v(0.0, 0.0, 0.0), v(0.0, 2.0, 0.0)], 0.2)]
     }
 
-    /// A sweep against a body with its ball gives what it gives without:
-    /// random bodies and sweeps about them, many touching, many not, many
-    /// of whose samples the ball clears.
+    /// The first touch by its definition: every capsule measured at every
+    /// sample, no ball.
+    fn first_touch_by_definition(
+        before: [DVec3; 2],
+        now: [DVec3; 2],
+        radius: f64,
+        capsules: &[([DVec3; 2], f64)],
+    ) -> Option<f64> {
+        let at = |s: f64| {
+            depth(
+                before[0].lerp(now[0], s),
+                before[1].lerp(now[1], s),
+                radius,
+                capsules,
+            )
+        };
+        if at(0.0) >= 0.0 {
+            return Some(0.0);
+        }
+        let mut lo = 0.0;
+        for k in 1..=SAMPLES {
+            let s = f64::from(k) / f64::from(SAMPLES);
+            if at(s) >= 0.0 {
+                let mut hi = s;
+                for _ in 0..HALVINGS {
+                    let mid = 0.5 * (lo + hi);
+                    if at(mid) >= 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                return Some(hi);
+            }
+            lo = s;
+        }
+        None
+    }
+
+    /// A sweep against a body with its ball, and with the capsules its
+    /// sweep's ball clears left out, gives what it gives by its
+    /// definition: random bodies and sweeps about them, many touching, many
+    /// not, many of whose samples the ball clears, many of whose capsules
+    /// the sweep's ball clears.
     #[test]
     fn a_sweep_finds_the_same_first_touch_with_the_ball() {
         use rand::{RngExt, SeedableRng};
@@ -1242,7 +1324,8 @@ mod tests {
                 rng.random_range(-spread..spread),
             )
         };
-        let (mut touched, mut missed, mut cleared) = (0, 0, 0);
+        let (mut touched, mut missed, mut cleared, mut left_out) = (0, 0, 0, 0);
+        let mut near = Vec::new();
         for round in 0..4_000 {
             let at = point(20.0);
             let count = 1 + round % 11;
@@ -1253,19 +1336,84 @@ mod tests {
             let before = [at + point(2.5), at + point(2.5)];
             let now = [before[0] + point(0.6), before[1] + point(0.6)];
             let radius = 0.01 * (round % 12) as f64;
-            let with = touch_in(&ball, before, now, radius, &capsules);
+            let with = touch_in(&ball, before, now, radius, &capsules, &mut near);
+            let want = first_touch_by_definition(before, now, radius, &capsules).map(f64::to_bits);
+            assert_eq!(with.map(f64::to_bits), want, "round {round}");
             assert_eq!(
-                with.map(f64::to_bits),
                 first_touch(before, now, radius, &capsules).map(f64::to_bits),
+                want,
                 "round {round}"
             );
             touched += usize::from(with.is_some());
             missed += usize::from(with.is_none());
             cleared += usize::from(ball.clears(now[0], now[1], radius));
+            left_out += count - near.len();
         }
         assert!(
-            touched > 500 && missed > 500 && cleared > 500,
-            "{touched} touched, {missed} missed, {cleared} ends cleared"
+            touched > 500 && missed > 500 && cleared > 500 && left_out > 2_000,
+            "{touched} touched, {missed} missed, {cleared} ends cleared, {left_out} capsules left out"
+        );
+    }
+
+    /// What the strikes pass leaves unplaced, on the bodies of a crowd as
+    /// they move: every capsule lies within its body's extent of its root
+    /// joint (as [`may_reach`] takes it too), and a sweep whose ball clears
+    /// a body's root by that extent touches none of its capsules.
+    #[test]
+    fn a_body_a_sweep_clears_by_its_extent_is_not_touched() {
+        use rand::{RngExt, SeedableRng};
+        let content =
+            Content::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")).unwrap();
+        let mut world = World::crowd(&content, 3, 40).unwrap();
+        let mut pilot = crate::autopilot::Autopilot::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(34);
+        let extents: Vec<f64> = content.bodies.iter().map(extent).collect();
+        let (mut capsules, mut cleared, mut close) = (Vec::new(), 0, 0);
+        for tick in 0..200 {
+            let input = pilot.input(&world, &content);
+            world.step(&content, input);
+            if tick % 10 != 9 {
+                continue;
+            }
+            for j in 0..world.characters.len() {
+                capsules_in_world(&mut world, j, &content, &mut capsules);
+                let t = &world.characters[j];
+                let (root, most) = (root_in_world(t, &world.placer, &content), extents[t.body]);
+                for &([p, q], r) in &capsules {
+                    assert!(p.distance(root).max(q.distance(root)) + r <= most + 1e-12);
+                }
+                for _ in 0..50 {
+                    // About a point just past the extent, any way round.
+                    let way = v(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    )
+                    .normalize_or(DVec3::X);
+                    let centre = root + way * (most + rng.random_range(0.0..0.6));
+                    let mut near = || {
+                        centre
+                            + v(
+                                rng.random_range(-0.3..0.3),
+                                rng.random_range(-0.3..0.3),
+                                rng.random_range(-0.3..0.3),
+                            )
+                    };
+                    let (before, now) = ([near(), near()], [near(), near()]);
+                    let radius = rng.random_range(0.0..0.1);
+                    let sweep = Ball::around(&[(before, radius), (now, radius)]);
+                    if !sweep.clears(root, root, most) {
+                        continue;
+                    }
+                    cleared += 1;
+                    assert_eq!(first_touch_by_definition(before, now, radius, &capsules), None);
+                    close += usize::from(!sweep.clears(root, root, most + 0.05));
+                }
+            }
+        }
+        assert!(
+            cleared > 5_000 && close > 500,
+            "{cleared} sweeps cleared, {close} within 5 cm of the bound"
         );
     }
 
