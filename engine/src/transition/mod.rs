@@ -337,6 +337,27 @@ impl Transition {
         self.root_offset_at(t)
     }
 
+    /// The local rotation of joint `j` at fraction `t`: what
+    /// [`sample`](Self::sample) writes for it, to the bit, without the
+    /// others (for a caller that reads a few joints).
+    ///
+    /// # Panics
+    /// If `j` is not one of the transition's joints.
+    #[must_use]
+    pub fn sample_joint(&self, t: f64, j: crate::JointId) -> DQuat {
+        match (clamp_fraction(t), self.cubics()) {
+            (Fraction::Start, _) => self.from[j],
+            (Fraction::End, _) => self.to[j],
+            (Fraction::Between(t), None) => {
+                let kf = &self.keyframes[j];
+                positive_w((self.from[j] * DQuat::from_axis_angle(kf.axis, t * kf.angle)).normalize())
+            }
+            (Fraction::Between(t), Some(cubics)) => {
+                positive_w((self.from[j] * exp(cubics[j].at(t))).normalize())
+            }
+        }
+    }
+
     /// The velocities at fraction `t` (clamped to `[0, 1]`, NaN gives 0), per tick.
     ///
     /// Each joint's body-frame angular velocity goes into `angular_out`

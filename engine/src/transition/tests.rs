@@ -438,3 +438,36 @@ fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
         }
     }
 }
+
+/// One joint sampled alone has the bits of the whole pose's sampling, at
+/// the ends, between them and past them, linear and smooth (the smooth
+/// one's joints two at a time in lanes, the last alone).
+#[test]
+fn a_joint_sampled_alone_has_the_bits_of_the_whole_pose() {
+    let (_, a, b) = folding_arm();
+    let v = velocity(
+        [
+            DVec3::new(0.01, 0.02, -0.03),
+            DVec3::new(0.02, -0.05, 0.01),
+            DVec3::new(0.1, 0.0, -0.03),
+        ],
+        DVec3::ZERO,
+    );
+    let smooth = Transition::hermite(&a.locals, a.root_offset, &v, &b, &v, n(9));
+    let linear = Transition::between(&a, &b, n(7));
+    let mut l = [DQuat::IDENTITY; 3];
+    for tr in [&smooth, &linear] {
+        for k in -2..=14 {
+            let t = f64::from(k) / 12.0;
+            tr.sample(t, &mut l);
+            for (j, whole) in l.iter().enumerate() {
+                assert_eq!(
+                    tr.sample_joint(t, j).to_array().map(f64::to_bits),
+                    whole.to_array().map(f64::to_bits),
+                    "t = {t}, joint {j}"
+                );
+            }
+        }
+        assert_eq!(tr.sample_joint(f64::NAN, 1), tr.from_locals()[1]);
+    }
+}

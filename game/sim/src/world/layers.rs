@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use engine::rotation::{AxisAngle, right_jacobian, right_jacobian_inverse};
 use engine::transition::{Velocity, step_fraction};
-use engine::{Pose, Transition};
+use engine::{JointId, Pose, Transition};
 use glam::{DQuat, DVec3};
 
 use super::{Character, Curve, FADE_TICKS, Fade, Motion, Track};
@@ -81,6 +81,25 @@ pub(super) fn sample(
     out.resize(track.locals.len(), DQuat::IDENTITY);
     let t = (steps / f64::from(divisor(track.motion.divisor).get())).clamp(0.0, 1.0);
     curve_of(track, content, kind).sample(t, out)
+}
+
+/// [`sample`]'s rotations of the skeleton joints `joints` alone, written
+/// into `out` over what it holds (the others left as they are), on their
+/// bits; returns the root offset.
+pub(super) fn sample_joints(
+    track: &Track,
+    content: &Content,
+    kind: usize,
+    steps: f64,
+    joints: &[JointId],
+    out: &mut [DQuat],
+) -> DVec3 {
+    let t = (steps / f64::from(divisor(track.motion.divisor).get())).clamp(0.0, 1.0);
+    let curve = curve_of(track, content, kind);
+    for &j in joints {
+        out[j] = curve.sample_joint(t, j);
+    }
+    curve.root_offset_at(t)
 }
 
 /// Writes a character's composed rotations again after one layer's changed.

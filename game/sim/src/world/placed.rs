@@ -198,10 +198,7 @@ impl Placer {
     ) -> (DVec3, DQuat) {
         let n = self.skeletons[character.body].len();
         let retarget = &content.bodies[character.body].retarget;
-        let (_, chain) = self.held[character.body]
-            .iter()
-            .find(|(j, _)| *j == held)
-            .expect("a joint that carries a blade of the body");
+        let chain = held_chain(&self.held[character.body], held);
         gather(chain, retarget, locals, &mut self.locals);
         chain.place(
             &self.locals[..n],
@@ -214,6 +211,15 @@ impl Placer {
             turn * self.positions[held] + character.position,
             turn * self.worlds[held],
         )
+    }
+
+    /// The joints [`Placer::place_held`] of body `body`'s joint `held` reads
+    /// the rotations of (body joints: `held` and those above it).
+    ///
+    /// # Panics
+    /// As [`Placer::place_held`].
+    pub(crate) fn held_joints(&self, body: usize, held: JointId) -> impl Iterator<Item = JointId> + '_ {
+        held_chain(&self.held[body], held).joints()
     }
 
     /// [`Placer::place_touched`] of two characters of one body at once, in
@@ -314,6 +320,15 @@ fn chain_of(skeleton: &Skeleton, ends: impl Iterator<Item = JointId>) -> Chain {
     }
     let order: Vec<JointId> = skeleton.order().iter().copied().filter(|&j| marked[j]).collect();
     Chain::new(skeleton, &order).expect("a parents-first run of the order, with every parent")
+}
+
+/// The chain of `held` among a body's `chains` of its blades' joints.
+fn held_chain(chains: &[(JointId, Chain)], held: JointId) -> &Chain {
+    let (_, chain) = chains
+        .iter()
+        .find(|(j, _)| *j == held)
+        .expect("a joint that carries a blade of the body");
+    chain
 }
 
 /// The joints a blade of `def` is carried by (once each blade).

@@ -269,6 +269,9 @@ pub(super) struct Scratch {
     locals: Vec<DQuat>,
     /// A layer's rotations sampled at that fraction.
     layer: Vec<DQuat>,
+    /// The skeleton joints of the striker's rotations that its held
+    /// joint's placing reads and its swinging layer has.
+    swung: Vec<JointId>,
     /// The characters near a blade.
     near: Vec<usize>,
     /// How much of each character is placed this pass.
@@ -329,6 +332,7 @@ impl Scratch {
             swept: Vec::with_capacity(stride),
             locals: Vec::with_capacity(joints),
             layer: Vec::with_capacity(joints),
+            swung: Vec::with_capacity(joints),
             near: Vec::with_capacity(n),
             placed: Vec::with_capacity(n),
             pushed: Vec::with_capacity(n),
@@ -1084,9 +1088,24 @@ impl World {
             if swing.upper { c.root_offset } else { root }
         };
         // Down to the joint that holds the blade alone (the bits of the
-        // whole body's placing for it).
+        // whole body's placing for it), from the rotations that placing
+        // reads: the composed ones, the swinging layer's sampled over them
+        // where it has them (those of `pose_at`, for those joints).
+        let retarget = &content.bodies[c.body].retarget;
+        scratch.swung.clear();
+        scratch.swung.extend(
+            self.placer
+                .held_joints(c.body, blade.joint)
+                .map(|j| retarget.map[j])
+                .filter(|&k| !swing.upper || mask[k]),
+        );
+        scratch.locals.clear();
+        scratch.locals.extend_from_slice(c.composed());
         let place = |s: f64, scratch: &mut Scratch, placer: &mut super::Placer| {
-            let root = pose_at(s, scratch);
+            let steps = f64::from(step) - 1.0 + s;
+            let root =
+                layers::sample_joints(track, content, c.kind, steps, &scratch.swung, &mut scratch.locals);
+            let root = if swing.upper { c.root_offset } else { root };
             let (p, w) = placer.place_held_with(c, &scratch.locals, root, content, blade.joint);
             blade_from(blade, rest, p, w)
         };
