@@ -5,11 +5,19 @@
 //! the caller holds. A tick on several threads thus starts no thread and
 //! allocates nothing (a pool is started at the first tick that asks for
 //! its count of threads).
+//!
+//! A tick's passes come some tens to hundreds of microseconds apart, and a
+//! sleeping thread took some 11 us to wake (a 2-core AMD EPYC): between
+//! rounds a helper watches for the next for up to [`SPIN_START`] before it
+//! sleeps, and the caller watches for the helpers to finish for up to
+//! [`SPIN_DONE`]. A world ticking 60 times a second so keeps its helpers
+//! busy some 0.3 ms longer a tick.
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 /// The characters a share takes at a time from [`Chunks`]: enough that
 /// taking them costs little, few enough that the threads end together.
@@ -125,10 +133,20 @@ struct State {
     /// A helper's share panicked in this round.
     panicked: bool,
     quit: bool,
+    /// Helpers asleep, waiting for a round: only then is one woken.
+    asleep: usize,
+    /// Whether the caller sleeps, waiting for the helpers to finish.
+    waiting: bool,
 }
 
 struct Shared {
     state: Mutex<State>,
+    /// The round, as `state` has it, for the helpers to watch without the
+    /// lock while they spin.
+    published: AtomicU64,
+    /// Helpers still running the current job, as `state` has it, for the
+    /// caller to watch without the lock while it spins.
+    unfinished: AtomicUsize,
     /// A new round (or quit).
     start: Condvar,
     /// The last helper finished its share.
@@ -157,7 +175,11 @@ impl Pool {
                 running: 0,
                 panicked: false,
                 quit: false,
+                asleep: 0,
+                waiting: false,
             }),
+            published: AtomicU64::new(0),
+            unfinished: AtomicUsize::new(0),
             start: Condvar::new(),
             done: Condvar::new(),
         });
@@ -185,22 +207,32 @@ impl Pool {
         // SAFETY: only the lifetime changes; the helpers call the job only
         // in this round, which ends (below) before `job`'s borrow does.
         let erased = Erased(unsafe { std::mem::transmute::<*const Job<'_>, *const Job<'static>>(job) });
-        {
+        let wake = {
             let mut s = self.shared.lock();
             s.round += 1;
             s.job = Some(erased);
             s.running = self.helpers.len();
             s.panicked = false;
+            self.shared
+                .unfinished
+                .store(self.helpers.len(), Ordering::Relaxed);
+            self.shared.published.store(s.round, Ordering::Release);
+            s.asleep > 0
+        };
+        if wake {
+            self.shared.start.notify_all();
         }
-        self.shared.start.notify_all();
         // Waits for the helpers even when this share panics.
         struct Wait<'p>(&'p Shared);
         impl Drop for Wait<'_> {
             fn drop(&mut self) {
+                spin_while(SPIN_DONE, || self.0.unfinished.load(Ordering::Acquire) > 0);
                 let mut s = self.0.lock();
                 while s.running > 0 {
+                    s.waiting = true;
                     s = self.0.done.wait(s).unwrap_or_else(PoisonError::into_inner);
                 }
+                s.waiting = false;
                 s.job = None;
             }
         }
@@ -211,14 +243,36 @@ impl Pool {
     }
 }
 
+/// How long a helper watches for the next round before it sleeps: the
+/// serial parts of a tick between its passes.
+const SPIN_START: Duration = Duration::from_micros(300);
+/// How long the caller watches for the helpers to finish before it sleeps.
+const SPIN_DONE: Duration = Duration::from_micros(100);
+
+/// Spins while `busy` holds, for at most `most`.
+fn spin_while(most: Duration, busy: impl Fn() -> bool) {
+    let start = Instant::now();
+    while busy() {
+        for _ in 0..64 {
+            std::hint::spin_loop();
+        }
+        if start.elapsed() > most {
+            return;
+        }
+    }
+}
+
 /// A helper's loop: each round, its share of the job.
 fn help(shared: &Shared, share: usize) {
     let mut seen = 0;
     loop {
+        spin_while(SPIN_START, || shared.published.load(Ordering::Acquire) == seen);
         let job = {
             let mut s = shared.lock();
             while s.round == seen && !s.quit {
+                s.asleep += 1;
                 s = shared.start.wait(s).unwrap_or_else(PoisonError::into_inner);
+                s.asleep -= 1;
             }
             if s.quit {
                 return;
@@ -233,7 +287,8 @@ fn help(shared: &Shared, share: usize) {
         let mut s = shared.lock();
         s.panicked |= !ok;
         s.running -= 1;
-        if s.running == 0 {
+        shared.unfinished.store(s.running, Ordering::Release);
+        if s.running == 0 && s.waiting {
             shared.done.notify_one();
         }
     }
@@ -242,6 +297,8 @@ fn help(shared: &Shared, share: usize) {
 impl Drop for Pool {
     fn drop(&mut self) {
         self.shared.lock().quit = true;
+        // A helper watching for the next round sees this one at once.
+        self.shared.published.store(u64::MAX, Ordering::Release);
         self.shared.start.notify_all();
         for h in self.helpers.drain(..) {
             // A helper that panicked outside a job has nothing left to say.
@@ -299,6 +356,23 @@ mod tests {
         assert!(std::ptr::eq(first, helpers.get(2)), "kept");
         assert_eq!(helpers.get(1).helpers(), 1);
         assert_eq!(format!("{:?}", helpers.clone()), "Helpers(0)");
+    }
+
+    /// Rounds far apart, the helpers asleep between them, and rounds one
+    /// after the other, the helpers watching for them.
+    #[test]
+    fn rounds_run_whether_the_helpers_sleep_or_watch() {
+        let pool = Pool::new(2);
+        let calls: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
+        for round in 0..20 {
+            if round % 2 == 0 {
+                std::thread::sleep(SPIN_START * 3);
+            }
+            pool.run(&|k| {
+                calls[k].fetch_add(1, Ordering::Relaxed);
+            });
+            assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == round + 1));
+        }
     }
 
     #[test]
