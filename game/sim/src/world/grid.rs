@@ -54,20 +54,33 @@ impl Grid {
         // to where the bucket ends, which is where `b + 1` starts.
         self.starts.clear();
         self.starts.resize(mask + 3, 0);
-        for &c in &self.cells {
-            self.starts[bucket_of(c, mask) + 2] += 1;
-        }
-        for b in 2..self.starts.len() {
-            self.starts[b] += self.starts[b - 1];
-        }
         // Every slot is written below: what they held is not cleared first.
         self.order.resize(n, 0);
         self.filed.resize(n, (0, 0));
-        for (i, &c) in self.cells.iter().enumerate() {
-            let slot = &mut self.starts[bucket_of(c, mask) + 1];
-            self.order[*slot as usize] = i as u32;
-            self.filed[*slot as usize] = c;
+        // Each its own slice, which the compiler knows apart: a slot is
+        // read once, not again after each store into the others.
+        let (cells, starts, order, filed) = (
+            &self.cells[..],
+            &mut self.starts[..],
+            &mut self.order[..],
+            &mut self.filed[..],
+        );
+        for &c in cells {
+            starts[bucket_of(c, mask) + 2] += 1;
+        }
+        // Summed in a register: each entry's sum stored and loaded back
+        // for the next would wait on the store, entry after entry.
+        let mut sum = 0;
+        for s in &mut starts[2..] {
+            sum += *s;
+            *s = sum;
+        }
+        for (i, &c) in cells.iter().enumerate() {
+            let slot = &mut starts[bucket_of(c, mask) + 1];
+            let at = *slot as usize;
             *slot += 1;
+            order[at] = i as u32;
+            filed[at] = c;
         }
     }
 
