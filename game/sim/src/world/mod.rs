@@ -93,7 +93,9 @@ pub struct World {
     /// neighbours, those linked by partnership to another run after them
     /// (`world::moves`). Any count gives the same bits. Not state: neither
     /// hashed nor recorded. The helper threads
-    /// are started at the first tick that asks for them and kept; no tick
+    /// are started at the first tick that asks for them and kept (between
+    /// a tick's passes they watch for the next a while before they sleep:
+    /// `world::pool`); no tick
     /// allocates after that (nor on one thread, once the separation's
     /// scratch has held the most pairs that push at once: four a character
     /// from the start).
