@@ -400,12 +400,9 @@ fn a_transition_rewritten_in_place_is_the_one_built() {
     assert_eq!(tr.from_locals().as_ptr(), storage, "the storage is kept");
 }
 
-/// The smooth form samples its joints two at a time in the lanes of a pair.
-///
-/// The last of an odd count goes alone; each has the bits of its own
-/// `L_A(j) · exp(h_j(t))`, normalised, `w` made positive.
-#[test]
-fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
+/// The folding arm's smooth transition (nine steps, the same velocity at
+/// both ends), and its two poses.
+fn smooth_folding() -> (Transition, Pose, Pose) {
     let (_, a, b) = folding_arm();
     let v = velocity(
         [
@@ -416,6 +413,16 @@ fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
         DVec3::ZERO,
     );
     let tr = Transition::hermite(&a.locals, a.root_offset, &v, &b, &v, n(9));
+    (tr, a, b)
+}
+
+/// The smooth form samples its joints two at a time in the lanes of a pair.
+///
+/// The last of an odd count goes alone; each has the bits of its own
+/// `L_A(j) · exp(h_j(t))`, normalised, `w` made positive.
+#[test]
+fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
+    let (tr, a, _) = smooth_folding();
     let cubics = tr.cubics().expect("smooth");
     let mut l = [DQuat::IDENTITY; 3];
     for k in 1..9 {
@@ -444,16 +451,7 @@ fn smooth_joints_sampled_in_pairs_have_the_bits_of_one_at_a_time() {
 /// one's joints two at a time in lanes, the last alone).
 #[test]
 fn a_joint_sampled_alone_has_the_bits_of_the_whole_pose() {
-    let (_, a, b) = folding_arm();
-    let v = velocity(
-        [
-            DVec3::new(0.01, 0.02, -0.03),
-            DVec3::new(0.02, -0.05, 0.01),
-            DVec3::new(0.1, 0.0, -0.03),
-        ],
-        DVec3::ZERO,
-    );
-    let smooth = Transition::hermite(&a.locals, a.root_offset, &v, &b, &v, n(9));
+    let (smooth, a, b) = smooth_folding();
     let linear = Transition::between(&a, &b, n(7));
     let mut l = [DQuat::IDENTITY; 3];
     for tr in [&smooth, &linear] {

@@ -23,7 +23,8 @@
 //! The crate's dependency tree is its boundary: the engine without its
 //! `render` feature, and neither wgpu, winit nor gilrs (a test runs `cargo
 //! tree` to keep it so). The game copies a snapshot of the [`world::World`]
-//! each tick for its renderer; nothing here reads a clock or a device.
+//! each tick for its renderer; nothing here reads a device, and no result
+//! depends on a clock (only the thread pool's waits are timed).
 
 pub mod autopilot;
 pub mod body;

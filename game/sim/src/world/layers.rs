@@ -79,8 +79,12 @@ pub(super) fn sample(
 ) -> DVec3 {
     out.clear();
     out.resize(track.locals.len(), DQuat::IDENTITY);
-    let t = (steps / f64::from(divisor(track.motion.divisor).get())).clamp(0.0, 1.0);
-    curve_of(track, content, kind).sample(t, out)
+    curve_of(track, content, kind).sample(fraction(track, steps), out)
+}
+
+/// The fraction of `track`'s curve `steps` steps in (clamped to `[0, 1]`).
+fn fraction(track: &Track, steps: f64) -> f64 {
+    (steps / f64::from(divisor(track.motion.divisor).get())).clamp(0.0, 1.0)
 }
 
 /// [`sample`]'s rotations of the skeleton joints `joints` alone, written
@@ -94,7 +98,7 @@ pub(super) fn sample_joints(
     joints: &[JointId],
     out: &mut [DQuat],
 ) -> DVec3 {
-    let t = (steps / f64::from(divisor(track.motion.divisor).get())).clamp(0.0, 1.0);
+    let t = fraction(track, steps);
     let curve = curve_of(track, content, kind);
     for &j in joints {
         out[j] = curve.sample_joint(t, j);

@@ -10,8 +10,10 @@
 //! sleeping thread took some 11 us to wake (a 2-core AMD EPYC): between
 //! rounds a helper watches for the next for up to [`SPIN_START`] before it
 //! sleeps, and the caller watches for the helpers to finish for up to
-//! [`SPIN_DONE`]. A world ticking 60 times a second so keeps its helpers
-//! busy some 0.3 ms longer a tick.
+//! [`SPIN_DONE`]. The helpers so stay busy through a tick's serial parts
+//! and up to 0.3 ms past its last pass: at 60 ticks a second, that much
+//! more of each core. Spinning takes its core, so more threads than the
+//! machine's cores take time from those at work (as they would anyway).
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -358,17 +360,24 @@ mod tests {
         assert_eq!(format!("{:?}", helpers.clone()), "Helpers(0)");
     }
 
-    /// Rounds far apart, the helpers asleep between them, and rounds one
-    /// after the other, the helpers watching for them.
+    /// Every way a round meets the threads: helpers asleep (waited for
+    /// until they are) or watching for it, and a caller that finds the
+    /// helpers done or sleeps until the last wakes it (one share slower
+    /// than its watch). A lost wake-up would hang here.
     #[test]
-    fn rounds_run_whether_the_helpers_sleep_or_watch() {
+    fn rounds_run_whether_the_helpers_and_the_caller_sleep_or_watch() {
         let pool = Pool::new(2);
         let calls: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
-        for round in 0..20 {
+        for round in 0..24 {
             if round % 2 == 0 {
-                std::thread::sleep(SPIN_START * 3);
+                while pool.shared.lock().asleep < 2 {
+                    std::thread::sleep(SPIN_START);
+                }
             }
             pool.run(&|k| {
+                if round % 3 == 0 && k == 1 {
+                    std::thread::sleep(SPIN_DONE * 3);
+                }
                 calls[k].fetch_add(1, Ordering::Relaxed);
             });
             assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == round + 1));

@@ -1,6 +1,11 @@
 //! A ball round a placed body's capsules: a blade clear of the ball is clear
 //! of every capsule in it, so none of them need be tested.
 //!
+//! The argument is the same either way round: a ball round a strike's sweep
+//! (its two blades, [`Ball::around`] them) that clears a body's capsule, or
+//! a ball about the body's root as large as its extent, leaves that capsule
+//! or body clear of every blade in the ball.
+//!
 //! Only whether a blade lies in or touches a body (its depth above zero,
 //! or at least zero) is decided this way, never how deep: a blade the ball
 //! clears has a depth below zero, and where the ball cannot tell, the

@@ -168,6 +168,7 @@ pub fn depth_and_normal(a: DVec3, b: DVec3, radius: f64, capsules: &[([DVec3; 2]
 
 /// The first fraction of the sweep from blade `before` to `now` (ends moving on
 /// straight lines) at which it touches one of `capsules`, if it does.
+/// (Allocates its scratch: not the tick's.)
 #[must_use]
 pub fn first_touch(
     before: [DVec3; 2],
@@ -175,53 +176,88 @@ pub fn first_touch(
     radius: f64,
     capsules: &[([DVec3; 2], f64)],
 ) -> Option<f64> {
-    touch_in(&Ball::default(), before, now, radius, capsules, &mut Vec::new())
+    touch_in(
+        &Ball::default(),
+        &Sweep::new(before, now, radius),
+        capsules,
+        &mut Vec::new(),
+    )
 }
 
-/// [`first_touch`] of a body whose capsules `ball` holds ([`Ball::around`]
-/// them): the same answer. A sample of the sweep the ball clears lies
-/// outside every capsule, its depth below zero, so it is not measured.
+/// A blade's sweep through a tick: its ends on straight lines from `before`
+/// to `now`, its radius, and the ball round its two blades.
 ///
-/// Nor is a capsule that the ball round the whole sweep clears: every
-/// sample of the blade lies in that ball (its ends on the lines between
-/// the sweep's, in the hull of those four), so such a capsule's depth is
-/// below zero at every sample, and only whether a sample's deepest is at
-/// least zero is asked. The others are copied into `near` (scratch).
-fn touch_in(
-    ball: &Ball,
+/// Every sample of the blade lies in that ball (its ends on the lines
+/// between the sweep's, in the hull of those four), up to rounding far
+/// below the ball's margin.
+#[derive(Debug, Clone, Copy)]
+struct Sweep {
     before: [DVec3; 2],
     now: [DVec3; 2],
     radius: f64,
+    ball: Ball,
+}
+
+impl Sweep {
+    fn new(before: [DVec3; 2], now: [DVec3; 2], radius: f64) -> Sweep {
+        Sweep {
+            before,
+            now,
+            radius,
+            ball: Ball::around(&[(before, radius), (now, radius)]),
+        }
+    }
+}
+
+/// [`first_touch`] of `sweep` against a body whose capsules `ball` holds
+/// ([`Ball::around`] them): the same answer. A sample of the sweep the ball
+/// clears lies outside every capsule, its depth below zero, so it is not
+/// measured.
+///
+/// Nor is a capsule that the sweep's ball clears: its depth is below zero
+/// at every sample, and only whether a sample's deepest is at least zero is
+/// asked. The others are copied into `near` (scratch).
+fn touch_in(
+    ball: &Ball,
+    sweep: &Sweep,
     capsules: &[([DVec3; 2], f64)],
     near: &mut Vec<([DVec3; 2], f64)>,
 ) -> Option<f64> {
-    let sweep = Ball::around(&[(before, radius), (now, radius)]);
+    let &Sweep {
+        before, now, radius, ..
+    } = sweep;
     near.clear();
-    near.extend(capsules.iter().filter(|&&([p, q], r)| !sweep.clears(p, q, r)));
+    near.extend(
+        capsules
+            .iter()
+            .filter(|&&([p, q], r)| !sweep.ball.clears(p, q, r)),
+    );
     if near.is_empty() {
         return None;
     }
     let capsules = &near[..];
     // Only whether the depth is at least zero is asked of a sample.
-    let at = |s: f64| {
+    first_fraction(|s| {
         let (a, b) = (before[0].lerp(now[0], s), before[1].lerp(now[1], s));
-        if ball.clears(a, b, radius) {
-            f64::NEG_INFINITY
-        } else {
-            depth(a, b, radius, capsules)
-        }
-    };
-    if at(0.0) >= 0.0 {
+        !ball.clears(a, b, radius) && depth(a, b, radius, capsules) >= 0.0
+    })
+}
+
+/// The first fraction of a tick's sweep at which `touches` holds: the
+/// start, or else the first of [`SAMPLES`] samples that does, halved
+/// [`HALVINGS`] times toward the last that did not; `None` where none does.
+fn first_fraction(touches: impl Fn(f64) -> bool) -> Option<f64> {
+    if touches(0.0) {
         return Some(0.0);
     }
     let mut lo = 0.0;
     for k in 1..=SAMPLES {
         let s = f64::from(k) / f64::from(SAMPLES);
-        if at(s) >= 0.0 {
+        if touches(s) {
             let mut hi = s;
             for _ in 0..HALVINGS {
                 let mid = 0.5 * (lo + hi);
-                if at(mid) >= 0.0 {
+                if touches(mid) {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -806,27 +842,21 @@ impl World {
             let mut touch: Option<(f64, usize)> = None;
             let mut swept = std::mem::take(&mut self.contact.swept);
             // Every sample of the blade lies in the ball of its sweep
-            // ([`touch_in`]), and every capsule of a body within its
-            // extent of its root joint: a body that ball clears by that
-            // much is touched nowhere, and is not placed.
-            let sweep = Ball::around(&[(before, blade.radius), (now, blade.radius)]);
+            // ([`Sweep`]), and every capsule of a body within its extent
+            // of its root joint: a body that ball clears by that much is
+            // touched nowhere, and is not placed.
+            let sweep = Sweep::new(before, now, blade.radius);
             for &j in &near {
                 let t = &self.characters[j];
                 let root = root_in_world(t, &self.placer, content);
-                if sweep.clears(root, root, self.contact.extents[t.body]) {
+                if sweep.ball.clears(root, root, self.contact.extents[t.body]) {
                     continue;
                 }
                 self.place(j, content, stride);
                 let count = content.bodies[self.characters[j].body].capsules.len();
                 let capsules = self.contact.capsules(j, stride, count);
-                if let Some(s) = touch_in(
-                    &self.contact.balls[j],
-                    before,
-                    now,
-                    blade.radius,
-                    capsules,
-                    &mut swept,
-                ) && touch.is_none_or(|(best, _)| s < best)
+                if let Some(s) = touch_in(&self.contact.balls[j], &sweep, capsules, &mut swept)
+                    && touch.is_none_or(|(best, _)| s < best)
                 {
                     touch = Some((s, j));
                 }
@@ -1296,35 +1326,14 @@ mod tests {
         radius: f64,
         capsules: &[([DVec3; 2], f64)],
     ) -> Option<f64> {
-        let at = |s: f64| {
+        first_fraction(|s| {
             depth(
                 before[0].lerp(now[0], s),
                 before[1].lerp(now[1], s),
                 radius,
                 capsules,
-            )
-        };
-        if at(0.0) >= 0.0 {
-            return Some(0.0);
-        }
-        let mut lo = 0.0;
-        for k in 1..=SAMPLES {
-            let s = f64::from(k) / f64::from(SAMPLES);
-            if at(s) >= 0.0 {
-                let mut hi = s;
-                for _ in 0..HALVINGS {
-                    let mid = 0.5 * (lo + hi);
-                    if at(mid) >= 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                return Some(hi);
-            }
-            lo = s;
-        }
-        None
+            ) >= 0.0
+        })
     }
 
     /// A sweep against a body with its ball, and with the capsules its
@@ -1355,7 +1364,7 @@ mod tests {
             let before = [at + point(2.5), at + point(2.5)];
             let now = [before[0] + point(0.6), before[1] + point(0.6)];
             let radius = 0.01 * (round % 12) as f64;
-            let with = touch_in(&ball, before, now, radius, &capsules, &mut near);
+            let with = touch_in(&ball, &Sweep::new(before, now, radius), &capsules, &mut near);
             let want = first_touch_by_definition(before, now, radius, &capsules).map(f64::to_bits);
             assert_eq!(with.map(f64::to_bits), want, "round {round}");
             assert_eq!(
@@ -1420,7 +1429,7 @@ mod tests {
                     };
                     let (before, now) = ([near(), near()], [near(), near()]);
                     let radius = rng.random_range(0.0..0.1);
-                    let sweep = Ball::around(&[(before, radius), (now, radius)]);
+                    let sweep = Sweep::new(before, now, radius).ball;
                     if !sweep.clears(root, root, most) {
                         continue;
                     }
