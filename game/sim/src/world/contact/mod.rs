@@ -1099,23 +1099,23 @@ impl World {
         let track = swing.track(c);
         let mask = &content.uppers[c.kind];
         let step = track.motion.step;
-        // The pose at fraction `s` of the tick that brought the layer to `step`.
+        // Of the tick that brought the layer to `step`, fraction `s`: the
+        // steps into its curve; the joints the layer has (the rest are the
+        // composed ones); the root offset, from its curve's (`sampled`).
+        let steps = |s: f64| f64::from(step) - 1.0 + s;
+        let layer_has = |k: usize| !swing.upper || mask[k];
+        let root_of = |sampled: DVec3| if swing.upper { c.root_offset } else { sampled };
+        // The pose at fraction `s`.
         let pose_at = |s: f64, scratch: &mut Scratch| -> DVec3 {
-            let root = layers::sample(
-                track,
-                content,
-                c.kind,
-                f64::from(step) - 1.0 + s,
-                &mut scratch.layer,
-            );
+            let sampled = layers::sample(track, content, c.kind, steps(s), &mut scratch.layer);
             scratch.locals.clear();
             scratch.locals.extend_from_slice(c.composed());
             for (k, l) in scratch.locals.iter_mut().enumerate() {
-                if !swing.upper || mask[k] {
+                if layer_has(k) {
                     *l = scratch.layer[k];
                 }
             }
-            if swing.upper { c.root_offset } else { root }
+            root_of(sampled)
         };
         // Down to the joint that holds the blade alone (the bits of the
         // whole body's placing for it), from the rotations that placing
@@ -1127,16 +1127,20 @@ impl World {
             self.placer
                 .held_joints(c.body, blade.joint)
                 .map(|j| retarget.map[j])
-                .filter(|&k| !swing.upper || mask[k]),
+                .filter(|&k| layer_has(k)),
         );
         scratch.locals.clear();
         scratch.locals.extend_from_slice(c.composed());
         let place = |s: f64, scratch: &mut Scratch, placer: &mut super::Placer| {
-            let steps = f64::from(step) - 1.0 + s;
-            let root =
-                layers::sample_joints(track, content, c.kind, steps, &scratch.swung, &mut scratch.locals);
-            let root = if swing.upper { c.root_offset } else { root };
-            let (p, w) = placer.place_held_with(c, &scratch.locals, root, content, blade.joint);
+            let sampled = layers::sample_joints(
+                track,
+                content,
+                c.kind,
+                steps(s),
+                &scratch.swung,
+                &mut scratch.locals,
+            );
+            let (p, w) = placer.place_held_with(c, &scratch.locals, root_of(sampled), content, blade.joint);
             blade_from(blade, rest, p, w)
         };
         let (mut lo, mut hi) = (0.0, 1.0);
