@@ -6,6 +6,12 @@
 //! allocates nothing (a pool is started at the first tick that asks for
 //! its count of threads).
 //!
+//! Each share of a round is taken once, by its helper or, where that
+//! helper has not yet taken it when the caller's own share is done, by the
+//! caller, which then runs it itself: a helper kept from its core (a
+//! machine shared with others, more threads than cores) does not hold up
+//! the round, while its work is still done once, with its share's index.
+//!
 //! A tick's passes come some tens to hundreds of microseconds apart, and a
 //! sleeping thread took some 11 us to wake (a 2-core AMD EPYC): between
 //! rounds a helper watches for the next for up to [`SPIN_START`] before it
@@ -127,11 +133,9 @@ unsafe impl Send for Erased {}
 
 /// What the helpers and the caller share under the lock.
 struct State {
-    /// Bumped for each job; a helper runs a job once.
+    /// Bumped for each job; a share of a job is run once.
     round: u64,
     job: Option<Erased>,
-    /// Helpers still running the current job.
-    running: usize,
     /// A helper's share panicked in this round.
     panicked: bool,
     quit: bool,
@@ -146,16 +150,37 @@ struct Shared {
     /// The round, as `state` has it, for the helpers to watch without the
     /// lock while they spin.
     published: AtomicU64,
-    /// Helpers still running the current job, as `state` has it, for the
-    /// caller to watch without the lock while it spins.
-    unfinished: AtomicUsize,
+    /// Per helper's share (share `k` at `k - 1`), who took it last and in
+    /// which round ([`take`]).
+    taken: Vec<AtomicU64>,
+    /// Per helper's share, the last round its helper finished running it.
+    finished: Vec<AtomicU64>,
     /// A new round (or quit).
     start: Condvar,
-    /// The last helper finished its share.
+    /// A helper finished its share (while the caller sleeps).
     done: Condvar,
 }
 
 impl Shared {
+    /// The shared state of a pool of `helpers`, before its first round.
+    fn new(helpers: usize) -> Shared {
+        Shared {
+            state: Mutex::new(State {
+                round: 0,
+                job: None,
+                panicked: false,
+                quit: false,
+                asleep: 0,
+                waiting: false,
+            }),
+            published: AtomicU64::new(0),
+            taken: (0..helpers).map(|_| AtomicU64::new(0)).collect(),
+            finished: (0..helpers).map(|_| AtomicU64::new(0)).collect(),
+            start: Condvar::new(),
+            done: Condvar::new(),
+        }
+    }
+
     fn lock(&self) -> MutexGuard<'_, State> {
         self.state.lock().unwrap_or_else(PoisonError::into_inner)
     }
@@ -170,21 +195,7 @@ pub(super) struct Pool {
 impl Pool {
     /// A pool of `helpers` threads beside the caller's.
     pub(super) fn new(helpers: usize) -> Pool {
-        let shared = Arc::new(Shared {
-            state: Mutex::new(State {
-                round: 0,
-                job: None,
-                running: 0,
-                panicked: false,
-                quit: false,
-                asleep: 0,
-                waiting: false,
-            }),
-            published: AtomicU64::new(0),
-            unfinished: AtomicUsize::new(0),
-            start: Condvar::new(),
-            done: Condvar::new(),
-        });
+        let shared = Arc::new(Shared::new(helpers));
         let helpers = (1..=helpers)
             .map(|share| {
                 let shared = Arc::clone(&shared);
@@ -197,52 +208,95 @@ impl Pool {
         Pool { shared, helpers }
     }
 
+    /// A pool of `helpers` shares whose threads never start: the caller
+    /// runs every share (as it does those no helper has taken yet).
+    #[cfg(test)]
+    fn unstarted(helpers: usize) -> Pool {
+        Pool {
+            shared: Arc::new(Shared::new(helpers)),
+            helpers: Vec::new(),
+        }
+    }
+
     /// Its number of helper threads.
     pub(super) fn helpers(&self) -> usize {
         self.helpers.len()
     }
 
-    /// Calls `job(0)` here and `job(1)` to `job(helpers)` on the helpers;
-    /// returns when every share has. A share that panicked panics here,
-    /// after all have finished.
+    /// Calls `job(0)` to `job(helpers)`, each once: `job(0)` here, each
+    /// other on its helper, or here after `job(0)` where its helper has not
+    /// taken it by then; returns when every share has. A share that
+    /// panicked on a helper panics here, after all have finished; one that
+    /// panics here leaves undone the shares no helper had taken.
     pub(super) fn run(&self, job: &Job<'_>) {
         // SAFETY: only the lifetime changes; the helpers call the job only
         // in this round, which ends (below) before `job`'s borrow does.
         let erased = Erased(unsafe { std::mem::transmute::<*const Job<'_>, *const Job<'static>>(job) });
-        let wake = {
+        let (round, wake) = {
             let mut s = self.shared.lock();
             s.round += 1;
             s.job = Some(erased);
-            s.running = self.helpers.len();
             s.panicked = false;
-            self.shared
-                .unfinished
-                .store(self.helpers.len(), Ordering::Relaxed);
             self.shared.published.store(s.round, Ordering::Release);
-            s.asleep > 0
+            (s.round, s.asleep > 0)
         };
         if wake {
             self.shared.start.notify_all();
         }
-        // Waits for the helpers even when this share panics.
-        struct Wait<'p>(&'p Shared);
+        // Ends the round even when a share panics here: every share no
+        // helper has taken is taken here (so none starts later), and those
+        // the helpers took are waited for.
+        struct Wait<'p>(&'p Shared, u64);
         impl Drop for Wait<'_> {
             fn drop(&mut self) {
-                spin_while(SPIN_DONE, || self.0.unfinished.load(Ordering::Acquire) > 0);
-                let mut s = self.0.lock();
-                while s.running > 0 {
+                let (shared, round) = (self.0, self.1);
+                for taken in &shared.taken {
+                    take(taken, round, CALLER);
+                }
+                let running = || {
+                    shared.taken.iter().zip(&shared.finished).any(|(t, f)| {
+                        t.load(Ordering::Acquire) == 2 * round + HELPER && f.load(Ordering::Acquire) != round
+                    })
+                };
+                spin_while(SPIN_DONE, running);
+                let mut s = shared.lock();
+                while running() {
                     s.waiting = true;
-                    s = self.0.done.wait(s).unwrap_or_else(PoisonError::into_inner);
+                    s = shared.done.wait(s).unwrap_or_else(PoisonError::into_inner);
                 }
                 s.waiting = false;
                 s.job = None;
             }
         }
-        let wait = Wait(&self.shared);
+        let wait = Wait(&self.shared, round);
         job(0);
+        for (k, taken) in self.shared.taken.iter().enumerate() {
+            if take(taken, round, CALLER) {
+                job(k + 1);
+            }
+        }
         drop(wait);
         assert!(!self.shared.lock().panicked, "a helper thread's share panicked");
     }
+}
+
+/// Who takes a share: its helper ...
+const HELPER: u64 = 0;
+/// ... or the caller.
+const CALLER: u64 = 1;
+
+/// Takes a share of round `round` for `who` ([`HELPER`] or [`CALLER`]) from
+/// its `taken` (`2 * round + who` once taken in that round), unless it is
+/// taken already in that round or a later one; whether `who` took it.
+fn take(taken: &AtomicU64, round: u64, who: u64) -> bool {
+    let mut was = taken.load(Ordering::Acquire);
+    while was < 2 * round {
+        match taken.compare_exchange_weak(was, 2 * round + who, Ordering::AcqRel, Ordering::Acquire) {
+            Ok(_) => return true,
+            Err(now) => was = now,
+        }
+    }
+    false
 }
 
 /// How long a helper watches for the next round before it sleeps: the
@@ -282,15 +336,22 @@ fn help(shared: &Shared, share: usize) {
             seen = s.round;
             s.job
         };
-        // SAFETY: the job lives until every helper has finished this round.
+        // Taken by the caller already, it is not this helper's to run.
+        if !take(&shared.taken[share - 1], seen, HELPER) {
+            continue;
+        }
+        // SAFETY: the job lives until the caller has seen this share
+        // finished (it waits for every share a helper took).
         let ok = job.is_none_or(|j| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*j.0)(share) })).is_ok()
         });
-        let mut s = shared.lock();
-        s.panicked |= !ok;
-        s.running -= 1;
-        shared.unfinished.store(s.running, Ordering::Release);
-        if s.running == 0 && s.waiting {
+        if !ok {
+            shared.lock().panicked = true;
+        }
+        shared.finished[share - 1].store(seen, Ordering::Release);
+        // Under the lock: a caller that found this share running before
+        // the store sleeps by now, and is woken.
+        if shared.lock().waiting {
             shared.done.notify_one();
         }
     }
@@ -360,6 +421,18 @@ mod tests {
         assert_eq!(format!("{:?}", helpers.clone()), "Helpers(0)");
     }
 
+    /// Blocks share 0 (the caller's) until the `helpers` others have
+    /// begun, so that each is run by its helper: `started` counts them.
+    fn until_helpers_begin(k: usize, started: &AtomicUsize, helpers: usize) {
+        if k == 0 {
+            while started.load(Ordering::Acquire) < helpers {
+                std::hint::spin_loop();
+            }
+        } else {
+            started.fetch_add(1, Ordering::Release);
+        }
+    }
+
     /// Every way a round meets the threads: helpers asleep (waited for
     /// until they are) or watching for it, and a caller that finds the
     /// helpers done or sleeps until the last wakes it (one share slower
@@ -374,7 +447,9 @@ mod tests {
                     std::thread::sleep(SPIN_START);
                 }
             }
+            let started = AtomicUsize::new(0);
             pool.run(&|k| {
+                until_helpers_begin(k, &started, 2);
                 if round % 3 == 0 && k == 1 {
                     std::thread::sleep(SPIN_DONE * 3);
                 }
@@ -384,12 +459,70 @@ mod tests {
         }
     }
 
+    /// A share is taken once a round, by whichever asks first; a helper
+    /// late for a round the caller has taken its share of does not take it.
+    #[test]
+    fn a_share_is_taken_once_a_round() {
+        let taken = AtomicU64::new(0);
+        assert!(take(&taken, 1, HELPER));
+        assert!(!take(&taken, 1, CALLER));
+        assert!(!take(&taken, 1, HELPER));
+        assert!(take(&taken, 2, CALLER));
+        assert!(!take(&taken, 2, HELPER));
+        assert_eq!(taken.load(Ordering::Relaxed), 2 * 2 + CALLER);
+        // Round 3 is taken by its helper before a stale ask for round 2.
+        assert!(take(&taken, 3, HELPER));
+        assert!(!take(&taken, 2, HELPER));
+        assert!(!take(&taken, 3, CALLER));
+    }
+
+    /// Shares whose helper has not taken them (here: never started) run on
+    /// the caller's thread, each once, with its own index.
+    #[test]
+    fn the_caller_runs_the_shares_no_helper_has_taken() {
+        let pool = Pool::unstarted(3);
+        let here = std::thread::current().id();
+        let calls: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
+        for round in 1..=5 {
+            pool.run(&|k| {
+                assert_eq!(std::thread::current().id(), here);
+                calls[k].fetch_add(1, Ordering::Relaxed);
+            });
+            assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == round));
+        }
+    }
+
+    /// More helpers than cores, each round a job of runs taken from
+    /// [`Chunks`]: whoever runs which share, every run is done once.
+    #[test]
+    fn every_run_is_done_once_with_more_threads_than_cores() {
+        let pool = Pool::new(7);
+        let n = 1_000;
+        let done: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
+        let shares: Vec<AtomicUsize> = (0..8).map(|_| AtomicUsize::new(0)).collect();
+        for round in 1..=300 {
+            let chunks = Chunks::new(0..n);
+            pool.run(&|k| {
+                shares[k].fetch_add(1, Ordering::Relaxed);
+                while let Some(run) = chunks.take() {
+                    for i in run {
+                        done[i].fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+            });
+            assert!(done.iter().all(|d| d.load(Ordering::Relaxed) == round));
+            assert!(shares.iter().all(|s| s.load(Ordering::Relaxed) == round));
+        }
+    }
+
     #[test]
     fn a_share_that_panics_panics_the_caller_after_all_are_done() {
         let pool = Pool::new(2);
         let finished = AtomicUsize::new(0);
+        let started = AtomicUsize::new(0);
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             pool.run(&|k| {
+                until_helpers_begin(k, &started, 2);
                 assert!(k != 2, "share 2 fails");
                 finished.fetch_add(1, Ordering::Relaxed);
             });
@@ -401,5 +534,27 @@ mod tests {
             finished.fetch_add(1, Ordering::Relaxed);
         });
         assert_eq!(finished.load(Ordering::Relaxed), 5);
+    }
+
+    /// A share that panics on the caller's thread leaves the shares no
+    /// helper has taken undone, and the pool works on.
+    #[test]
+    fn a_share_that_panics_on_the_caller_leaves_the_untaken_undone() {
+        let pool = Pool::unstarted(3);
+        let ran: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.run(&|k| {
+                ran[k].fetch_add(1, Ordering::Relaxed);
+                assert!(k != 1, "share 1 fails");
+            });
+        }));
+        assert!(run.is_err());
+        let counts: Vec<usize> = ran.iter().map(|r| r.load(Ordering::Relaxed)).collect();
+        assert_eq!(counts, [1, 1, 0, 0]);
+        pool.run(&|k| {
+            ran[k].fetch_add(1, Ordering::Relaxed);
+        });
+        let counts: Vec<usize> = ran.iter().map(|r| r.load(Ordering::Relaxed)).collect();
+        assert_eq!(counts, [2, 2, 1, 1]);
     }
 }
