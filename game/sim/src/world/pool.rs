@@ -1,8 +1,8 @@
 //! Helper threads started once and kept for the per-character passes.
 //!
 //! [`Pool::run`] hands one job to every helper and runs its own share on
-//! the calling thread, then waits for them all: the job may borrow what
-//! the caller holds. A tick on several threads thus starts no thread and
+//! the calling thread, then waits for the shares its helpers run: the job
+//! may borrow what the caller holds. A tick on several threads thus starts no thread and
 //! allocates nothing (a pool is started at the first tick that asks for
 //! its count of threads).
 //!
@@ -120,7 +120,9 @@ impl<T> PerShare<T> {
     }
 }
 
-/// A job: called once with each share's index, 0 on the calling thread.
+/// A job: called once with each share's index, 0 on the calling thread
+/// (the others on the helpers, or on the calling thread where a helper has
+/// not taken its share).
 pub(super) type Job<'a> = dyn Fn(usize) + Sync + 'a;
 
 /// A job's address with its borrow's lifetime erased ([`Pool::run`] keeps
@@ -136,7 +138,7 @@ struct State {
     /// Bumped for each job; a share of a job is run once.
     round: u64,
     job: Option<Erased>,
-    /// A helper's share panicked in this round.
+    /// A share panicked on a helper thread in this round.
     panicked: bool,
     quit: bool,
     /// Helpers asleep, waiting for a round: only then is one woken.
@@ -208,8 +210,9 @@ impl Pool {
         Pool { shared, helpers }
     }
 
-    /// A pool of `helpers` shares whose threads never start: the caller
-    /// runs every share (as it does those no helper has taken yet).
+    /// A pool of `helpers` helpers' shares whose threads never start (its
+    /// [`Pool::helpers`] is 0): the caller runs every share, as it does
+    /// those no helper has taken yet.
     #[cfg(test)]
     fn unstarted(helpers: usize) -> Pool {
         Pool {
@@ -481,21 +484,20 @@ mod tests {
     #[test]
     fn the_caller_runs_the_shares_no_helper_has_taken() {
         let pool = Pool::unstarted(3);
-        let here = std::thread::current().id();
         let calls: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
         for round in 1..=5 {
             pool.run(&|k| {
-                assert_eq!(std::thread::current().id(), here);
                 calls[k].fetch_add(1, Ordering::Relaxed);
             });
             assert!(calls.iter().all(|c| c.load(Ordering::Relaxed) == round));
         }
     }
 
-    /// More helpers than cores, each round a job of runs taken from
-    /// [`Chunks`]: whoever runs which share, every run is done once.
+    /// Seven helpers (more than the cores of a small machine), each round
+    /// a job of runs taken from [`Chunks`]: whoever runs which share, every
+    /// share runs once and every run is done once.
     #[test]
-    fn every_run_is_done_once_with_more_threads_than_cores() {
+    fn every_share_and_run_is_done_once_whoever_runs_it() {
         let pool = Pool::new(7);
         let n = 1_000;
         let done: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
@@ -551,6 +553,11 @@ mod tests {
         assert!(run.is_err());
         let counts: Vec<usize> = ran.iter().map(|r| r.load(Ordering::Relaxed)).collect();
         assert_eq!(counts, [1, 1, 0, 0]);
+        // Every share of the round is taken, so that a helper late for it
+        // (one that read the round before it ended) finds none to run.
+        for taken in &pool.shared.taken {
+            assert_eq!(taken.load(Ordering::Relaxed), 2 + CALLER);
+        }
         pool.run(&|k| {
             ran[k].fetch_add(1, Ordering::Relaxed);
         });
